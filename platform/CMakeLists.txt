@@ -1,0 +1,15 @@
+th_module(platform
+	SOURCES
+		array_file.cpp
+		clock.cpp
+		error.cpp
+		file.cpp
+		log.cpp
+		text_fields.cpp
+		htk_label.cpp
+		landmarks_csv.cpp
+		pts.cpp
+		frames_csv.cpp
+		wav.cpp
+	PUBLIC_DEPS Threads::Threads nlohmann_json::nlohmann_json
+	PRIVATE_DEPS PkgConfig::ZLIB PkgConfig::SNDFILE)

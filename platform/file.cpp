@@ -1,0 +1,154 @@
+#include "platform/file.h"
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
+namespace th {
+
+namespace {
+
+Error ioError(const fs::path &path, const char *what)
+{
+	return { ErrorCode::Io, path.string() + ": " + what + ": " + std::strerror(errno) };
+}
+
+void syncDirectory(const fs::path &dir)
+{
+	int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+	if (fd >= 0) {
+		::fsync(fd);
+		::close(fd);
+	}
+}
+
+} // namespace
+
+Result<std::string> readFile(const fs::path &path, uint64_t maxBytes)
+{
+	int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+	if (fd < 0) {
+		if (errno == ENOENT)
+			return Error{ ErrorCode::NotFound, path.string() + ": no such file" };
+		return ioError(path, "cannot open");
+	}
+	struct stat st {
+	};
+	if (::fstat(fd, &st) != 0) {
+		Error e = ioError(path, "cannot stat");
+		::close(fd);
+		return e;
+	}
+	if (!S_ISREG(st.st_mode)) {
+		::close(fd);
+		return Error{ ErrorCode::InvalidArgument, path.string() + ": not a regular file" };
+	}
+	if (static_cast<uint64_t>(st.st_size) > maxBytes) {
+		::close(fd);
+		return Error{ ErrorCode::Corrupt, path.string() + ": file is " +
+			                                  std::to_string(st.st_size) +
+			                                  " bytes, more than the " +
+			                                  std::to_string(maxBytes) + " allowed" };
+	}
+	std::string data(static_cast<size_t>(st.st_size), '\0');
+	size_t done = 0;
+	while (done < data.size()) {
+		ssize_t n = ::read(fd, data.data() + done, data.size() - done);
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n < 0) {
+			Error e = ioError(path, "read failed");
+			::close(fd);
+			return e;
+		}
+		if (n == 0)
+			break; // shrank while reading: return what is there
+		done += static_cast<size_t>(n);
+	}
+	data.resize(done);
+	::close(fd);
+	return data;
+}
+
+fs::path temporarySibling(const fs::path &target)
+{
+	static std::atomic<unsigned> counter{ 0 };
+	std::string name = "." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) +
+	                   "-" + std::to_string(counter.fetch_add(1));
+	return target.parent_path() / name;
+}
+
+Status commitRename(const fs::path &from, const fs::path &to)
+{
+	if (::rename(from.c_str(), to.c_str()) != 0)
+		return ioError(to, "cannot rename temporary file into place");
+	syncDirectory(to.parent_path());
+	return {};
+}
+
+Status writeFileAtomic(const fs::path &path, std::string_view data)
+{
+	fs::path tmp = temporarySibling(path);
+	int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+	if (fd < 0)
+		return ioError(path, "cannot create temporary file");
+	size_t done = 0;
+	while (done < data.size()) {
+		ssize_t n = ::write(fd, data.data() + done, data.size() - done);
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n < 0) {
+			Error e = ioError(path, "write failed");
+			::close(fd);
+			::unlink(tmp.c_str());
+			return e;
+		}
+		done += static_cast<size_t>(n);
+	}
+	if (::fsync(fd) != 0 || ::close(fd) != 0) {
+		Error e = ioError(path, "cannot flush");
+		::unlink(tmp.c_str());
+		return e;
+	}
+	Status s = commitRename(tmp, path);
+	if (!s)
+		::unlink(tmp.c_str());
+	return s;
+}
+
+Status createDirectories(const fs::path &path)
+{
+	std::error_code ec;
+	fs::create_directories(path, ec);
+	if (ec)
+		return Error{ ErrorCode::Io,
+			      path.string() + ": cannot create directory: " + ec.message() };
+	return {};
+}
+
+uint32_t crc32(std::span<const uint8_t> data, uint32_t crc)
+{
+	// zlib takes uInt lengths; feed large buffers in pieces.
+	uLong c = crc;
+	const uint8_t *p = data.data();
+	size_t left = data.size();
+	while (left > 0) {
+		uInt n = left > (1u << 30) ? (1u << 30) : static_cast<uInt>(left);
+		c = ::crc32(c, p, n);
+		p += n;
+		left -= n;
+	}
+	return static_cast<uint32_t>(c);
+}
+
+uint32_t crc32(std::string_view data, uint32_t crc)
+{
+	return crc32(std::span(reinterpret_cast<const uint8_t *>(data.data()), data.size()), crc);
+}
+
+} // namespace th

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package talkinghead needs to build, test and run.
+# Idempotent: does nothing when all are present. Needs root (or sudo).
+set -euo pipefail
+
+packages=(
+	# toolchain
+	build-essential cmake ninja-build pkg-config clang-format
+	# libraries (see cmake/dependencies.cmake)
+	libopencv-dev libeigen3-dev nlohmann-json3-dev libcli11-dev
+	libsndfile1-dev zlib1g-dev
+	# face detection and the generic 68-point predictor (label proposals, baselines)
+	libdlib-dev libdlib-data
+	# OpenCV contrib's FacemarkAAM: the tracker's baseline in bench/
+	libopencv-contrib-dev
+	# speech: espeak-ng for text to phones and audio; the CMU dictionary shipped
+	# with pocketsphinx-en-us for composing the fixture sentences
+	libespeak-ng-dev espeak-ng-data pocketsphinx-en-us
+	# tests and benchmarks
+	libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+	status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+	[[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+	echo "install-deps: all ${#packages[@]} packages present"
+	exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+sudo=""
+if [[ $(id -u) -ne 0 ]]; then
+	command -v sudo >/dev/null || { echo "install-deps: run as root or install sudo" >&2; exit 1; }
+	sudo=sudo
+fi
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -q
+$sudo apt-get install -y -q --no-install-recommends "${missing[@]}"

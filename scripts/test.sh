@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds, and runs every test: once in an optimised
+# build, once under AddressSanitizer and UndefinedBehaviorSanitizer.
+set -euo pipefail
+top=$(cd "$(dirname "$0")/.." && pwd)
+"$top/scripts/install-deps.sh"
+jobs=$(nproc)
+
+"$top/scripts/build.sh" "$top/build" -DTH_BUILD_BENCH=ON
+ctest --test-dir "$top/build" --output-on-failure -j "$jobs"
+
+# Sanitizers: the same suites, without the benchmarks.
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+"$top/scripts/build.sh" "$top/build-asan" -DTH_SANITIZE=ON -DTH_BUILD_BENCH=OFF
+ctest --test-dir "$top/build-asan" --output-on-failure -j "$jobs"

@@ -1,0 +1,14 @@
+th_test(platform_formats_test
+	SOURCES
+		htk_label_test.cpp
+		landmarks_csv_test.cpp
+		pts_test.cpp
+		frames_csv_test.cpp
+		wav_test.cpp
+		text_fields_test.cpp
+	LIBS th::platform PkgConfig::SNDFILE)
+
+th_test(platform_array_file_test
+	SOURCES
+		array_file_test.cpp
+	LIBS th::platform)
