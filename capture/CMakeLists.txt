@@ -1,0 +1,27 @@
+# libavformat writes and reads MJPEG-in-AVI without re-encoding (OpenCV's
+# VideoWriter cannot take a camera's JPEG bytes); libavcodec + libswscale decode
+# MJPEG with proper error reports (see mjpeg_decoder.h). FFmpeg is already
+# OpenCV's video backend, so this adds no new package.
+pkg_check_modules(AVFORMAT REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+
+th_module(capture
+	SOURCES
+		frame_source.cpp
+		audio_source.cpp
+		pace_clock.cpp
+		paced_frame_source.cpp
+		paced_audio_source.cpp
+		file_frame_source.cpp
+		file_audio_source.cpp
+		take_frame_source.cpp
+		take_audio_source.cpp
+		source_factory.cpp
+		jpeg_header.cpp
+		mjpeg_avi_writer.cpp
+		mjpeg_decoder.cpp
+		video_packet_reader.cpp
+		corpus.cpp
+		take_writer.cpp
+		corpus_check.cpp
+	PUBLIC_DEPS th::platform opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
+	PRIVATE_DEPS PkgConfig::AVFORMAT nlohmann_json::nlohmann_json)

@@ -1,0 +1,7 @@
+#include "capture/audio_source.h"
+
+namespace th {
+
+AudioSource::~AudioSource() = default;
+
+} // namespace th

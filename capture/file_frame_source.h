@@ -1,0 +1,44 @@
+#pragma once
+
+// Frames from a video file (anything OpenCV's FFmpeg backend decodes) or from a
+// folder of images taken in name order. Timestamps are index / fps on a clock
+// that starts at 0 ns; fps is the container's, or 25 for image folders.
+
+#include <memory>
+#include <vector>
+
+#include <opencv2/videoio.hpp>
+
+#include "capture/frame_source.h"
+#include "platform/file.h"
+
+namespace th {
+
+class FileFrameSource : public FrameSource
+{
+public:
+	static constexpr double kImageFolderFps = 25;
+
+	// `uri` is what uri() reports; empty: "file:<path>".
+	static Result<std::unique_ptr<FileFrameSource>> open(const fs::path &path,
+	                                                     const std::string &uri = {});
+
+	const FrameFormat &format() const override { return format_; }
+	Result<bool> read(Frame &frame) override;
+	int64_t frameCount() const override { return frameCount_; }
+	const std::string &uri() const override { return uri_; }
+
+private:
+	FileFrameSource() = default;
+	Result<bool> readImage(Frame &frame);
+
+	fs::path path_;
+	std::string uri_;
+	FrameFormat format_;
+	int64_t frameCount_ = -1;
+	int64_t next_ = 0;
+	cv::VideoCapture capture_;
+	std::vector<fs::path> images_; // image-folder mode when not empty
+};
+
+} // namespace th

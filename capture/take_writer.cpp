@@ -1,0 +1,284 @@
+// TakeWriter (declared in corpus.h beside the Corpus it writes into).
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "capture/corpus.h"
+#include "capture/jpeg_header.h"
+#include "capture/mjpeg_avi_writer.h"
+#include "platform/frames_csv.h"
+#include "platform/log.h"
+#include "platform/wav.h"
+
+namespace th {
+
+TH_LOG_DEFINE_CATEGORY(TakeWriter)
+
+TakeWriter::TakeWriter(Corpus &corpus, TakeInfo info)
+        : corpus_(corpus), width_(corpus.info().width), height_(corpus.info().height),
+          fps_(corpus.info().fps), audioRate_(corpus.info().audioRate), info_(std::move(info)),
+          partialDir_(corpus.partialTakeDir(info_.id))
+{}
+
+void TakeWriter::setJpegQuality(int quality)
+{
+	jpegQuality_ = std::clamp(quality, 1, 100);
+}
+
+Result<std::unique_ptr<TakeWriter>> TakeWriter::begin(Corpus &corpus, TakeInfo info)
+{
+	const std::string where = corpus.dir().string() + ": take \"" + info.id + "\": ";
+	if (!isValidTakeId(info.id))
+		return Error{
+			ErrorCode::InvalidArgument,
+			where + "invalid id (1-64 of A-Z a-z 0-9 _ - ., not starting with .)"
+		};
+	// A registered take has its folder: checking folders (not corpus.info().takes,
+	// which another writer's commit may be changing) finds every existing id.
+	std::error_code ec;
+	if (fs::exists(corpus.takeDir(info.id), ec))
+		return Error{ ErrorCode::InvalidArgument,
+			      where + "folder " + corpus.takeDir(info.id).string() + " exists" };
+	if (fs::exists(corpus.partialTakeDir(info.id), ec))
+		return Error{
+			ErrorCode::InvalidArgument,
+			where + "an interrupted write left " +
+			        corpus.partialTakeDir(info.id).string() +
+			        "; move it away (it holds captured data) before recording again"
+		};
+
+	info.complete = false;
+	info.frameCount = 0;
+	info.duration = 0;
+	const CorpusInfo &ci = corpus.info();
+	std::unique_ptr<TakeWriter> w(new TakeWriter(corpus, std::move(info)));
+	if (Status s = createDirectories(w->partialDir_); !s)
+		return s.error();
+	// Nothing has been captured yet: a failed start leaves nothing behind.
+	auto abandon = [&w](const Error &e) {
+		w->finished_ = true;
+		w->committed_ = true;
+		w->video_.reset();
+		w->audio_.reset();
+		std::error_code rmEc;
+		fs::remove_all(w->partialDir_, rmEc);
+		return e;
+	};
+	auto video =
+	        MjpegAviWriter::create(w->partialDir_ / "video.avi", ci.width, ci.height, ci.fps);
+	if (!video)
+		return abandon(video.error());
+	w->video_ = std::move(*video);
+	if (ci.audioRate > 0) {
+		auto audio = WavWriter::create(w->partialDir_ / "audio.wav", ci.audioRate,
+		                               ci.audioChannels);
+		if (!audio)
+			return abandon(audio.error());
+		w->audio_ = std::move(*audio);
+	}
+	TH_LOG(TakeWriter, Debug) << "writing " << w->partialDir_.string();
+	return w;
+}
+
+TakeWriter::~TakeWriter()
+{
+	if (committed_)
+		return;
+	if (!finished_) {
+		if (Status s = finishFiles(false); !s)
+			TH_LOG(TakeWriter, Error) << s.error().message();
+	}
+	TH_LOG(TakeWriter, Warning) << "take \"" << info_.id << "\" was not committed; its data "
+	                            << "stays in " << partialDir_.string();
+}
+
+int64_t TakeWriter::audioFrames() const
+{
+	return audio_ ? audio_->frames() : 0;
+}
+
+Status TakeWriter::checkTimestamp(int64_t timestampNs) const
+{
+	if (finished_)
+		return Error{ ErrorCode::InvalidArgument,
+			      partialDir_.string() + ": take is finished" };
+	if (!timestamps_.empty() && timestampNs < timestamps_.back())
+		return Error{ ErrorCode::InvalidArgument,
+			      partialDir_.string() + ": frame " +
+			              std::to_string(timestamps_.size()) + " timestamp " +
+			              std::to_string(timestampNs) +
+			              " is before the previous frame's" };
+	return {};
+}
+
+Status TakeWriter::writeFrame(const cv::Mat &bgr, int64_t timestampNs)
+{
+	if (bgr.type() != CV_8UC3 || bgr.cols != width_ || bgr.rows != height_)
+		return Error{ ErrorCode::InvalidArgument,
+			      partialDir_.string() + ": frame must be 8-bit BGR " +
+			              std::to_string(width_) + "x" + std::to_string(height_) +
+			              ", got " + std::to_string(bgr.cols) + "x" +
+			              std::to_string(bgr.rows) + " type " +
+			              std::to_string(bgr.type()) };
+	if (Status s = checkTimestamp(timestampNs); !s)
+		return s;
+	// Our own JPEG, stored through the same AVI writer as a camera's: one
+	// container path for both, and the quality under our control.
+	try {
+		const std::vector<int> params = { cv::IMWRITE_JPEG_QUALITY, jpegQuality_ };
+		if (!cv::imencode(".jpg", bgr, jpeg_, params))
+			return Error{ ErrorCode::Internal,
+				      partialDir_.string() + ": JPEG encoding failed" };
+	} catch (const cv::Exception &e) {
+		return Error{ ErrorCode::Internal,
+			      partialDir_.string() + ": JPEG encoding failed: " + e.what() };
+	}
+	if (Status s = video_->write(jpeg_); !s)
+		return s;
+	timestamps_.push_back(timestampNs);
+	return {};
+}
+
+Status TakeWriter::writeEncodedFrame(std::span<const uint8_t> mjpeg, int64_t timestampNs)
+{
+	Result<JpegSize> size = jpegFrameSize(mjpeg);
+	if (!size)
+		return size.error().withContext(partialDir_.string() + ": frame " +
+		                                std::to_string(timestamps_.size()));
+	if (size->width != width_ || size->height != height_)
+		return Error{ ErrorCode::InvalidArgument,
+			      partialDir_.string() + ": JPEG frame is " +
+			              std::to_string(size->width) + "x" +
+			              std::to_string(size->height) + ", the corpus is " +
+			              std::to_string(width_) + "x" + std::to_string(height_) };
+	if (Status s = checkTimestamp(timestampNs); !s)
+		return s;
+	if (Status s = video_->write(mjpeg); !s)
+		return s;
+	timestamps_.push_back(timestampNs);
+	return {};
+}
+
+Status TakeWriter::writeAudio(std::span<const int16_t> interleaved)
+{
+	if (finished_)
+		return Error{ ErrorCode::InvalidArgument,
+			      partialDir_.string() + ": take is finished" };
+	if (!audio_)
+		return Error{ ErrorCode::InvalidArgument,
+			      partialDir_.string() + ": the corpus has no audio (audio_rate 0)" };
+	return audio_->write(interleaved);
+}
+
+Status TakeWriter::validateForCommit() const
+{
+	const std::string where = partialDir_.string() + ": ";
+	const int64_t frames = frameCount();
+	if (frames == 0)
+		return Error{ ErrorCode::InvalidArgument, where + "no frames to commit" };
+	if (landmarks_.numPoints > 0) {
+		if (static_cast<int64_t>(landmarks_.rows()) != frames)
+			return Error{ ErrorCode::InvalidArgument,
+				      where + "landmarks have " +
+				              std::to_string(landmarks_.rows()) + " rows for " +
+				              std::to_string(frames) + " frames" };
+		for (size_t r = 0; r < landmarks_.rows(); r++)
+			if (landmarks_.frame[r] != static_cast<int64_t>(r))
+				return Error{ ErrorCode::InvalidArgument,
+					      where + "landmark row " + std::to_string(r) +
+					              " is for frame " +
+					              std::to_string(landmarks_.frame[r]) };
+	}
+	if (landmarks_.numPoints > 0) {
+		if (landmarks_.xy.size() !=
+		            landmarks_.rows() * 2 * static_cast<size_t>(landmarks_.numPoints) ||
+		    (!landmarks_.confidence.empty() &&
+		     landmarks_.confidence.size() != landmarks_.rows()))
+			return Error{ ErrorCode::InvalidArgument,
+				      where + "landmark table sizes do not agree" };
+		for (double v : landmarks_.xy)
+			if (!std::isfinite(v))
+				return Error{ ErrorCode::InvalidArgument,
+					      where + "landmarks must be finite" };
+	}
+	if (!phones_.empty()) {
+		// Ordered, non-overlapping, one-word names: exactly what the reader takes.
+		if (Result<std::vector<Label>> back = parseHtkLabels(
+		            formatHtkLabels(phones_), partialDir_.string() + "/phones.lab");
+		    !back || back->size() != phones_.size())
+			return Error{ ErrorCode::InvalidArgument,
+				      back ? where + "a phone name is not one word"
+				           : back.error().message() };
+		// Labels must lie inside the audio (or the video, for a silent corpus).
+		const int64_t limit =
+		        audio_ ? htkEndOf(audio_->frames(), audioRate_) : htkEndOf(frames, fps_);
+		if (phones_.back().end > limit)
+			return Error{ ErrorCode::InvalidArgument,
+				      where + "last label ends at " +
+				              std::to_string(phones_.back().end) +
+				              " (100 ns), after the end of the " +
+				              (audio_ ? "audio" : "video") + " at " +
+				              std::to_string(limit) };
+	}
+	return {};
+}
+
+Status TakeWriter::finishFiles(bool complete)
+{
+	if (finished_)
+		return Error{ ErrorCode::InvalidArgument,
+			      partialDir_.string() + ": already finished" };
+	finished_ = true;
+	// Finish everything that can be finished, then report the first fault.
+	Status first;
+	auto keep = [&first](Status s) {
+		if (first && !s)
+			first = std::move(s);
+	};
+	if (video_)
+		keep(video_->finish());
+	if (audio_)
+		keep(audio_->close());
+	keep(writeFramesCsv(partialDir_ / "frames.csv", timestamps_));
+	if (!phones_.empty())
+		keep(writeHtkLabels(partialDir_ / "phones.lab", phones_));
+	if (landmarks_.numPoints > 0)
+		keep(writeLandmarksCsv(partialDir_ / "landmarks.csv", landmarks_));
+	keep(writeFileAtomic(partialDir_ / "transcript.txt", info_.transcript + "\n"));
+	info_.frameCount = frameCount();
+	info_.duration = static_cast<double>(info_.frameCount) / fps_;
+	info_.complete = complete && first.ok();
+	keep(writeTakeJson(partialDir_ / "take.json", info_));
+	return first;
+}
+
+Status TakeWriter::commit()
+{
+	if (committed_ || finished_)
+		return Error{ ErrorCode::InvalidArgument,
+			      partialDir_.string() + ": take already committed or finished" };
+	// Validation first: a rejected commit leaves the writer open for a fix
+	// (setPhones, setLandmarks) and another try.
+	if (Status s = validateForCommit(); !s)
+		return s;
+	if (Status s = finishFiles(true); !s)
+		return s;
+	const fs::path target = corpus_.takeDir(info_.id);
+	std::error_code ec;
+	if (fs::exists(target, ec))
+		return Error{ ErrorCode::InvalidArgument,
+			      target.string() +
+			              ": appeared while the take was written; the take "
+			              "stays in " +
+			              partialDir_.string() };
+	if (Status s = commitRename(partialDir_, target); !s)
+		return s;
+	committed_ = true;
+	TH_LOG(TakeWriter, Info) << "take \"" << info_.id << "\": " << info_.frameCount
+	                         << " frames committed";
+	return corpus_.registerTake(info_.id);
+}
+
+} // namespace th
