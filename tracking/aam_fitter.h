@@ -1,0 +1,62 @@
+#pragma once
+
+// Drives a fitting algorithm over the model's pyramid, coarse to fine: the grey
+// image and its pyramid are built once per frame into buffers that are reused.
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "tracking/face_model.h"
+#include "tracking/fitting_algorithm.h"
+
+namespace th {
+
+struct FitOptions {
+	int maxIterations = 20;  // per level
+	double tolerance = 0.02; // stop when no landmark moves more (pixels of that level)
+	int coarsestLevel = -1;  // -1: start at the model's coarsest level
+};
+
+struct FitResult {
+	ShapeVector shape; // image pixels
+	int iterations = 0;
+	bool converged = false;
+	double residual = 0; // at the finest level, grey levels RMS
+};
+
+class AamFitter
+{
+public:
+	using AlgorithmFactory = std::function<std::unique_ptr<FittingAlgorithm>(const ShapeModel &,
+	                                                                         const FitLevel &)>;
+
+	// Borrows `model`. Without a factory: project-out inverse compositional.
+	explicit AamFitter(const FaceModel &model, const AlgorithmFactory &factory = {});
+
+	const FaceModel &model() const { return model_; }
+	const FittingAlgorithm &algorithm(int level) const
+	{
+		return *algorithms_[static_cast<size_t>(level)];
+	}
+	int levels() const { return static_cast<int>(algorithms_.size()); }
+
+	// The frame to fit (CV_8UC3 or CV_8UC1).
+	void setImage(const cv::Mat &image);
+	// That frame in grey (CV_32FC1) at pyramid `level`, as the algorithms see it.
+	const cv::Mat &levelImage(int level) const { return pyramid_[static_cast<size_t>(level)]; }
+
+	void fit(const ShapeVector &initial, const FitOptions &options, FitResult &result);
+	double residual(const ShapeVector &shape);
+
+private:
+	const FaceModel &model_;
+	std::vector<std::unique_ptr<FittingAlgorithm>> algorithms_;
+	std::vector<cv::Mat> pyramid_;
+	cv::Mat grey8_;
+	ShapeVector levelShape_;
+};
+
+} // namespace th

@@ -1,0 +1,120 @@
+#pragma once
+
+// The person-specific face model of Section 3: independent shape and appearance
+// models (no combined model: Section 3, [16]) on a shared reference frame, plus the
+// grey-level models of the fitter's pyramid levels and the relation from a face
+// detector's box to the model's pose. One versioned, checksummed file holds it all.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "platform/array_file.h"
+#include "platform/error.h"
+#include "platform/file.h"
+#include "tracking/appearance_model.h"
+#include "tracking/piecewise_affine_warp.h"
+#include "tracking/shape_model.h"
+
+namespace th {
+
+struct FaceModelOptions {
+	ShapeModelOptions shape;
+	AppearanceModelOptions appearance; // the RGB model used for encoding and synthesis
+	// Size of the synthesis reference frame relative to the mean training face:
+	// 1 samples the face at the resolution it was captured at.
+	double appearanceScale = 1.0;
+	// The fitter's pyramid: level l works on the image downsampled by 2^l.
+	int fitLevels = 2;
+	AppearanceModelOptions fitAppearance; // grey models of the fitter
+	std::string pointScheme = "ibug68";   // informational: the landmark markup
+};
+
+// One level of the fitter's pyramid: a reference frame at that level's scale and
+// the grey appearance model on it.
+struct FitLevel {
+	double scale = 1; // reference pixels per model unit (mean face scale / 2^level)
+	PiecewiseAffineWarp warp;
+	AppearanceModel grey;
+	// RMS residual (grey levels) the model leaves on a face it was not trained on,
+	// at that face's true shape: measured by leave-one-out over the training frames.
+	// The tracker judges its fits against it.
+	double residualScale = 0;
+};
+
+// Where a face detector's box puts the face: pose scale = scale * box width, and the
+// centroid at the box centre plus (dx, dy) * box width. Learned on the training frames.
+struct BoxPrior {
+	double scale = 0;
+	double dx = 0;
+	double dy = 0;
+	double rotation = 0; // mean in-plane angle of the training shapes
+	int samples = 0;     // training frames it was learned from
+};
+
+// A face in face-space (Section 4): pose, b_s and b_a.
+struct FaceEncoding {
+	Similarity pose;
+	Eigen::VectorXd bs;
+	Eigen::VectorXd ba;
+};
+
+class FaceModel
+{
+public:
+	FaceModel() = default;
+
+	// Trains from colour images and their landmarks (image pixels).
+	static Result<FaceModel> train(const std::vector<cv::Mat> &images,
+	                               const std::vector<ShapeVector> &shapes,
+	                               const FaceModelOptions &options = {});
+
+	static Result<FaceModel> load(const fs::path &path);
+	Status save(const fs::path &path) const;
+
+	const ShapeModel &shape() const { return shape_; }
+	const PiecewiseAffineWarp &warp() const { return warp_; }
+	const AppearanceModel &appearance() const { return appearance_; }
+	const std::vector<FitLevel> &fitLevels() const { return levels_; }
+	const std::string &pointScheme() const { return pointScheme_; }
+	// Mean pose scale of the training shapes: pixels per model unit.
+	double meanScale() const { return meanScale_; }
+	// Mean pose of the training shapes (for initialisation without a detector).
+	const Similarity &meanPose() const { return meanPose_; }
+
+	const std::optional<BoxPrior> &boxPrior() const { return boxPrior_; }
+	void setBoxPrior(const BoxPrior &prior) { boxPrior_ = prior; }
+
+	// A checksum of the model's contents: codebooks and trajectories name the model
+	// they were made with.
+	uint32_t fingerprint() const { return fingerprint_; }
+
+	// Section 4: landmarks -> pose and b_s; warp to the mean shape -> b_a.
+	// `scratch` is reused between calls.
+	FaceEncoding encode(const cv::Mat &bgr, const ShapeVector &landmarks,
+	                    std::vector<float> &scratch) const;
+	// (b_s, b_a) -> landmarks under `pose`, and the shape-normalised RGB image
+	// (reference frame, CV_8UC3).
+	ShapeVector landmarks(const FaceEncoding &e) const;
+	void shapeNormalisedImage(const Eigen::VectorXd &ba, cv::Mat &image,
+	                          std::vector<float> &scratch) const;
+
+private:
+	Status finish();
+	ArrayFileWriter writer(bool full) const;
+
+	ShapeModel shape_;
+	PiecewiseAffineWarp warp_;
+	AppearanceModel appearance_;
+	std::vector<FitLevel> levels_;
+	std::optional<BoxPrior> boxPrior_;
+	std::string pointScheme_;
+	double meanScale_ = 1;
+	Similarity meanPose_;
+	double appearanceScale_ = 1;
+	uint32_t fingerprint_ = 0;
+};
+
+} // namespace th

@@ -1,0 +1,112 @@
+#include "tracking/face_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "platform/log.h"
+
+namespace th {
+
+TH_LOG_DEFINE_CATEGORY(FaceTracker)
+
+FaceTracker::FaceTracker(const FaceModel &model, std::unique_ptr<FaceDetector> detector,
+                         const TrackerOptions &options)
+        : model_(model), fitter_(model), detector_(std::move(detector)), options_(options)
+{
+	options_.track.coarsestLevel = std::min(options_.track.coarsestLevel, 0);
+	if (options.init.maxIterations == FitOptions{}.maxIterations)
+		options_.init.maxIterations = 40;
+	const FitLevel &finest = model_.fitLevels().front();
+	const Eigen::VectorXf &a0 = finest.grey.mean();
+	modelContrast_ = std::sqrt(static_cast<double>((a0.array() - a0.mean()).square().mean()));
+	warped_.resize(static_cast<size_t>(finest.warp.numPixels()));
+}
+
+double FaceTracker::judge(const FitResult &fit)
+{
+	double c = confidence(fit.shape, fit.residual);
+	if (c <= 0)
+		return c;
+	// The projected-out residual ignores gain and bias, so a blank or washed-out
+	// frame (a covered lens, a dropped frame) fits "perfectly" wherever the shape
+	// is. A face must show at least part of the model's contrast: full confidence
+	// from half of it, none below 15%.
+	const FitLevel &finest = model_.fitLevels().front();
+	finest.warp.warpToReference(fitter_.levelImage(0), fit.shape, warped_.data());
+	const Eigen::Map<const Eigen::VectorXf> w(warped_.data(),
+	                                          static_cast<Eigen::Index>(warped_.size()));
+	const double contrast =
+	        std::sqrt(static_cast<double>((w.array() - w.mean()).square().mean()));
+	const double ratio = contrast / std::max(1e-6, modelContrast_);
+	return c * std::clamp((ratio - 0.15) / (0.5 - 0.15), 0.0, 1.0);
+}
+
+double FaceTracker::confidence(const ShapeVector &shape, double residual) const
+{
+	// The residual relative to what the model leaves on frames it was not trained on
+	// (measured by leave-one-out at training): ~1 for a good fit.
+	const double ref = std::max(1e-3, model_.fitLevels().front().residualScale);
+	const double excess = std::max(0.0, residual / ref - 1.0);
+	double c = std::exp(-0.5 * excess * excess);
+
+	// A fit that collapsed, exploded or turned over is lost whatever its residual.
+	Eigen::VectorXd bs;
+	Similarity pose;
+	model_.shape().project(shape, bs, pose);
+	const double scale = pose.scale() / model_.meanScale();
+	double turn = pose.angle() - model_.meanPose().angle();
+	turn = std::remainder(turn, 2 * std::numbers::pi);
+	if (!(scale > 0.5 && scale < 2.0) || std::abs(turn) > 0.6 || !shape.allFinite())
+		c = 0;
+	return c;
+}
+
+void FaceTracker::initialise(const cv::Mat &frame, FitResult &best, double &bestConfidence)
+{
+	result_.reinitialised = true;
+	result_.detected = false;
+	std::vector<ShapeVector> starts;
+	if (detector_ && model_.boxPrior()) {
+		for (const FaceBox &box : detector_->detect(frame)) {
+			starts.push_back(shapeFromBox(model_, *model_.boxPrior(), box));
+			if (starts.size() == 2)
+				break;
+		}
+		result_.detected = !starts.empty();
+	}
+	// Head-mounted: the face is where it was in training.
+	starts.push_back(model_.meanPose().apply(model_.shape().mean()));
+	for (const ShapeVector &s : starts) {
+		fitter_.fit(s, options_.init, candidate_);
+		const double c = judge(candidate_);
+		if (c > bestConfidence) {
+			bestConfidence = c;
+			best = candidate_;
+		}
+	}
+}
+
+const TrackResult &FaceTracker::track(const cv::Mat &frame)
+{
+	fitter_.setImage(frame);
+	double conf = -1;
+	result_.reinitialised = false;
+	result_.detected = false;
+	if (havePrevious_) {
+		fitter_.fit(result_.shape, options_.track, fit_);
+		conf = judge(fit_);
+	}
+	if (conf < options_.minConfidence) {
+		TH_LOG(FaceTracker, Debug) << "reinitialising (confidence " << conf << ")";
+		initialise(frame, fit_, conf);
+	}
+	result_.shape = fit_.shape;
+	result_.residual = fit_.residual;
+	result_.iterations = fit_.iterations;
+	result_.confidence = std::max(0.0, conf);
+	havePrevious_ = result_.confidence >= options_.minConfidence;
+	return result_;
+}
+
+} // namespace th

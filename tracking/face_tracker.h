@@ -1,0 +1,60 @@
+#pragma once
+
+// Frame-to-frame tracking (Section 4): each frame's fit starts from the previous
+// one; the first frame, and any frame whose fit is judged lost, starts again from
+// the face detector (or, for a head-mounted camera that finds no face, from where
+// the face sat in the training frames).
+
+#include <memory>
+
+#include "tracking/aam_fitter.h"
+#include "tracking/face_detector.h"
+
+namespace th {
+
+struct TrackerOptions {
+	FitOptions track;           // from the previous frame
+	FitOptions init;            // from a detection: the whole pyramid, more iterations
+	double minConfidence = 0.3; // below this the fit counts as lost
+};
+
+struct TrackResult {
+	ShapeVector shape;     // image pixels
+	double confidence = 0; // 0 (lost) to 1
+	double residual = 0;   // projected-out RMS residual, grey levels
+	int iterations = 0;
+	bool reinitialised = false; // the fit started from the detector or the prior
+	bool detected = false;      // the detector found a face for the reinitialisation
+};
+
+class FaceTracker
+{
+public:
+	// Borrows `model`; owns the detector (may be null: then the mean pose is used).
+	FaceTracker(const FaceModel &model, std::unique_ptr<FaceDetector> detector,
+	            const TrackerOptions &options = {});
+
+	const TrackResult &track(const cv::Mat &frame);
+	void reset() { havePrevious_ = false; }
+
+	// Residual and plausibility as one number in [0, 1]. (The tracker also demands
+	// that the image holds about the model's contrast at the fit: see judge().)
+	double confidence(const ShapeVector &shape, double residual) const;
+
+private:
+	void initialise(const cv::Mat &frame, FitResult &best, double &bestConfidence);
+	// confidence() times a contrast check on the current frame at the fit.
+	double judge(const FitResult &fit);
+
+	const FaceModel &model_;
+	AamFitter fitter_;
+	std::unique_ptr<FaceDetector> detector_;
+	TrackerOptions options_;
+	bool havePrevious_ = false;
+	TrackResult result_;
+	FitResult fit_, candidate_;
+	double modelContrast_ = 0;  // standard deviation of the finest level's mean appearance
+	std::vector<float> warped_; // the frame at the fit, in that level's reference frame
+};
+
+} // namespace th

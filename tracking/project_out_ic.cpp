@@ -1,0 +1,239 @@
+#include "tracking/project_out_ic.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+
+namespace th {
+
+namespace {
+
+Eigen::MatrixXd orthonormalColumns(const Eigen::MatrixXd &m)
+{
+	Eigen::HouseholderQR<Eigen::MatrixXd> qr(m);
+	return qr.householderQ() * Eigen::MatrixXd::Identity(m.rows(), m.cols());
+}
+
+} // namespace
+
+ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel &shape,
+                                                               const FitLevel &level)
+        : shapeModel_(shape), level_(level), numPoints_(shape.numPoints())
+{
+	const PiecewiseAffineWarp &warp = level.warp;
+	const ShapeVector &s0 = warp.reference();
+	const int n = numPoints_;
+	const int ts = shape.numParams();
+	const int np = 4 + ts;
+	const int npix = warp.numPixels();
+
+	// The warp's linear basis at the identity: the similarity of the reference
+	// mesh (scale/rotation about its centroid, two translations), then the shape
+	// modes, made orthonormal together.
+	const Eigen::Vector2d c = shapeCentroid(s0);
+	Eigen::MatrixXd raw(2 * n, np);
+	for (int v = 0; v < n; ++v) {
+		const double x = s0[2 * v] - c.x(), y = s0[2 * v + 1] - c.y();
+		raw(2 * v, 0) = x;
+		raw(2 * v + 1, 0) = y;
+		raw(2 * v, 1) = -y;
+		raw(2 * v + 1, 1) = x;
+		raw(2 * v, 2) = 1;
+		raw(2 * v + 1, 2) = 0;
+		raw(2 * v, 3) = 0;
+		raw(2 * v + 1, 3) = 1;
+	}
+	raw.rightCols(ts) = shape.components();
+	basis_ = orthonormalColumns(raw);
+
+	// Mean appearance and its gradient in the reference frame, using only
+	// neighbours inside the face region so that the border does not see the
+	// background.
+	a0_ = level.grey.mean();
+	cv::Mat a0img;
+	warp.toImage(a0_.data(), 1, a0img);
+	const cv::Mat &mask = warp.mask();
+	auto inside = [&](int x, int y) {
+		return x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uint8_t>(y, x);
+	};
+	auto grad = [&](int x, int y, int dx, int dy) {
+		const bool f = inside(x + dx, y + dy), b = inside(x - dx, y - dy);
+		const float here = a0img.at<float>(y, x);
+		if (f && b)
+			return 0.5f *
+			       (a0img.at<float>(y + dy, x + dx) - a0img.at<float>(y - dy, x - dx));
+		if (f)
+			return a0img.at<float>(y + dy, x + dx) - here;
+		if (b)
+			return here - a0img.at<float>(y - dy, x - dx);
+		return 0.0f;
+	};
+
+	// Steepest-descent images: ∇A0 · ∂W/∂p, where ∂W/∂p at a pixel is the
+	// barycentric blend of its triangle's vertex columns of the basis.
+	const auto &tris = warp.triangulation().triangles();
+	Eigen::MatrixXf sd(npix, np);
+	for (int i = 0; i < npix; ++i) {
+		const int x = warp.pixelX()[static_cast<size_t>(i)];
+		const int y = warp.pixelY()[static_cast<size_t>(i)];
+		const auto &t =
+		        tris[static_cast<size_t>(warp.pixelTriangle()[static_cast<size_t>(i)])];
+		double l[3];
+		{
+			const double ax = s0[2 * t[0]], ay = s0[2 * t[0] + 1];
+			const double bx = s0[2 * t[1]], by = s0[2 * t[1] + 1];
+			const double cx = s0[2 * t[2]], cy = s0[2 * t[2] + 1];
+			const double det = (by - cy) * (ax - cx) + (cx - bx) * (ay - cy);
+			l[0] = ((by - cy) * (x - cx) + (cx - bx) * (y - cy)) / det;
+			l[1] = ((cy - ay) * (x - cx) + (ax - cx) * (y - cy)) / det;
+			l[2] = 1 - l[0] - l[1];
+		}
+		const double gx = grad(x, y, 1, 0), gy = grad(x, y, 0, 1);
+		for (int k = 0; k < np; ++k) {
+			double jx = 0, jy = 0;
+			for (int j = 0; j < 3; ++j) {
+				jx += l[j] * basis_(2 * t[static_cast<size_t>(j)], k);
+				jy += l[j] * basis_(2 * t[static_cast<size_t>(j)] + 1, k);
+			}
+			sd(i, k) = static_cast<float>(gx * jx + gy * jy);
+		}
+	}
+
+	// Project out the appearance subspace, and gain and bias, so that neither
+	// appearance variation nor lighting changes pull the shape.
+	const int ta = level.grey.numParams();
+	Eigen::MatrixXd app(npix, ta + 2);
+	app.leftCols(ta) = level.grey.components().cast<double>();
+	app.col(ta) = a0_.cast<double>().normalized();
+	app.col(ta + 1) = Eigen::VectorXd::Ones(npix).normalized();
+	apo_ = orthonormalColumns(app).cast<float>();
+	const Eigen::MatrixXf sdpo = sd - apo_ * (apo_.transpose() * sd);
+	const Eigen::MatrixXd h = (sdpo.transpose() * sdpo).cast<double>();
+	update_ = (h.ldlt().solve(sdpo.transpose().cast<double>())).cast<float>();
+
+	// For composition: each triangle's map from reference coordinates to
+	// barycentric weights, and the triangles around each vertex.
+	vertexTriangles_.assign(static_cast<size_t>(n), {});
+	for (size_t ti = 0; ti < tris.size(); ++ti) {
+		const auto &t = tris[ti];
+		const double ax = s0[2 * t[0]], ay = s0[2 * t[0] + 1];
+		const double bx = s0[2 * t[1]], by = s0[2 * t[1] + 1];
+		const double cx = s0[2 * t[2]], cy = s0[2 * t[2] + 1];
+		const double det = (by - cy) * (ax - cx) + (cx - bx) * (ay - cy);
+		// l0 = m0 x + m1 y + m2; l1 = m3 x + m4 y + m5; l2 = 1 - l0 - l1
+		refInverse_.push_back({ (by - cy) / det, (cx - bx) / det,
+		                        (-(by - cy) * cx - (cx - bx) * cy) / det, (cy - ay) / det,
+		                        (ax - cx) / det,
+		                        (-(cy - ay) * cx - (ax - cx) * cy) / det });
+		for (int v : t)
+			vertexTriangles_[static_cast<size_t>(v)].push_back(static_cast<int>(ti));
+	}
+
+	warped_.resize(npix);
+	error_.resize(npix);
+	coeff_.resize(apo_.cols());
+	dp_.resize(np);
+	dpf_.resize(np);
+	delta_.resize(2 * n);
+	local_.resize(2 * n);
+	bs_.resize(ts);
+	next_.resize(2 * n);
+	instance_.resize(2 * n);
+}
+
+void ProjectOutInverseCompositional::compose(const ShapeVector &current, const Eigen::VectorXd &dp,
+                                             ShapeVector &out)
+{
+	const ShapeVector &s0 = level_.warp.reference();
+	const auto &tris = level_.warp.triangulation().triangles();
+	delta_.noalias() = basis_ * dp;
+	for (int v = 0; v < numPoints_; ++v) {
+		const double qx = s0[2 * v] - delta_[2 * v], qy = s0[2 * v + 1] - delta_[2 * v + 1];
+		double sx = 0, sy = 0;
+		const auto &around = vertexTriangles_[static_cast<size_t>(v)];
+		for (int ti : around) {
+			const auto &m = refInverse_[static_cast<size_t>(ti)];
+			const auto &t = tris[static_cast<size_t>(ti)];
+			const double l0 = m[0] * qx + m[1] * qy + m[2];
+			const double l1 = m[3] * qx + m[4] * qy + m[5];
+			const double l2 = 1 - l0 - l1;
+			sx += l0 * current[2 * t[0]] + l1 * current[2 * t[1]] +
+			      l2 * current[2 * t[2]];
+			sy += l0 * current[2 * t[0] + 1] + l1 * current[2 * t[1] + 1] +
+			      l2 * current[2 * t[2] + 1];
+		}
+		const double k = around.empty() ? 0 : 1.0 / static_cast<double>(around.size());
+		out[2 * v] = around.empty() ? current[2 * v] : sx * k;
+		out[2 * v + 1] = around.empty() ? current[2 * v + 1] : sy * k;
+	}
+}
+
+void ProjectOutInverseCompositional::constrain(ShapeVector &shape)
+{
+	const ShapeVector &mean = shapeModel_.mean();
+	const Eigen::MatrixXd &p = shapeModel_.components();
+	const Eigen::VectorXd &var = shapeModel_.variances();
+	bs_.setZero();
+	Similarity pose;
+	for (int round = 0; round < 2; ++round) {
+		instance_.noalias() = p * bs_;
+		instance_ += mean;
+		pose = alignSimilarity(instance_, shape);
+		pose.inverse().apply(shape.data(), local_.data(), numPoints_);
+		local_ -= mean;
+		bs_.noalias() = p.transpose() * local_;
+	}
+	for (Eigen::Index k = 0; k < bs_.size(); ++k) {
+		const double limit = 3 * std::sqrt(var[k]);
+		bs_[k] = std::clamp(bs_[k], -limit, limit);
+	}
+	instance_.noalias() = p * bs_;
+	instance_ += mean;
+	pose.apply(instance_.data(), shape.data(), numPoints_);
+}
+
+double ProjectOutInverseCompositional::projectedResidual()
+{
+	// |e_po|^2 = |e|^2 - |A^T e|^2 since the projected-out basis is orthonormal.
+	coeff_.noalias() = apo_.transpose() * error_;
+	const double e2 = static_cast<double>(error_.squaredNorm());
+	const double c2 = static_cast<double>(coeff_.squaredNorm());
+	return std::sqrt(std::max(0.0, e2 - c2) / static_cast<double>(error_.size()));
+}
+
+double ProjectOutInverseCompositional::residual(const cv::Mat &grey, const ShapeVector &shape)
+{
+	level_.warp.warpToReference(grey, shape, warped_.data());
+	error_ = warped_ - a0_;
+	return projectedResidual();
+}
+
+LevelFit ProjectOutInverseCompositional::fit(const cv::Mat &grey, ShapeVector &shape,
+                                             int maxIterations, double tolerance)
+{
+	LevelFit result;
+	for (int it = 0; it < maxIterations; ++it) {
+		level_.warp.warpToReference(grey, shape, warped_.data());
+		error_ = warped_ - a0_;
+		dpf_.noalias() = update_ * error_;
+		dp_ = dpf_.cast<double>();
+		compose(shape, dp_, next_);
+		constrain(next_);
+		double moved = 0;
+		for (int v = 0; v < numPoints_; ++v)
+			moved = std::max(moved, std::hypot(next_[2 * v] - shape[2 * v],
+			                                   next_[2 * v + 1] - shape[2 * v + 1]));
+		shape = next_;
+		result.iterations = it + 1;
+		if (moved < tolerance) {
+			result.converged = true;
+			break;
+		}
+	}
+	result.residual = residual(grey, shape);
+	return result;
+}
+
+} // namespace th

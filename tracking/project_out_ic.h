@@ -1,0 +1,61 @@
+#pragma once
+
+// Project-out inverse compositional AAM fitting (Matthews and Baker, "Active
+// Appearance Models Revisited", IJCV 2004; the paper's reference [2] is its
+// precursor). The error image is measured in the reference frame against the mean
+// appearance with the appearance subspace projected out, so the steepest-descent
+// images and the Gauss-Newton Hessian depend only on the model: they are computed
+// once, when the fitter is built, and an iteration costs one warp of the image
+// plus one (parameters x pixels) matrix-vector product.
+
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "tracking/face_model.h"
+#include "tracking/fitting_algorithm.h"
+
+namespace th {
+
+class ProjectOutInverseCompositional : public FittingAlgorithm
+{
+public:
+	// Borrows `shape` and `level`, which must outlive the algorithm.
+	ProjectOutInverseCompositional(const ShapeModel &shape, const FitLevel &level);
+
+	const char *name() const override { return "project-out inverse compositional"; }
+	LevelFit fit(const cv::Mat &grey, ShapeVector &shape, int maxIterations,
+	             double tolerance) override;
+	double residual(const cv::Mat &grey, const ShapeVector &shape) override;
+
+	int numParams() const { return static_cast<int>(basis_.cols()); }
+
+private:
+	// W(x; p) <- W(x; p) ∘ W(x; Δp)^-1, by moving the reference mesh by -Δp and
+	// mapping it through the current piecewise affine warp, averaged over the
+	// triangles around each vertex (Matthews and Baker, Section 4.1.2).
+	void compose(const ShapeVector &current, const Eigen::VectorXd &dp, ShapeVector &out);
+	// Bring a shape back into the span of the shape model (pose + b_s within ±3 sd).
+	void constrain(ShapeVector &shape);
+	double projectedResidual();
+
+	const ShapeModel &shapeModel_;
+	const FitLevel &level_;
+	int numPoints_ = 0;
+
+	Eigen::MatrixXd basis_;  // 2N x (4 + t_s): similarity then shape, orthonormal
+	Eigen::VectorXf a0_;     // mean grey appearance
+	Eigen::MatrixXf apo_;    // pixels x m: appearance subspace + gain + bias, orthonormal
+	Eigen::MatrixXf update_; // (4 + t_s) x pixels: H^-1 SD_po^T
+
+	std::vector<std::array<double, 6>> refInverse_; // per triangle: reference -> barycentric
+	std::vector<std::vector<int>> vertexTriangles_;
+
+	// Per-iteration buffers (nothing is allocated while fitting).
+	Eigen::VectorXf warped_, error_, coeff_, dpf_;
+	Eigen::VectorXd dp_, delta_, local_, bs_;
+	ShapeVector next_, instance_;
+};
+
+} // namespace th

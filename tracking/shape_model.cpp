@@ -1,0 +1,136 @@
+#include "tracking/shape_model.h"
+
+#include <cmath>
+
+#include "platform/log.h"
+#include "tracking/pca.h"
+
+namespace th {
+
+TH_LOG_DEFINE_CATEGORY(ShapeModel)
+
+namespace {
+
+// Centre on the origin and scale to unit RMS radius.
+ShapeVector normalise(const ShapeVector &s)
+{
+	const Eigen::Vector2d c = shapeCentroid(s);
+	const double r = shapeRmsRadius(s);
+	ShapeVector out(s.size());
+	for (Eigen::Index i = 0; i < s.size() / 2; ++i) {
+		out[2 * i] = (s[2 * i] - c.x()) / r;
+		out[2 * i + 1] = (s[2 * i + 1] - c.y()) / r;
+	}
+	return out;
+}
+
+} // namespace
+
+Result<ShapeModel> ShapeModel::train(const std::vector<ShapeVector> &shapes,
+                                     const ShapeModelOptions &options)
+{
+	if (shapes.size() < 3)
+		return Error{ ErrorCode::InvalidArgument,
+			      "a shape model needs at least 3 training shapes, got " +
+			              std::to_string(shapes.size()) };
+	const Eigen::Index dims = shapes.front().size();
+	if (dims < 6 || dims % 2 != 0)
+		return Error{ ErrorCode::InvalidArgument, "a shape needs at least 3 points" };
+	for (size_t i = 0; i < shapes.size(); ++i) {
+		if (shapes[i].size() != dims)
+			return Error{ ErrorCode::InvalidArgument,
+				      "training shape " + std::to_string(i) + " has " +
+				              std::to_string(shapes[i].size() / 2) +
+				              " points, shape 0 has " + std::to_string(dims / 2) };
+		if (!shapes[i].allFinite() || shapeRmsRadius(shapes[i]) <= 0)
+			return Error{ ErrorCode::InvalidArgument,
+				      "training shape " + std::to_string(i) + " is degenerate" };
+	}
+
+	// Generalised Procrustes analysis: align every shape to the current mean,
+	// re-estimate the mean, keep it centred, unit-sized and in the orientation of
+	// the first shape, until the mean stops moving.
+	ShapeVector mean = normalise(shapes.front());
+	std::vector<ShapeVector> aligned(shapes.size());
+	for (int iter = 0; iter < 100; ++iter) {
+		ShapeVector sum = ShapeVector::Zero(dims);
+		for (size_t i = 0; i < shapes.size(); ++i) {
+			aligned[i] = alignSimilarity(shapes[i], mean).apply(shapes[i]);
+			sum += aligned[i];
+		}
+		ShapeVector next = normalise(sum / static_cast<double>(shapes.size()));
+		next = alignSimilarity(next, mean).apply(next);
+		next = normalise(next);
+		const double change = (next - mean).norm();
+		mean = next;
+		if (change < 1e-10)
+			break;
+	}
+	// Final alignment to the converged mean.
+	Eigen::MatrixXd samples(dims, static_cast<Eigen::Index>(shapes.size()));
+	for (size_t i = 0; i < shapes.size(); ++i)
+		samples.col(static_cast<Eigen::Index>(i)) =
+		        alignSimilarity(shapes[i], mean).apply(shapes[i]);
+
+	PcaOptions po;
+	po.varianceShare = options.varianceShare;
+	po.maxComponents = options.maxComponents;
+	Result<PcaBasis> pca = computePca(samples, po);
+	if (!pca)
+		return pca.error().withContext("shape model");
+
+	ShapeModel m;
+	m.mean_ = mean;
+	m.components_ = pca->components;
+	m.variances_ = pca->variances;
+	TH_LOG(ShapeModel, Info) << "trained on " << shapes.size() << " shapes of " << dims / 2
+	                         << " points: " << m.numParams() << " modes for "
+	                         << 100 * pca->variances.sum() / pca->totalVariance
+	                         << "% of the variance";
+	return m;
+}
+
+Result<ShapeModel> ShapeModel::fromParts(ShapeVector mean, Eigen::MatrixXd components,
+                                         Eigen::VectorXd variances)
+{
+	if (mean.size() < 6 || mean.size() % 2 != 0 || components.rows() != mean.size() ||
+	    components.cols() != variances.size() || components.cols() < 1)
+		return Error{ ErrorCode::Corrupt, "shape model parts have inconsistent sizes" };
+	if (!mean.allFinite() || !components.allFinite() || !variances.allFinite())
+		return Error{ ErrorCode::Corrupt, "shape model holds non-finite numbers" };
+	ShapeModel m;
+	m.mean_ = std::move(mean);
+	m.components_ = std::move(components);
+	m.variances_ = std::move(variances);
+	return m;
+}
+
+ShapeVector ShapeModel::instance(const Eigen::VectorXd &bs) const
+{
+	return mean_ + components_ * bs;
+}
+
+ShapeVector ShapeModel::instance(const Eigen::VectorXd &bs, const Similarity &pose) const
+{
+	return pose.apply(instance(bs));
+}
+
+void ShapeModel::project(const ShapeVector &shape, Eigen::VectorXd &bs, Similarity &pose) const
+{
+	// Alternate pose and shape: align the current model instance to the target,
+	// then read b_s from the target brought back to the model frame. Two rounds
+	// reach the fixed point to well below a hundredth of a pixel in practice.
+	bs = Eigen::VectorXd::Zero(numParams());
+	for (int round = 0; round < 3; ++round) {
+		pose = alignSimilarity(instance(bs), shape);
+		const ShapeVector local = pose.inverse().apply(shape);
+		bs = components_.transpose() * (local - mean_);
+	}
+}
+
+double ShapeModel::mahalanobis2(const Eigen::VectorXd &bs) const
+{
+	return (bs.array().square() / variances_.array().max(1e-12)).sum();
+}
+
+} // namespace th

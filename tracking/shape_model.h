@@ -1,0 +1,61 @@
+#pragma once
+
+// The point distribution model of Section 3: x ≈ x̄ + P_s b_s, trained by
+// generalised Procrustes alignment and PCA of hand-placed landmarks (Cootes et
+// al.), with the similarity transform (scale, rotation, translation) as separate
+// pose parameters: an image shape is pose(x̄ + P_s b_s).
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "platform/error.h"
+#include "tracking/similarity.h"
+
+namespace th {
+
+struct ShapeModelOptions {
+	double varianceShare = 0.95; // the paper's "typically 95%"
+	int maxComponents = 0;       // 0: as many as the share needs
+};
+
+class ShapeModel
+{
+public:
+	ShapeModel() = default;
+
+	// `shapes` are image shapes (2N each, the same N, at least 3 of them).
+	static Result<ShapeModel> train(const std::vector<ShapeVector> &shapes,
+	                                const ShapeModelOptions &options = {});
+	// From stored parts (model files); validates dimensions.
+	static Result<ShapeModel> fromParts(ShapeVector mean, Eigen::MatrixXd components,
+	                                    Eigen::VectorXd variances);
+
+	int numPoints() const { return static_cast<int>(mean_.size() / 2); }
+	int numParams() const { return static_cast<int>(components_.cols()); }
+
+	// The mean shape in the model frame: centred on the origin, RMS radius 1.
+	const ShapeVector &mean() const { return mean_; }
+	// P_s: 2N x t_s, orthonormal columns.
+	const Eigen::MatrixXd &components() const { return components_; }
+	// Variance of each b_s component over the training shapes.
+	const Eigen::VectorXd &variances() const { return variances_; }
+
+	// x̄ + P_s b_s, in the model frame.
+	ShapeVector instance(const Eigen::VectorXd &bs) const;
+	// pose(x̄ + P_s b_s), in image pixels.
+	ShapeVector instance(const Eigen::VectorXd &bs, const Similarity &pose) const;
+
+	// The pose and b_s that best reproduce an image shape.
+	void project(const ShapeVector &shape, Eigen::VectorXd &bs, Similarity &pose) const;
+
+	// Mahalanobis distance of b_s, squared: how plausible a shape is.
+	double mahalanobis2(const Eigen::VectorXd &bs) const;
+
+private:
+	ShapeVector mean_;
+	Eigen::MatrixXd components_;
+	Eigen::VectorXd variances_;
+};
+
+} // namespace th
