@@ -1,0 +1,17 @@
+add_executable(talkinghead
+	main.cpp
+	cli.cpp
+	cmd_corpus.cpp
+	cmd_eval.cpp
+	cmd_label.cpp
+	cmd_track.cpp
+	cmd_train.cpp
+	tracking_pipeline.cpp
+	training.cpp
+	cmd_fixture.cpp
+	contact_sheet.cpp)
+target_link_libraries(talkinghead PRIVATE th::fixtures th::render th::synth th::tracking th::capture
+		      th::platform CLI11::CLI11 ${OpenCV_LIBS})
+target_include_directories(talkinghead PRIVATE ${PROJECT_SOURCE_DIR})
+th_warnings(talkinghead)
+install(TARGETS talkinghead)

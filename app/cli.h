@@ -1,0 +1,38 @@
+#pragma once
+
+// Shared pieces of the command line: how library errors become messages and
+// exit codes, and how commands register themselves.
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "platform/error.h"
+#include "tracking/face_model.h"
+
+namespace th::cli {
+
+// Exit codes of every command.
+enum ExitCode : int {
+	kExitOk = 0,
+	kExitFailure = 1, // the operation failed, or a check found faults
+	kExitUsage = 2,   // the command line itself was wrong
+};
+
+// Print "talkinghead: <message>" to stderr and return the exit code for it.
+int fail(const Error &error);
+int fail(const std::string &message, int code = kExitFailure);
+
+// Each command file adds its subcommand(s) to the application; the callback
+// stores the command's exit code in `exitCode`.
+// The face-model options shared by train and eval.
+void addModelOptions(CLI::App &cmd, FaceModelOptions &options);
+
+void addFixtureCommand(CLI::App &app, int &exitCode);
+void addCorpusCommand(CLI::App &app, int &exitCode);
+void addLabelCommand(CLI::App &app, int &exitCode);
+void addTrainCommand(CLI::App &app, int &exitCode);
+void addTrackCommand(CLI::App &app, int &exitCode);
+void addEvalCommand(CLI::App &app, int &exitCode);
+
+} // namespace th::cli

@@ -1,0 +1,321 @@
+// talkinghead eval track: the tracker's accuracy against ground truth.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli.h"
+#include "app/tracking_pipeline.h"
+#include "app/training.h"
+#include "capture/corpus.h"
+#include "capture/source_factory.h"
+#include "platform/landmarks_csv.h"
+#include "platform/pts.h"
+#include "tracking/frame_selection.h"
+
+namespace th::cli {
+
+namespace {
+
+struct EvalTrackArgs {
+	std::string video, truth, corpus, json, modelOut;
+	double truthScale = 1;
+	std::vector<int> iod{ 36, 45 };
+	int trainCount = 30;
+	int holdout = 2;
+	FaceModelOptions options;
+};
+
+struct ErrorStats {
+	std::vector<double> errors;
+	double mean() const
+	{
+		double s = 0;
+		for (double e : errors)
+			s += e;
+		return errors.empty() ? 0 : s / static_cast<double>(errors.size());
+	}
+	double quantile(double q) const
+	{
+		if (errors.empty())
+			return 0;
+		std::vector<double> v = errors;
+		const size_t k = std::min(v.size() - 1,
+		                          static_cast<size_t>(q * static_cast<double>(v.size())));
+		std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+		return v[k];
+	}
+	double max() const
+	{
+		return errors.empty() ? 0 : *std::max_element(errors.begin(), errors.end());
+	}
+	double shareAbove(double t) const
+	{
+		size_t n = 0;
+		for (double e : errors)
+			n += e > t;
+		return errors.empty() ? 0
+		                      : static_cast<double>(n) / static_cast<double>(errors.size());
+	}
+};
+
+double meanPointError(const double *a, const double *b, int n)
+{
+	double s = 0;
+	for (int i = 0; i < n; ++i)
+		s += std::hypot(a[2 * i] - b[2 * i], a[2 * i + 1] - b[2 * i + 1]);
+	return s / n;
+}
+
+// The trailing digits of a file stem: franck_00012 -> 12.
+int64_t trailingNumber(const std::string &stem)
+{
+	size_t i = stem.size();
+	while (i > 0 && std::isdigit(static_cast<unsigned char>(stem[i - 1])))
+		--i;
+	return i == stem.size() ? -1 : std::stoll(stem.substr(i));
+}
+
+Status writeJson(const std::string &path, const nlohmann::json &j)
+{
+	if (path.empty()) {
+		std::printf("%s\n", j.dump(2).c_str());
+		return {};
+	}
+	return writeFileAtomic(path, j.dump(2) + "\n");
+}
+
+// An annotated video: pick the training frames among the annotated ones as
+// `label` would (covering the appearance range), train, track the whole video
+// from frame 0 and score the annotated frames that were not trained on.
+int runVideo(const EvalTrackArgs &args)
+{
+	std::map<int64_t, ShapeVector> truth;
+	std::error_code ec;
+	for (const fs::directory_entry &e : fs::directory_iterator(args.truth, ec)) {
+		if (e.path().extension() != ".pts")
+			continue;
+		const int64_t index = trailingNumber(e.path().stem().string());
+		if (index < 0)
+			continue;
+		Result<std::vector<double>> xy = readPts(e.path());
+		if (!xy)
+			return fail(xy.error());
+		truth[index] = Eigen::Map<Eigen::VectorXd>(xy->data(),
+		                                           static_cast<Eigen::Index>(xy->size())) *
+		               args.truthScale;
+	}
+	if (ec || truth.empty())
+		return fail(args.truth + ": no .pts files with a frame number in their name");
+	const int points = static_cast<int>(truth.begin()->second.size() / 2);
+	for (int p : args.iod)
+		if (p < 0 || p >= points)
+			return fail("--iod names point " + std::to_string(p) + " of " +
+			                    std::to_string(points),
+			            kExitUsage);
+
+	// Annotated frames with their appearance descriptors.
+	Result<std::unique_ptr<FrameSource>> src = openFrameSource(args.video);
+	if (!src)
+		return fail(src.error());
+	std::vector<int64_t> annotated;
+	std::vector<Eigen::VectorXf> desc;
+	std::map<int64_t, cv::Mat> images;
+	Frame frame;
+	for (;;) {
+		Result<bool> got = (*src)->read(frame);
+		if (!got)
+			return fail(got.error());
+		if (!*got || frame.index > truth.rbegin()->first)
+			break;
+		if (!truth.count(frame.index))
+			continue;
+		annotated.push_back(frame.index);
+		desc.push_back(frameDescriptor(frame.image));
+		images[frame.index] = frame.image.clone();
+	}
+	Eigen::MatrixXf features(static_cast<Eigen::Index>(desc.size()), desc.front().size());
+	for (size_t i = 0; i < desc.size(); ++i)
+		features.row(static_cast<Eigen::Index>(i)) = desc[i].transpose();
+	std::set<int64_t> training;
+	TrainingSet set;
+	for (int i : selectCoveringFrames(features, args.trainCount)) {
+		const int64_t f = annotated[static_cast<size_t>(i)];
+		training.insert(f);
+		set.images.push_back(images[f]);
+		set.shapes.push_back(truth[f]);
+		set.names.push_back(std::to_string(f));
+	}
+	images.clear();
+
+	Result<FaceModel> model = trainFaceModel(set, args.options, true);
+	if (!model)
+		return fail(model.error());
+	if (!args.modelOut.empty()) {
+		Status s = model->save(args.modelOut);
+		if (!s)
+			return fail(s.error());
+	}
+	LandmarkTable marks;
+	Result<TrackStats> stats = trackSource(*model, args.video, marks, nullptr);
+	if (!stats)
+		return fail(stats.error());
+
+	ErrorStats err;
+	for (size_t r = 0; r < marks.rows(); ++r) {
+		auto it = truth.find(marks.frame[r]);
+		if (it == truth.end() || training.count(marks.frame[r]))
+			continue;
+		const ShapeVector &g = it->second;
+		const double iod = std::hypot(g[2 * args.iod[0]] - g[2 * args.iod[1]],
+		                              g[2 * args.iod[0] + 1] - g[2 * args.iod[1] + 1]);
+		err.errors.push_back(meanPointError(marks.row(r), g.data(), points) / iod);
+	}
+	nlohmann::json j;
+	j["video"] = args.video;
+	j["frames_tracked"] = stats->frames;
+	j["frames_evaluated"] = err.errors.size();
+	j["training_frames"] = std::vector<int64_t>(training.begin(), training.end());
+	j["mean_error_iod"] = err.mean();
+	j["median_error_iod"] = err.quantile(0.5);
+	j["p95_error_iod"] = err.quantile(0.95);
+	j["max_error_iod"] = err.max();
+	j["share_above_0.05"] = err.shareAbove(0.05);
+	j["reinitialised"] = stats->reinitialised;
+	j["detected"] = stats->detected;
+	j["low_confidence"] = stats->lowConfidence;
+	j["ms_per_frame"] = 1000 * stats->seconds / static_cast<double>(stats->frames);
+	Status s = writeJson(args.json, j);
+	if (!s)
+		return fail(s.error());
+	std::fprintf(stderr, "eval track: mean error %.4f IOD over %zu frames, %.2f%% above 0.05\n",
+	             err.mean(), err.errors.size(), 100 * err.shareAbove(0.05));
+	return kExitOk;
+}
+
+// A corpus with ground-truth landmarks: train on frames of all but the last
+// `holdout` takes, track the held-out takes, report pixel errors.
+int runCorpus(const EvalTrackArgs &args)
+{
+	Result<Corpus> corpus = Corpus::open(args.corpus);
+	if (!corpus)
+		return fail(corpus.error());
+	std::vector<std::string> takes = corpus->info().takes;
+	if (args.holdout < 1 || static_cast<size_t>(args.holdout) >= takes.size())
+		return fail("--holdout must leave at least one take for training", kExitUsage);
+	const std::vector<std::string> held(takes.end() - args.holdout, takes.end());
+	takes.resize(takes.size() - static_cast<size_t>(args.holdout));
+
+	Result<std::vector<TakeFrame>> frames =
+	        pickCorpusFrames(args.corpus, takes, args.trainCount);
+	if (!frames)
+		return fail(frames.error());
+	Result<TrainingSet> set = loadCorpusFrames(args.corpus, *frames);
+	if (!set)
+		return fail(set.error());
+	Result<FaceModel> model = trainFaceModel(*set, args.options, true);
+	if (!model)
+		return fail(model.error());
+	if (!args.modelOut.empty()) {
+		Status s = model->save(args.modelOut);
+		if (!s)
+			return fail(s.error());
+	}
+	ErrorStats err;
+	TrackStats total;
+	nlohmann::json perTake = nlohmann::json::object();
+	for (const std::string &id : held) {
+		Result<LandmarkTable> truth =
+		        readLandmarksCsv(corpus->takeDir(id) / "landmarks.csv");
+		if (!truth)
+			return fail(truth.error());
+		LandmarkTable marks;
+		Result<TrackStats> s =
+		        trackSource(*model, "take:" + args.corpus + "/" + id, marks, nullptr);
+		if (!s)
+			return fail(s.error());
+		total.add(*s);
+		if (marks.rows() != truth->rows() || marks.numPoints != truth->numPoints)
+			return fail(id + ": tracked and true landmarks do not line up");
+		ErrorStats take;
+		for (size_t r = 0; r < marks.rows(); ++r)
+			take.errors.push_back(
+			        meanPointError(marks.row(r), truth->row(r), marks.numPoints));
+		perTake[id] = { { "mean_px", take.mean() }, { "max_px", take.max() } };
+		err.errors.insert(err.errors.end(), take.errors.begin(), take.errors.end());
+	}
+	nlohmann::json j;
+	j["corpus"] = args.corpus;
+	j["training_frames"] = set->names;
+	j["held_out"] = perTake;
+	j["frames_evaluated"] = err.errors.size();
+	j["mean_error_px"] = err.mean();
+	j["max_frame_error_px"] = err.max();
+	j["share_above_2px"] = err.shareAbove(2.0);
+	j["reinitialised"] = total.reinitialised;
+	j["ms_per_frame"] =
+	        1000 * total.seconds / static_cast<double>(std::max<int64_t>(1, total.frames));
+	Status s = writeJson(args.json, j);
+	if (!s)
+		return fail(s.error());
+	std::fprintf(stderr,
+	             "eval track: mean error %.3f px over %zu frames, worst frame %.3f px\n",
+	             err.mean(), err.errors.size(), err.max());
+	return kExitOk;
+}
+
+} // namespace
+
+void addEvalCommand(CLI::App &app, int &exitCode)
+{
+	CLI::App *eval = app.add_subcommand("eval", "Measure the system against ground truth");
+	eval->require_subcommand(1);
+	auto args = std::make_shared<EvalTrackArgs>();
+	CLI::App *cmd = eval->add_subcommand(
+	        "track",
+	        "Train on at most --train-count ground-truth frames and score the tracker on the "
+	        "rest.\n"
+	        "With --video and --truth (a folder of .pts files whose names end in the frame\n"
+	        "number): training frames are picked among the annotated ones as `label` picks "
+	        "them,\n"
+	        "the whole video is tracked from frame 0 with automatic initialisation, and the "
+	        "error\n"
+	        "is the mean point-to-point distance over the inter-ocular distance (--iod) on "
+	        "the\n"
+	        "annotated frames not trained on. With --corpus: trains on frames of all but the "
+	        "last\n"
+	        "--holdout takes and reports pixel errors on the held-out takes.");
+	cmd->add_option("--video", args->video, "Annotated video");
+	cmd->add_option("--truth", args->truth, "Folder of .pts ground truth for --video");
+	cmd->add_option("--truth-scale", args->truthScale, "Multiply .pts coordinates")
+	        ->capture_default_str();
+	cmd->add_option("--iod", args->iod,
+	                "The two points (0-based) whose distance normalises errors")
+	        ->expected(2)
+	        ->delimiter(',')
+	        ->capture_default_str();
+	cmd->add_option("--corpus", args->corpus, "Corpus with landmarks.csv ground truth");
+	cmd->add_option("--holdout", args->holdout, "Takes held out (the corpus's last)")
+	        ->capture_default_str();
+	cmd->add_option("--train-count", args->trainCount, "Training frames")
+	        ->capture_default_str()
+	        ->check(CLI::Range(3, 1000));
+	cmd->add_option("--json", args->json, "Write the figures here (default: stdout)");
+	cmd->add_option("--model-out", args->modelOut, "Also save the trained model");
+	addModelOptions(*cmd, args->options);
+	cmd->callback([args, &exitCode] {
+		if (!args->video.empty() && !args->truth.empty())
+			exitCode = runVideo(*args);
+		else if (!args->corpus.empty())
+			exitCode = runCorpus(*args);
+		else
+			exitCode = fail("eval track needs --video and --truth, or --corpus",
+			                kExitUsage);
+	});
+}
+
+} // namespace th::cli

@@ -1,0 +1,90 @@
+// talkinghead track: follow the face through every frame and encode it.
+
+#include <cstdio>
+
+#include "app/cli.h"
+#include "app/tracking_pipeline.h"
+
+namespace th::cli {
+
+namespace {
+
+struct TrackArgs {
+	std::string model, video, out, paramsOut, corpus;
+	int threads = 0;
+	bool quiet = false;
+};
+
+void report(const TrackStats &s)
+{
+	std::printf(
+	        "%lld frames tracked in %.1f s (%.1f frames/s); %lld reinitialised (%lld from the "
+	        "detector), %lld below the confidence threshold\n",
+	        static_cast<long long>(s.frames), s.seconds,
+	        s.seconds > 0 ? static_cast<double>(s.frames) / s.seconds : 0.0,
+	        static_cast<long long>(s.reinitialised), static_cast<long long>(s.detected),
+	        static_cast<long long>(s.lowConfidence));
+}
+
+int runTrack(const TrackArgs &args)
+{
+	Result<FaceModel> model = FaceModel::load(args.model);
+	if (!model)
+		return fail(model.error());
+	if (!args.corpus.empty()) {
+		auto progress = [&](int done, int all, const std::string &id) {
+			if (!args.quiet)
+				std::fprintf(stderr, "\rtrack: %d/%d takes (%s)   %s", done, all,
+				             id.c_str(), done == all ? "\n" : "");
+		};
+		Result<TrackStats> s = trackCorpus(*model, args.corpus, args.threads, progress);
+		if (!s)
+			return fail(s.error());
+		report(*s);
+		return kExitOk;
+	}
+	if (args.video.empty() || args.out.empty())
+		return fail("track needs --video and --out, or --corpus", kExitUsage);
+	LandmarkTable marks;
+	FaceTrajectory traj;
+	Result<TrackStats> s =
+	        trackSource(*model, args.video, marks, args.paramsOut.empty() ? nullptr : &traj);
+	if (!s)
+		return fail(s.error());
+	Status w = writeLandmarksCsv(args.out, marks);
+	if (w && !args.paramsOut.empty())
+		w = writeFaceTrajectory(args.paramsOut, traj);
+	if (!w)
+		return fail(w.error());
+	report(*s);
+	return kExitOk;
+}
+
+} // namespace
+
+void addTrackCommand(CLI::App &app, int &exitCode)
+{
+	auto args = std::make_shared<TrackArgs>();
+	CLI::App *cmd = app.add_subcommand(
+	        "track",
+	        "Track the face in every frame with the inverse-compositional AAM fitter, each "
+	        "frame\n"
+	        "starting from the previous fit, and from the face detector on the first frame "
+	        "and\n"
+	        "whenever the fit is lost. Writes frame,x0,y0,...,confidence per frame (the "
+	        "model's\n"
+	        "point order, the video's pixels). --corpus tracks every take (one per core) and\n"
+	        "stores track.csv and the face-space parameters track.params with each take.");
+	cmd->add_option("--model", args->model, "Face model (from train)")->required();
+	cmd->add_option("--video", args->video, "Source: a file: or take: URI, or a path");
+	cmd->add_option("--out", args->out, "Landmark CSV to write");
+	cmd->add_option("--params-out", args->paramsOut, "Also write the face-space trajectory");
+	cmd->add_option("--corpus", args->corpus, "Track every take of this corpus");
+	cmd->add_option("--threads", args->threads, "Workers for --corpus (0: every core)")
+	        ->capture_default_str()
+	        ->check(CLI::NonNegativeNumber);
+	cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
+	cmd->callback([args, &exitCode] { exitCode = runTrack(*args); });
+}
+
+} // namespace th::cli

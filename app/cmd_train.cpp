@@ -1,0 +1,112 @@
+// talkinghead train: build the person-specific face model (Section 3).
+
+#include <cstdio>
+
+#include "app/cli.h"
+#include "app/training.h"
+#include "capture/corpus.h"
+
+namespace th::cli {
+
+namespace {
+
+struct TrainArgs {
+	std::string images, landmarks, corpus, frames, out;
+	int count = 30;
+	double landmarkScale = 1;
+	FaceModelOptions options;
+	bool detector = true;
+};
+
+int runTrain(TrainArgs &args)
+{
+	Result<TrainingSet> set = Error{ ErrorCode::InvalidArgument, "" };
+	if (!args.corpus.empty()) {
+		Result<std::vector<TakeFrame>> frames = Error{ ErrorCode::InvalidArgument, "" };
+		if (!args.frames.empty()) {
+			frames = parseFrameList(args.frames);
+		} else {
+			Result<Corpus> corpus = Corpus::open(args.corpus);
+			if (!corpus)
+				return fail(corpus.error());
+			frames = pickCorpusFrames(args.corpus, corpus->info().takes, args.count);
+		}
+		if (!frames)
+			return fail(frames.error());
+		set = loadCorpusFrames(args.corpus, *frames);
+	} else if (!args.images.empty() && !args.landmarks.empty()) {
+		set = loadImageFolder(args.images, args.landmarks, args.landmarkScale);
+	} else {
+		return fail("train needs --images and --landmarks, or --corpus", kExitUsage);
+	}
+	if (!set)
+		return fail(set.error());
+
+	Result<FaceModel> model = trainFaceModel(*set, args.options, args.detector);
+	if (!model)
+		return fail(model.error());
+	Status s = model->save(args.out);
+	if (!s)
+		return fail(s.error());
+	std::printf("face model %s: %zu training frames, %d points, %d shape modes, %d appearance "
+	            "modes (%d RGB pixels), %zu fitting levels, detector prior %s\n",
+	            args.out.c_str(), set->images.size(), model->shape().numPoints(),
+	            model->shape().numParams(), model->appearance().numParams(),
+	            model->warp().numPixels(), model->fitLevels().size(),
+	            model->boxPrior() ? "learned" : "absent (mean pose)");
+	return kExitOk;
+}
+
+} // namespace
+
+void addModelOptions(CLI::App &cmd, FaceModelOptions &o)
+{
+	cmd.add_option("--shape-variance", o.shape.varianceShare,
+	               "Share of shape variance the shape model keeps")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.5, 1.0));
+	cmd.add_option("--appearance-variance", o.appearance.varianceShare,
+	               "Share of appearance variance the appearance model keeps")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.5, 1.0));
+	cmd.add_option(
+	           "--appearance-scale", o.appearanceScale,
+	           "Size of the appearance model's reference frame relative to the mean training "
+	           "face (1: the resolution it was captured at)")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.2, 8.0));
+	cmd.add_option("--levels", o.fitLevels, "Pyramid levels of the fitter")
+	        ->capture_default_str()
+	        ->check(CLI::Range(1, 4));
+}
+
+void addTrainCommand(CLI::App &app, int &exitCode)
+{
+	auto args = std::make_shared<TrainArgs>();
+	CLI::App *cmd = app.add_subcommand(
+	        "train",
+	        "Train the face model: independent PCA shape (with its similarity pose) and RGB\n"
+	        "appearance models, the fitter's grey models, and the face detector's box prior.\n"
+	        "From image and .pts pairs matched by file stem (any landmark count, the same in\n"
+	        "every file), or from a corpus's own landmarks (--frames, or --count frames "
+	        "picked\n"
+	        "to cover the range of shapes).");
+	cmd->add_option("--images", args->images, "Folder of training images");
+	cmd->add_option("--landmarks", args->landmarks, "Folder of .pts files named as the images");
+	cmd->add_option("--landmark-scale", args->landmarkScale,
+	                "Multiply .pts coordinates (e.g. 0.5 for labels made at twice the size)")
+	        ->capture_default_str();
+	cmd->add_option("--corpus", args->corpus, "Train from a corpus's landmarks.csv");
+	cmd->add_option("--frames", args->frames,
+	                "With --corpus: \"take:frame,...\" or a file of them");
+	cmd->add_option("--count", args->count, "With --corpus and no --frames: frames to pick")
+	        ->capture_default_str()
+	        ->check(CLI::Range(3, 1000));
+	cmd->add_option("--out", args->out, "Model file to write")->required();
+	cmd->add_flag("!--no-detector", args->detector,
+	              "Do not learn the face detector's box prior");
+	addModelOptions(*cmd, args->options);
+	cmd->callback([args, &exitCode] { exitCode = runTrain(*args); });
+}
+
+} // namespace th::cli

@@ -1,0 +1,46 @@
+// talkinghead: record a talker, build a person-specific face model, track and
+// encode the corpus, synthesise visual speech and animate an avatar (Theobald et
+// al., "2.5D Visual Speech Synthesis Using Appearance Models").
+
+#include <cstdio>
+
+#include "app/cli.h"
+#include "platform/log.h"
+
+int main(int argc, char **argv)
+{
+	CLI::App app{ "talkinghead: 2.5D visual speech synthesis with appearance models.\n"
+		      "Every command documents itself: talkinghead <command> --help." };
+	app.require_subcommand(1);
+	app.set_version_flag("--version", "talkinghead 0.1.0");
+	int verbosity = 0;
+	app.add_flag("-v,--verbose", verbosity, "Log progress (-v) or everything (-vv) to stderr");
+	app.parse_complete_callback([&] {
+		if (verbosity >= 2)
+			th::setLogLevel("*", th::LogLevel::Debug);
+		else if (verbosity == 1)
+			th::setLogLevel("*", th::LogLevel::Info);
+	});
+
+	int exitCode = th::cli::kExitOk;
+	th::cli::addFixtureCommand(app, exitCode);
+	th::cli::addCorpusCommand(app, exitCode);
+	th::cli::addLabelCommand(app, exitCode);
+	th::cli::addTrainCommand(app, exitCode);
+	th::cli::addTrackCommand(app, exitCode);
+	th::cli::addEvalCommand(app, exitCode);
+
+	try {
+		app.parse(argc, argv);
+	} catch (const CLI::CallForHelp &e) {
+		return app.exit(e);
+	} catch (const CLI::CallForAllHelp &e) {
+		return app.exit(e);
+	} catch (const CLI::CallForVersion &e) {
+		return app.exit(e);
+	} catch (const CLI::ParseError &e) {
+		app.exit(e);
+		return th::cli::kExitUsage;
+	}
+	return exitCode;
+}

@@ -1,0 +1,129 @@
+#include "app/tracking_pipeline.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <thread>
+
+#include "capture/corpus.h"
+#include "capture/source_factory.h"
+#include "tracking/face_tracker.h"
+
+namespace th {
+
+void TrackStats::add(const TrackStats &o)
+{
+	frames += o.frames;
+	reinitialised += o.reinitialised;
+	detected += o.detected;
+	lowConfidence += o.lowConfidence;
+	seconds += o.seconds;
+}
+
+Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
+                               LandmarkTable &landmarks, FaceTrajectory *trajectory)
+{
+	Result<std::unique_ptr<FrameSource>> src = openFrameSource(uri);
+	if (!src)
+		return src.error();
+	FaceTracker tracker(model, model.boxPrior() ? DlibFaceDetector::create(0) : nullptr);
+	const int n = model.shape().numPoints();
+	landmarks = {};
+	landmarks.numPoints = n;
+	std::vector<int64_t> frames;
+	std::vector<float> conf;
+	std::vector<FaceEncoding> codes;
+	std::vector<float> scratch;
+	TrackStats stats;
+	const auto t0 = std::chrono::steady_clock::now();
+	Frame frame;
+	for (;;) {
+		Result<bool> got = (*src)->read(frame);
+		if (!got)
+			return got.error();
+		if (!*got)
+			break;
+		const TrackResult &r = tracker.track(frame.image);
+		landmarks.frame.push_back(frame.index);
+		landmarks.xy.insert(landmarks.xy.end(), r.shape.data(), r.shape.data() + 2 * n);
+		landmarks.confidence.push_back(r.confidence);
+		++stats.frames;
+		stats.reinitialised += r.reinitialised;
+		stats.detected += r.detected;
+		stats.lowConfidence += r.confidence < TrackerOptions{}.minConfidence;
+		if (trajectory) {
+			frames.push_back(frame.index);
+			conf.push_back(static_cast<float>(r.confidence));
+			codes.push_back(model.encode(frame.image, r.shape, scratch));
+		}
+	}
+	if (stats.frames == 0)
+		return Error{ ErrorCode::InvalidArgument, uri + ": no frames" };
+	if (trajectory) {
+		trajectory->modelFingerprint = model.fingerprint();
+		trajectory->fps = (*src)->format().fps;
+		trajectory->resize(codes.size(), model.shape().numParams(),
+		                   model.appearance().numParams());
+		for (size_t i = 0; i < codes.size(); ++i)
+			trajectory->set(i, frames[i], conf[i], codes[i]);
+	}
+	stats.seconds =
+	        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+	return stats;
+}
+
+Result<TrackStats> trackCorpus(const FaceModel &model, const fs::path &corpusDir, int threads,
+                               const std::function<void(int, int, const std::string &)> &progress)
+{
+	Result<Corpus> corpus = Corpus::open(corpusDir);
+	if (!corpus)
+		return corpus.error();
+	const std::vector<std::string> &takes = corpus->info().takes;
+	unsigned workers = threads > 0 ? static_cast<unsigned>(threads)
+	                               : std::max(1u, std::thread::hardware_concurrency());
+	workers = std::min<unsigned>(workers,
+	                             static_cast<unsigned>(std::max<size_t>(takes.size(), 1)));
+
+	std::atomic<size_t> next{ 0 };
+	std::atomic<int> done{ 0 };
+	std::mutex mutex;
+	TrackStats total;
+	std::vector<Error> errors;
+	auto work = [&] {
+		for (size_t i = next.fetch_add(1); i < takes.size(); i = next.fetch_add(1)) {
+			const std::string &id = takes[i];
+			LandmarkTable marks;
+			FaceTrajectory traj;
+			Result<TrackStats> s = trackSource(
+			        model, "take:" + corpusDir.string() + "/" + id, marks, &traj);
+			Status w = s ? writeLandmarksCsv(corpus->takeDir(id) / "track.csv", marks)
+			             : Status{};
+			if (s && w)
+				w = writeFaceTrajectory(corpus->takeDir(id) / "track.params", traj);
+			std::lock_guard lock(mutex);
+			if (!s)
+				errors.push_back(s.error().withContext(id));
+			else if (!w)
+				errors.push_back(w.error());
+			else
+				total.add(*s);
+			if (progress)
+				progress(++done, static_cast<int>(takes.size()), id);
+		}
+	};
+	const auto t0 = std::chrono::steady_clock::now();
+	std::vector<std::thread> pool;
+	for (unsigned w = 1; w < workers; ++w)
+		pool.emplace_back(work);
+	work();
+	for (std::thread &t : pool)
+		t.join();
+	if (!errors.empty())
+		return errors.front();
+	total.seconds =
+	        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+	return total;
+}
+
+} // namespace th

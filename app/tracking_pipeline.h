@@ -1,0 +1,37 @@
+#pragma once
+
+// Tracking a whole source, or every take of a corpus (one take per worker), and
+// encoding each frame in face space (Section 4).
+
+#include <functional>
+#include <string>
+
+#include "platform/error.h"
+#include "platform/file.h"
+#include "platform/landmarks_csv.h"
+#include "tracking/face_model.h"
+#include "tracking/face_trajectory.h"
+
+namespace th {
+
+struct TrackStats {
+	int64_t frames = 0;
+	int64_t reinitialised = 0; // frames that started again from the detector or the prior
+	int64_t detected = 0;      // of those, frames where the detector found a face
+	int64_t lowConfidence = 0; // frames left below the tracker's confidence threshold
+	double seconds = 0;        // wall time of tracking and encoding
+
+	void add(const TrackStats &o);
+};
+
+// Track every frame of `uri`; fills `landmarks` (with confidence) and, when not
+// null, the face-space trajectory.
+Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
+                               LandmarkTable &landmarks, FaceTrajectory *trajectory);
+
+// Track every take of a corpus, `threads` at a time (0: every core), writing
+// track.csv and track.params into each take. Progress: (done, all, take id).
+Result<TrackStats> trackCorpus(const FaceModel &model, const fs::path &corpus, int threads,
+                               const std::function<void(int, int, const std::string &)> &progress);
+
+} // namespace th

@@ -1,0 +1,47 @@
+#pragma once
+
+// Assembling a training set (images with their landmarks) and training the face
+// model: shared by `train` and `eval track`.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "platform/error.h"
+#include "platform/file.h"
+#include "tracking/face_model.h"
+
+namespace th {
+
+struct TrainingSet {
+	std::vector<cv::Mat> images; // BGR
+	std::vector<ShapeVector> shapes;
+	std::vector<std::string> names; // for messages: file stem or take:frame
+};
+
+// Image files (png, jpg, jpeg, ppm, pgm, bmp) in `images` paired by file stem
+// with `.pts` files in `landmarks`; coordinates multiplied by `scale`.
+Result<TrainingSet> loadImageFolder(const fs::path &images, const fs::path &landmarks,
+                                    double scale = 1);
+
+using TakeFrame = std::pair<std::string, int64_t>; // take id, frame index
+
+// Frames of a corpus with the landmarks stored in each take's landmarks.csv.
+Result<TrainingSet> loadCorpusFrames(const fs::path &corpus, const std::vector<TakeFrame> &frames);
+
+// `count` frames of the given takes that cover the range of their landmark
+// shapes (farthest-point sampling of the pose-normalised shapes).
+Result<std::vector<TakeFrame>> pickCorpusFrames(const fs::path &corpus,
+                                                const std::vector<std::string> &takes, int count);
+
+// "s0001:10,s0002:40" or a file of "take frame" lines.
+Result<std::vector<TakeFrame>> parseFrameList(const std::string &spec);
+
+// Trains the model and, when the detector finds the training faces, the
+// relation from its box to the pose.
+Result<FaceModel> trainFaceModel(const TrainingSet &set, const FaceModelOptions &options,
+                                 bool learnDetectorPrior);
+
+} // namespace th

@@ -1,0 +1,9 @@
+# End-to-end tests of the talkinghead command.
+add_test(NAME app.cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:talkinghead>)
+add_test(NAME app.corpus_check
+	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/corpus_check_test.sh $<TARGET_FILE:talkinghead>)
+set_tests_properties(app.cli app.corpus_check PROPERTIES TIMEOUT 900)
+add_test(NAME app.tracking_cli
+	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tracking_cli_test.sh $<TARGET_FILE:talkinghead>
+		 ${PROJECT_SOURCE_DIR}/fixtures/corpus)
+set_tests_properties(app.tracking_cli PROPERTIES TIMEOUT 900)

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# train / track / label end to end on the committed fixture corpus, and the bad
+# inputs of issue 3: each a clear message and a non-zero exit, or low-confidence
+# frames, never a crash.
+set -u
+th=$1
+corpus=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+expect_error() { # description, text the message must contain, command...
+	local what=$1 needle=$2; shift 2
+	out=$("$@" 2>&1)
+	local rc=$?
+	[ $rc -ne 0 ] || fail "$what: exited 0"
+	[ $rc -lt 128 ] || fail "$what: crashed (exit $rc): $out"
+	echo "$out" | grep -qF -- "$needle" || fail "$what: message does not mention '$needle': $out"
+}
+
+cp -a "$corpus" "$tmp/c"
+"$th" train --corpus "$tmp/c" --count 12 --out "$tmp/model" >/dev/null || fail "train --corpus failed"
+take=$(ls "$tmp/c/takes" | head -1)
+"$th" track --model "$tmp/model" --video "take:$tmp/c/$take" --out "$tmp/track.csv" \
+	--params-out "$tmp/track.params" >/dev/null || fail "track --video failed"
+head -1 "$tmp/track.csv" | grep -q ',confidence$' || fail "track.csv has no confidence column"
+rows=$(($(wc -l < "$tmp/track.csv") - 1))
+frames=$(($(wc -l < "$tmp/c/takes/$take/frames.csv") - 1))
+[ "$rows" -eq "$frames" ] || fail "track.csv has $rows rows for $frames frames"
+"$th" track --model "$tmp/model" --corpus "$tmp/c" -q >/dev/null || fail "track --corpus failed"
+for t in "$tmp"/c/takes/*/; do
+	[ -s "$t/track.csv" ] && [ -s "$t/track.params" ] || fail "track --corpus left no output in $t"
+done
+"$th" corpus check "$tmp/c" >/dev/null || fail "tracking output broke the corpus check"
+
+# Training from image and .pts pairs, with a file of a different point count.
+mkdir -p "$tmp/img"
+"$th" label --video "take:$tmp/c/$take" --count 4 --out "$tmp/img" --no-proposals >/dev/null ||
+	fail "label --no-proposals failed"
+[ "$(ls "$tmp"/img/*.png | wc -l)" -eq 5 ] || fail "label wrote $(ls "$tmp"/img/*.png | wc -l) PNGs, expected 4 frames and a contact sheet"
+i=0
+for png in "$tmp"/img/frame_*.png; do
+	stem=$(basename "$png" .png)
+	n=68; [ $i -eq 2 ] && n=67
+	{ echo "version: 1"; echo "n_points: $n"; echo "{"; for k in $(seq 1 $n); do echo "$((100 + k)) $((80 + k % 17))"; done; echo "}"; } > "$tmp/img/$stem.pts"
+	i=$((i + 1))
+done
+expect_error "pts files with differing counts" ".pts" "$th" train --images "$tmp/img" --landmarks "$tmp/img" --out "$tmp/m2"
+
+# Bad models and videos.
+head -c 1000 "$tmp/model" > "$tmp/truncated.model"
+expect_error "truncated model" "truncated.model" "$th" track --model "$tmp/truncated.model" --video "take:$tmp/c/$take" --out "$tmp/x.csv"
+cp "$tmp/c/takes/$take/audio.wav" "$tmp/foreign.model"
+expect_error "model from another program" "foreign.model" "$th" track --model "$tmp/foreign.model" --video "take:$tmp/c/$take" --out "$tmp/x.csv"
+expect_error "missing model" "nosuch.model" "$th" track --model "$tmp/nosuch.model" --video "take:$tmp/c/$take" --out "$tmp/x.csv"
+echo "not a video" > "$tmp/bad.avi"
+expect_error "unreadable video" "bad.avi" "$th" track --model "$tmp/model" --video "$tmp/bad.avi" --out "$tmp/x.csv"
+
+# A video with no face: every frame tracked, all with low confidence.
+mkdir -p "$tmp/blank"
+python3 - "$tmp/blank" <<'PY' || fail "could not write blank frames"
+import sys, zlib, struct
+w, h = 360, 288
+raw = b"".join(b"\x00" + bytes([90, 90, 90]) * w for _ in range(h))
+def chunk(t, d): return struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xffffffff)
+png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)) + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b"")
+for i in range(5):
+    open(f"{sys.argv[1]}/blank_{i:03d}.png", "wb").write(png)
+PY
+"$th" track --model "$tmp/model" --video "file:$tmp/blank" --out "$tmp/blank.csv" >/dev/null 2>&1 || fail "tracking a faceless video failed"
+awk -F, 'NR > 1 && $NF >= 0.3 { bad = 1 } END { exit bad }' "$tmp/blank.csv" || fail "a faceless frame got a high confidence"
+echo "tracking cli: ok"
