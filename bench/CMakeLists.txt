@@ -1,0 +1,22 @@
+# Benchmarks: built, never run as tests. Each prints its figures (Google Benchmark
+# JSON with --benchmark_format=json) side by side with its baselines.
+# docs/benchmarks.md says how to run them and what they measured.
+
+# The FacemarkAAM baseline lives in OpenCV's contrib `face` module
+# (libopencv-contrib-dev); only the benchmark needs it.
+find_package(OpenCV 4.6 REQUIRED COMPONENTS face)
+
+# tracking_bench: our tracker against FacemarkAAM and dlib on the FGNET franck video.
+add_executable(tracking_bench tracking_bench.cpp)
+target_link_libraries(tracking_bench PRIVATE th::tracking th::capture th::platform opencv_face
+		      ${OpenCV_LIBS} CLI11::CLI11 nlohmann_json::nlohmann_json)
+# The shared data is found beside the source tree when TH_DATA_DIR is not set.
+target_compile_definitions(tracking_bench PRIVATE TH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+			   TH_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+th_warnings(tracking_bench)
+
+# warp_bench: the fitter's hot path on a model trained from the synthetic talker.
+add_executable(warp_bench warp_bench.cpp)
+target_link_libraries(warp_bench PRIVATE th::tracking th::fixture_face th::platform ${OpenCV_LIBS}
+		      benchmark::benchmark)
+th_warnings(warp_bench)

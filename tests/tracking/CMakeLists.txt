@@ -1,0 +1,20 @@
+# The tracking module's unit tests: synthetic data only (a procedural face drawn
+# with OpenCV); the real-data tests live elsewhere.
+th_test(tracking_test
+	SOURCES
+		synthetic_face.cpp
+		similarity_test.cpp
+		pca_test.cpp
+		shape_model_test.cpp
+		triangulation_test.cpp
+		piecewise_affine_warp_test.cpp
+		appearance_model_test.cpp
+		face_model_test.cpp
+		fitter_test.cpp
+		face_tracker_test.cpp
+		face_detector_test.cpp
+		face_trajectory_test.cpp
+		frame_selection_test.cpp
+	LIBS th::tracking th::platform ${OpenCV_LIBS})
+# temp_dir.h is shared with the platform tests.
+target_include_directories(tracking_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)

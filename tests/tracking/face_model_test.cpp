@@ -1,0 +1,239 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "platform/array_file.h"
+#include "synthetic_face.h"
+#include "temp_dir.h"
+#include "tracking/face_model.h"
+
+namespace th {
+namespace {
+
+void expectMentions(const Error &e, const fs::path &path)
+{
+	EXPECT_NE(e.message().find(path.string()), std::string::npos) << e.message();
+}
+
+TEST(FaceModel, TrainsOnTheSyntheticFaces)
+{
+	const FaceModel &m = test::syntheticModel();
+	EXPECT_EQ(m.shape().numPoints(), test::kFacePoints);
+	// The generator has three articulation parameters.
+	EXPECT_EQ(m.shape().numParams(), 3);
+	EXPECT_EQ(m.appearance().channels(), 3);
+	EXPECT_GE(m.appearance().numParams(), 1);
+	EXPECT_EQ(m.pointScheme(), "synthetic22");
+	ASSERT_EQ(m.fitLevels().size(), 2u);
+	// Level l samples the mean face at 1 / 2^l of its training resolution.
+	EXPECT_DOUBLE_EQ(m.fitLevels()[0].scale, m.meanScale());
+	EXPECT_DOUBLE_EQ(m.fitLevels()[1].scale, m.meanScale() / 2);
+	EXPECT_LT(m.fitLevels()[1].warp.numPixels(), m.fitLevels()[0].warp.numPixels() / 3);
+	for (const FitLevel &l : m.fitLevels()) {
+		EXPECT_EQ(l.grey.channels(), 1);
+		EXPECT_EQ(l.grey.dims(), l.warp.numPixels());
+		EXPECT_GT(l.residualScale, 0);
+		EXPECT_LT(l.residualScale, 10);
+	}
+	EXPECT_EQ(m.appearance().dims(), 3 * static_cast<Eigen::Index>(m.warp().numPixels()));
+	// The faces are 22 to 26 pixels per face unit; the model's unit is the RMS radius.
+	EXPECT_GT(m.meanScale(), 15);
+	EXPECT_LT(m.meanScale(), 35);
+	EXPECT_NEAR(m.meanPose().scale(), m.meanScale(), 0.05 * m.meanScale());
+	EXPECT_NEAR(m.meanPose().tx, 80, 3);
+	EXPECT_NEAR(m.meanPose().ty, 80, 3);
+	EXPECT_FALSE(m.boxPrior());
+	EXPECT_NE(m.fingerprint(), 0u);
+}
+
+TEST(FaceModel, EncodesAndReconstructsTrainingFaces)
+{
+	const FaceModel &m = test::syntheticModel();
+	const test::FaceSet set = test::trainingFaces();
+	std::vector<float> scratch;
+	for (size_t i = 0; i < set.images.size(); ++i) {
+		const FaceEncoding e = m.encode(set.images[i], set.shapes[i], scratch);
+		ASSERT_EQ(e.bs.size(), m.shape().numParams());
+		ASSERT_EQ(e.ba.size(), m.appearance().numParams());
+		// The shape space is exact for these faces.
+		EXPECT_LT(test::rmsPointError(m.landmarks(e), set.shapes[i]), 0.01) << i;
+		EXPECT_NEAR(e.pose.scale() / m.meanScale(), set.params[i].scale / 24, 0.1) << i;
+	}
+	const FaceEncoding e = m.encode(set.images[0], set.shapes[0], scratch);
+	cv::Mat image;
+	m.shapeNormalisedImage(e.ba, image, scratch);
+	EXPECT_EQ(image.type(), CV_8UC3);
+	EXPECT_EQ(image.size(), m.warp().size());
+	// The shape-normalised image is the face warped to the mean shape.
+	std::vector<float> warped(static_cast<size_t>(m.appearance().dims()));
+	m.warp().warpToReference(set.images[0], set.shapes[0], warped.data());
+	double sum = 0;
+	for (int i = 0; i < m.warp().numPixels(); ++i) {
+		const cv::Vec3b px = image.at<cv::Vec3b>(m.warp().pixelY()[static_cast<size_t>(i)],
+		                                         m.warp().pixelX()[static_cast<size_t>(i)]);
+		for (int c = 0; c < 3; ++c)
+			sum += std::abs(
+			        static_cast<double>(px[c]) -
+			        static_cast<double>(warped[static_cast<size_t>(3 * i + c)]));
+	}
+	EXPECT_LT(sum / (3.0 * m.warp().numPixels()), 3.0);
+}
+
+TEST(FaceModel, RefusesBadTrainingInput)
+{
+	const test::FaceSet set = test::trainingFaces(4);
+	EXPECT_FALSE(FaceModel::train(set.images, { set.shapes[0] }));
+	FaceModelOptions o = test::syntheticModelOptions();
+	o.fitLevels = 0;
+	EXPECT_FALSE(FaceModel::train(set.images, set.shapes, o));
+	o = test::syntheticModelOptions();
+	o.appearanceScale = 0;
+	EXPECT_FALSE(FaceModel::train(set.images, set.shapes, o));
+	EXPECT_FALSE(FaceModel::train({ set.images[0], set.images[1] },
+	                              { set.shapes[0], set.shapes[1] }));
+}
+
+TEST(FaceModel, SaveAndLoadRoundTrip)
+{
+	const FaceModel &m = test::syntheticModel();
+	test::TempDir dir;
+	const fs::path path = dir / "face.model";
+	ASSERT_TRUE(m.save(path));
+	Result<FaceModel> loaded = FaceModel::load(path);
+	ASSERT_TRUE(loaded) << loaded.error().message();
+	EXPECT_EQ(loaded->fingerprint(), m.fingerprint());
+	EXPECT_EQ(loaded->pointScheme(), m.pointScheme());
+	EXPECT_EQ(loaded->meanScale(), m.meanScale());
+	EXPECT_EQ(loaded->shape().mean(), m.shape().mean());
+	EXPECT_EQ(loaded->shape().components(), m.shape().components());
+	EXPECT_EQ(loaded->warp().triangulation().triangles(), m.warp().triangulation().triangles());
+	EXPECT_EQ(loaded->warp().numPixels(), m.warp().numPixels());
+	ASSERT_EQ(loaded->fitLevels().size(), m.fitLevels().size());
+	for (size_t l = 0; l < m.fitLevels().size(); ++l) {
+		EXPECT_EQ(loaded->fitLevels()[l].scale, m.fitLevels()[l].scale);
+		EXPECT_EQ(loaded->fitLevels()[l].residualScale, m.fitLevels()[l].residualScale);
+		EXPECT_EQ(loaded->fitLevels()[l].grey.components(),
+		          m.fitLevels()[l].grey.components());
+		EXPECT_EQ(loaded->fitLevels()[l].warp.numPixels(),
+		          m.fitLevels()[l].warp.numPixels());
+	}
+	// It encodes identically.
+	const test::FaceSet set = test::trainingFaces(3);
+	std::vector<float> scratch;
+	for (size_t i = 0; i < set.images.size(); ++i) {
+		const FaceEncoding a = m.encode(set.images[i], set.shapes[i], scratch);
+		const FaceEncoding b = loaded->encode(set.images[i], set.shapes[i], scratch);
+		EXPECT_EQ(a.bs, b.bs);
+		EXPECT_EQ(a.ba, b.ba);
+		EXPECT_EQ(a.pose.a, b.pose.a);
+		EXPECT_EQ(a.pose.tx, b.pose.tx);
+	}
+	// Saving the loaded model gives the same bytes.
+	ASSERT_TRUE(loaded->save(dir / "again.model"));
+	EXPECT_EQ(test::readText(dir / "again.model"), test::readText(path));
+}
+
+TEST(FaceModel, TheBoxPriorTravelsButIsNotPartOfTheFingerprint)
+{
+	FaceModel m = test::syntheticModel();
+	const uint32_t before = m.fingerprint();
+	m.setBoxPrior({ 0.4, 0.01, 0.1, 0.02, 9 });
+	EXPECT_EQ(m.fingerprint(), before);
+	test::TempDir dir;
+	ASSERT_TRUE(m.save(dir / "face.model"));
+	Result<FaceModel> loaded = FaceModel::load(dir / "face.model");
+	ASSERT_TRUE(loaded) << loaded.error().message();
+	ASSERT_TRUE(loaded->boxPrior());
+	EXPECT_EQ(loaded->boxPrior()->scale, 0.4);
+	EXPECT_EQ(loaded->boxPrior()->dy, 0.1);
+	EXPECT_EQ(loaded->boxPrior()->samples, 9);
+	EXPECT_EQ(loaded->fingerprint(), before);
+}
+
+TEST(FaceModel, RefusesDamagedAndForeignFiles)
+{
+	const FaceModel &m = test::syntheticModel();
+	test::TempDir dir;
+	const fs::path good = dir / "face.model";
+	ASSERT_TRUE(m.save(good));
+	const std::string bytes = test::readText(good);
+	ASSERT_GT(bytes.size(), 1000u);
+
+	const fs::path truncated = dir / "truncated.model";
+	test::writeText(truncated, bytes.substr(0, bytes.size() / 2));
+	const fs::path flipped = dir / "flipped.model";
+	std::string f = bytes;
+	f[f.size() * 3 / 4] ^= 0x10;
+	test::writeText(flipped, f);
+	const fs::path zeros = dir / "zeros.model";
+	test::writeText(zeros, std::string(bytes.size(), '\0'));
+	const fs::path tiny = dir / "tiny.model";
+	test::writeText(tiny, "THFACEMD");
+	const fs::path foreign = dir / "foreign.model";
+	ArrayFileWriter other("THPARAMS", 1);
+	other.meta()["format"] = "talkinghead-face-trajectory";
+	ASSERT_TRUE(other.write(foreign));
+	// The right magic and a valid checksum, but not a face model inside.
+	const fs::path hollow = dir / "hollow.model";
+	ArrayFileWriter empty("THFACEMD", 1);
+	empty.meta()["format"] = "talkinghead-face-model";
+	ASSERT_TRUE(empty.write(hollow));
+	const fs::path newer = dir / "newer.model";
+	ArrayFileWriter future("THFACEMD", 2);
+	ASSERT_TRUE(future.write(newer));
+
+	for (const fs::path &p : { truncated, flipped, zeros, tiny, foreign, hollow, newer }) {
+		Result<FaceModel> r = FaceModel::load(p);
+		ASSERT_FALSE(r) << p;
+		EXPECT_EQ(r.error().code(), ErrorCode::Corrupt) << r.error().message();
+		expectMentions(r.error(), p);
+	}
+	EXPECT_NE(FaceModel::load(flipped).error().message().find("checksum"), std::string::npos);
+	EXPECT_NE(FaceModel::load(foreign).error().message().find("not a THFACEMD file"),
+	          std::string::npos);
+
+	Result<FaceModel> missing = FaceModel::load(dir / "missing.model");
+	ASSERT_FALSE(missing);
+	EXPECT_EQ(missing.error().code(), ErrorCode::NotFound);
+	expectMentions(missing.error(), dir / "missing.model");
+}
+
+TEST(FaceModel, RefusesAFileWhoseContentsContradictItsFingerprint)
+{
+	// Rewrite a valid model's header with another recorded fingerprint (and a valid
+	// checksum): the reader must notice that the contents are not the named model.
+	const FaceModel &m = test::syntheticModel();
+	test::TempDir dir;
+	ASSERT_TRUE(m.save(dir / "face.model"));
+	Result<ArrayFileReader> r = ArrayFileReader::open(dir / "face.model", "THFACEMD", 1);
+	ASSERT_TRUE(r);
+	ArrayFileWriter w("THFACEMD", 1);
+	w.meta() = r->meta();
+	w.meta()["fingerprint"] = m.fingerprint() ^ 1u;
+	for (const std::string name : { "shape.mean", "shape.components", "shape.variances" }) {
+		std::vector<int64_t> shape;
+		Result<std::vector<double>> v = r->f64(name, shape);
+		ASSERT_TRUE(v) << name;
+		w.add(name, std::span<const double>(*v), shape);
+	}
+	std::vector<int64_t> shape;
+	Result<std::vector<int32_t>> tris = r->i32("triangles", shape);
+	ASSERT_TRUE(tris);
+	w.add("triangles", std::span<const int32_t>(*tris), shape);
+	for (const std::string p : { "appearance", "level0", "level1" })
+		for (const std::string part : { ".mean", ".components", ".variances" }) {
+			std::vector<int64_t> s;
+			Result<std::vector<float>> v = r->f32(p + part, s);
+			ASSERT_TRUE(v) << p + part;
+			w.add(p + part, std::span<const float>(*v), s);
+		}
+	ASSERT_TRUE(w.write(dir / "relabelled.model"));
+	Result<FaceModel> loaded = FaceModel::load(dir / "relabelled.model");
+	ASSERT_FALSE(loaded);
+	EXPECT_NE(loaded.error().message().find("fingerprint"), std::string::npos)
+	        << loaded.error().message();
+	expectMentions(loaded.error(), dir / "relabelled.model");
+}
+
+} // namespace
+} // namespace th

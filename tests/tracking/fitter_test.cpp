@@ -1,0 +1,187 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "synthetic_face.h"
+#include "tracking/aam_fitter.h"
+#include "tracking/project_out_ic.h"
+
+namespace th {
+namespace {
+
+// A face the model was not trained on, inside the training ranges.
+test::FaceParams unseenFace()
+{
+	test::FaceParams p;
+	p.mouthOpen = 0.45;
+	p.mouthWidth = 0.4;
+	p.brow = -0.3;
+	p.scale = 24.5;
+	p.angle = 0.02;
+	p.cx = 81;
+	p.cy = 78.5;
+	p.gain = 0.97;
+	return p;
+}
+
+// The tests' standard perturbation: 5% scale, 3 degrees, (3, -2) pixels.
+ShapeVector perturbed(const ShapeVector &truth, int sign = 1)
+{
+	return test::perturb(truth, sign > 0 ? 1.05 : 0.95, 3.0 * sign, 3.0 * sign, -2.0 * sign);
+}
+
+TEST(ProjectOutInverseCompositional, ResidualIsLowestAtTheTruth)
+{
+	const FaceModel &m = test::syntheticModel();
+	const FitLevel &level = m.fitLevels()[0];
+	ProjectOutInverseCompositional algo(m.shape(), level);
+	EXPECT_EQ(algo.numParams(), 4 + m.shape().numParams());
+	const test::FaceParams p = unseenFace();
+	cv::Mat grey;
+	toGreyFloat(test::renderFace(p), grey);
+	const ShapeVector truth = test::faceLandmarks(p);
+	const double atTruth = algo.residual(grey, truth);
+	EXPECT_GT(atTruth, 0);
+	// About what the model leaves on an unseen face (leave-one-out at training).
+	EXPECT_LT(atTruth, 3 * level.residualScale);
+	for (int sign : { 1, -1 })
+		EXPECT_GT(algo.residual(grey, perturbed(truth, sign)), 2 * atTruth) << sign;
+	EXPECT_GT(algo.residual(grey, test::perturb(truth, 1, 0, 1, 0)), atTruth);
+}
+
+TEST(ProjectOutInverseCompositional, ConvergesOnOneLevel)
+{
+	const FaceModel &m = test::syntheticModel();
+	ProjectOutInverseCompositional algo(m.shape(), m.fitLevels()[0]);
+	const test::FaceParams p = unseenFace();
+	cv::Mat grey;
+	toGreyFloat(test::renderFace(p), grey);
+	const ShapeVector truth = test::faceLandmarks(p);
+	for (int sign : { 1, -1 }) {
+		ShapeVector shape = perturbed(truth, sign);
+		ASSERT_GT(test::rmsPointError(shape, truth), 3);
+		const LevelFit f = algo.fit(grey, shape, 30, 0.01);
+		EXPECT_TRUE(f.converged) << sign;
+		EXPECT_GT(f.iterations, 1);
+		EXPECT_LT(test::rmsPointError(shape, truth), 0.25) << sign;
+		EXPECT_NEAR(f.residual, algo.residual(grey, shape), 1e-6);
+		EXPECT_LT(f.residual, algo.residual(grey, perturbed(truth, sign)));
+	}
+}
+
+TEST(ProjectOutInverseCompositional, StaysAtTheTruth)
+{
+	const FaceModel &m = test::syntheticModel();
+	ProjectOutInverseCompositional algo(m.shape(), m.fitLevels()[0]);
+	const test::FaceSet set = test::trainingFaces(3);
+	cv::Mat grey;
+	toGreyFloat(set.images[1], grey);
+	ShapeVector shape = set.shapes[1];
+	const LevelFit f = algo.fit(grey, shape, 10, 0.01);
+	EXPECT_TRUE(f.converged);
+	EXPECT_LT(test::rmsPointError(shape, set.shapes[1]), 0.25);
+}
+
+TEST(ProjectOutInverseCompositional, IsBlindToGainAndBias)
+{
+	// Gain and bias are projected out: a brighter, contrastier image fits the same.
+	const FaceModel &m = test::syntheticModel();
+	ProjectOutInverseCompositional algo(m.shape(), m.fitLevels()[0]);
+	const test::FaceParams p = unseenFace();
+	cv::Mat grey, brighter;
+	toGreyFloat(test::renderFace(p), grey);
+	brighter = grey * 1.3 + 20;
+	const ShapeVector truth = test::faceLandmarks(p);
+	EXPECT_NEAR(algo.residual(brighter, truth), 1.3 * algo.residual(grey, truth), 1e-3);
+	ShapeVector a = perturbed(truth), b = perturbed(truth);
+	algo.fit(grey, a, 30, 0.01);
+	algo.fit(brighter, b, 30, 0.01);
+	EXPECT_LT(test::rmsPointError(a, b), 0.05);
+}
+
+TEST(AamFitter, ConvergesOverThePyramid)
+{
+	const FaceModel &m = test::syntheticModel();
+	AamFitter fitter(m);
+	ASSERT_EQ(fitter.levels(), 2);
+	EXPECT_STREQ(fitter.algorithm(0).name(), "project-out inverse compositional");
+	const test::FaceParams p = unseenFace();
+	fitter.setImage(test::renderFace(p));
+	const ShapeVector truth = test::faceLandmarks(p);
+	FitResult r;
+	for (int sign : { 1, -1 }) {
+		fitter.fit(perturbed(truth, sign), FitOptions{}, r);
+		ASSERT_EQ(r.shape.size(), truth.size());
+		EXPECT_TRUE(r.shape.allFinite());
+		EXPECT_TRUE(r.converged) << sign;
+		EXPECT_LT(test::rmsPointError(r.shape, truth), 0.25) << sign;
+		EXPECT_NEAR(r.residual, fitter.residual(r.shape), 1e-6);
+		EXPECT_LT(r.residual, fitter.residual(perturbed(truth, sign)));
+	}
+	// A grey frame fits the same as its colour original.
+	cv::Mat grey;
+	cv::cvtColor(test::renderFace(p), grey, cv::COLOR_BGR2GRAY);
+	fitter.setImage(grey);
+	FitResult g;
+	fitter.fit(perturbed(truth), FitOptions{}, g);
+	EXPECT_LT(test::rmsPointError(g.shape, truth), 0.25);
+}
+
+TEST(AamFitter, ConvergesFromFartherOnTheCoarseLevel)
+{
+	// The coarse level widens the basin: 10 pixels, 4 degrees and 8% off.
+	const FaceModel &m = test::syntheticModel();
+	AamFitter fitter(m);
+	const test::FaceParams p = unseenFace();
+	fitter.setImage(test::renderFace(p));
+	const ShapeVector truth = test::faceLandmarks(p);
+	FitResult r;
+	const ShapeVector start = test::perturb(truth, 1.08, -4, -8, 6);
+	ASSERT_GT(test::rmsPointError(start, truth), 10);
+	fitter.fit(start, FitOptions{}, r);
+	EXPECT_LT(test::rmsPointError(r.shape, truth), 0.25);
+}
+
+TEST(AamFitter, NeverWritesIntoTheCallersFrame)
+{
+	// A grey frame, then a colour frame of the same size: converting the second must
+	// not land in the first (the caller's buffer, perhaps still queued elsewhere).
+	const FaceModel &m = test::syntheticModel();
+	AamFitter fitter(m);
+	cv::Mat grey;
+	cv::cvtColor(test::renderFace(unseenFace()), grey, cv::COLOR_BGR2GRAY);
+	const cv::Mat original = grey.clone();
+	fitter.setImage(grey);
+	fitter.setImage(cv::Mat(grey.size(), CV_8UC3, cv::Scalar(10, 200, 30)));
+	EXPECT_EQ(cv::norm(grey, original, cv::NORM_INF), 0);
+	EXPECT_EQ(fitter.levelImage(0).type(), CV_32FC1);
+	EXPECT_EQ(fitter.levelImage(1).size(), cv::Size(80, 80));
+}
+
+TEST(AamFitter, UsesTheAlgorithmFactoryPerLevel)
+{
+	const FaceModel &m = test::syntheticModel();
+	int made = 0;
+	AamFitter fitter(
+	        m,
+	        [&](const ShapeModel &s, const FitLevel &l) -> std::unique_ptr<FittingAlgorithm> {
+		        ++made;
+		        EXPECT_EQ(&s, &m.shape());
+		        EXPECT_TRUE(&l == &m.fitLevels()[0] || &l == &m.fitLevels()[1]);
+		        return std::make_unique<ProjectOutInverseCompositional>(s, l);
+	        });
+	EXPECT_EQ(made, 2);
+	const test::FaceParams p = unseenFace();
+	fitter.setImage(test::renderFace(p));
+	FitResult r;
+	FitOptions o;
+	o.coarsestLevel = 0; // the finest level only
+	o.maxIterations = 1;
+	fitter.fit(perturbed(test::faceLandmarks(p)), o, r);
+	EXPECT_EQ(r.iterations, 1);
+	EXPECT_FALSE(r.converged);
+}
+
+} // namespace
+} // namespace th

@@ -1,0 +1,223 @@
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <Eigen/QR>
+#include <gtest/gtest.h>
+
+#include "tracking/shape_model.h"
+
+namespace th {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr int kPoints = 10;
+constexpr int kShapes = 16;
+
+// Shapes made as pose_i(base + modes * b_i): two articulation modes orthogonal to
+// the base's similarity directions, b_i zero-mean and uncorrelated over the set.
+struct Generator {
+	ShapeVector base{ 2 * kPoints };
+	Eigen::MatrixXd modes{ 2 * kPoints, 2 };
+	std::vector<Eigen::Vector2d> b;
+	std::vector<Similarity> pose;
+	std::vector<ShapeVector> shapes;
+
+	Generator()
+	{
+		for (int i = 0; i < kPoints; ++i) {
+			const double t = 2 * kPi * i / kPoints;
+			const double r = 4 + std::sin(3 * t) + 0.5 * std::cos(5 * t);
+			base[2 * i] = r * std::cos(t);
+			base[2 * i + 1] = 1.3 * r * std::sin(t);
+		}
+		const Eigen::Vector2d c = shapeCentroid(base);
+		for (int i = 0; i < kPoints; ++i) {
+			base[2 * i] -= c.x();
+			base[2 * i + 1] -= c.y();
+		}
+		Eigen::MatrixXd raw(2 * kPoints, 6);
+		raw.leftCols(4) = similarityBasis();
+		for (int i = 0; i < kPoints; ++i) {
+			raw(2 * i, 4) = std::sin(1.7 * i);
+			raw(2 * i + 1, 4) = std::cos(2.3 * i);
+			raw(2 * i, 5) = (i % 3) - 1.0;
+			raw(2 * i + 1, 5) = std::sin(0.9 * i * i);
+		}
+		const Eigen::MatrixXd q =
+		        Eigen::HouseholderQR<Eigen::MatrixXd>(raw).householderQ() *
+		        Eigen::MatrixXd::Identity(2 * kPoints, 6);
+		modes = q.rightCols(2);
+		for (int i = 0; i < kShapes; ++i) {
+			const double t = 2 * kPi * i / kShapes;
+			b.emplace_back(1.5 * std::cos(t), 0.6 * std::sin(t));
+			pose.push_back(Similarity::fromScaleAngle(20 + i, 0.05 * (i % 5) - 0.1,
+			                                          100 + 3 * i, 80 - 2 * i));
+			shapes.push_back(pose.back().apply(base + modes * b.back()));
+		}
+	}
+
+	// Orthonormal scale, rotation and the two translations of `base`.
+	Eigen::MatrixXd similarityBasis() const
+	{
+		Eigen::MatrixXd s(2 * kPoints, 4);
+		for (int i = 0; i < kPoints; ++i) {
+			s.row(2 * i) << base[2 * i], -base[2 * i + 1], 1, 0;
+			s.row(2 * i + 1) << base[2 * i + 1], base[2 * i], 0, 1;
+		}
+		s.col(0).normalize();
+		s.col(1).normalize();
+		s.col(2).normalize();
+		s.col(3).normalize();
+		return s;
+	}
+};
+
+ShapeModel trained(const Generator &g)
+{
+	ShapeModelOptions o;
+	o.varianceShare = 0.99;
+	Result<ShapeModel> m = ShapeModel::train(g.shapes, o);
+	EXPECT_TRUE(m) << m.error().message();
+	return m ? *m : ShapeModel{};
+}
+
+TEST(ShapeModel, TrainsTheGeneratorsModes)
+{
+	const Generator g;
+	const ShapeModel m = trained(g);
+	ASSERT_EQ(m.numPoints(), kPoints);
+	ASSERT_EQ(m.numParams(), 2);
+	// The mean lives in the model frame: centred, unit RMS radius.
+	EXPECT_LT(shapeCentroid(m.mean()).norm(), 1e-12);
+	EXPECT_NEAR(shapeRmsRadius(m.mean()), 1.0, 1e-12);
+	const Eigen::MatrixXd gram = m.components().transpose() * m.components();
+	EXPECT_LT((gram - Eigen::MatrixXd::Identity(2, 2)).norm(), 1e-10);
+	// The model's subspace is the generator's (seen through the mean's
+	// normalisation): each generator mode lies in span(mean frame, P_s).
+	const Similarity toModel = alignSimilarity(g.base, m.mean());
+	for (int k = 0; k < 2; ++k) {
+		ShapeVector mode = Similarity{ toModel.a, toModel.b, 0, 0 }.apply(g.modes.col(k));
+		mode.normalize();
+		const ShapeVector inSpan = m.components() * (m.components().transpose() * mode);
+		EXPECT_GT(inSpan.norm(), 0.999) << "mode " << k;
+	}
+}
+
+TEST(ShapeModel, ProjectRecoversShapeParametersAndPose)
+{
+	const Generator g;
+	const ShapeModel m = trained(g);
+	ASSERT_EQ(m.numParams(), 2);
+	// A shape the model can represent exactly: project() must give back its b_s and pose.
+	const Eigen::Vector2d bs(0.12, -0.07);
+	const Similarity pose = Similarity::fromScaleAngle(35, 0.3, 50, 60);
+	const ShapeVector x = m.instance(bs, pose);
+	Eigen::VectorXd b;
+	Similarity p;
+	m.project(x, b, p);
+	ASSERT_EQ(b.size(), 2);
+	EXPECT_NEAR(b[0], bs[0], 1e-6);
+	EXPECT_NEAR(b[1], bs[1], 1e-6);
+	EXPECT_NEAR(p.scale(), 35, 1e-4);
+	EXPECT_NEAR(p.angle(), 0.3, 1e-6);
+	EXPECT_NEAR(p.tx, 50, 1e-4);
+	EXPECT_NEAR(p.ty, 60, 1e-4);
+	EXPECT_LT((m.instance(b, p) - x).cwiseAbs().maxCoeff(), 1e-4);
+}
+
+TEST(ShapeModel, TrainingShapesRoundTripAndKeepTheirPoses)
+{
+	const Generator g;
+	const ShapeModel m = trained(g);
+	std::vector<Eigen::VectorXd> bs(kShapes);
+	std::vector<Similarity> poses(kShapes);
+	for (int i = 0; i < kShapes; ++i) {
+		m.project(g.shapes[static_cast<size_t>(i)], bs[static_cast<size_t>(i)],
+		          poses[static_cast<size_t>(i)]);
+		const ShapeVector back =
+		        m.instance(bs[static_cast<size_t>(i)], poses[static_cast<size_t>(i)]);
+		// Pixels; the shapes are 80 to 170 pixels across.
+		EXPECT_LT((back - g.shapes[static_cast<size_t>(i)]).cwiseAbs().maxCoeff(), 0.05)
+		        << i;
+	}
+	// Poses relative to the first shape's are the generator's.
+	const Similarity first = poses[0].inverse(), genFirst = g.pose[0].inverse();
+	for (int i = 1; i < kShapes; ++i) {
+		const Similarity rel = poses[static_cast<size_t>(i)].compose(first);
+		const Similarity genRel = g.pose[static_cast<size_t>(i)].compose(genFirst);
+		EXPECT_NEAR(rel.scale() / genRel.scale(), 1.0, 2e-3) << i;
+		EXPECT_NEAR(rel.angle(), genRel.angle(), 2e-3) << i;
+	}
+	// b_s is a linear function of the generator's b (the modes are recovered up to
+	// a rotation within their plane and the model frame's scale).
+	Eigen::MatrixXd gen(kShapes, 3), model(kShapes, 2);
+	for (int i = 0; i < kShapes; ++i) {
+		gen.row(i) << g.b[static_cast<size_t>(i)].transpose(), 1;
+		model.row(i) = bs[static_cast<size_t>(i)].transpose();
+	}
+	const Eigen::MatrixXd fit = gen.colPivHouseholderQr().solve(model);
+	const double rms = std::sqrt((gen * fit - model).squaredNorm() / model.size());
+	EXPECT_LT(rms, 1e-3 * std::sqrt(model.squaredNorm() / model.size()));
+}
+
+TEST(ShapeModel, MahalanobisDistanceIsInStandardDeviations)
+{
+	const Generator g;
+	const ShapeModel m = trained(g);
+	Eigen::VectorXd b = Eigen::VectorXd::Zero(m.numParams());
+	EXPECT_EQ(m.mahalanobis2(b), 0);
+	b[0] = 2 * std::sqrt(m.variances()[0]);
+	EXPECT_NEAR(m.mahalanobis2(b), 4, 1e-12);
+	b[1] = -std::sqrt(m.variances()[1]);
+	EXPECT_NEAR(m.mahalanobis2(b), 5, 1e-12);
+}
+
+TEST(ShapeModel, RefusesBadTrainingSets)
+{
+	const Generator g;
+	std::vector<ShapeVector> two(g.shapes.begin(), g.shapes.begin() + 2);
+	Result<ShapeModel> r = ShapeModel::train(two);
+	ASSERT_FALSE(r);
+	EXPECT_EQ(r.error().code(), ErrorCode::InvalidArgument);
+	EXPECT_NE(r.error().message().find("at least 3"), std::string::npos) << r.error().message();
+
+	std::vector<ShapeVector> mixed = g.shapes;
+	mixed[5] = mixed[5].head(2 * kPoints - 2);
+	r = ShapeModel::train(mixed);
+	ASSERT_FALSE(r);
+	EXPECT_NE(r.error().message().find("training shape 5 has 9 points"), std::string::npos)
+	        << r.error().message();
+
+	std::vector<ShapeVector> collapsed = g.shapes;
+	collapsed[2].setConstant(7);
+	EXPECT_FALSE(ShapeModel::train(collapsed));
+	std::vector<ShapeVector> nan = g.shapes;
+	nan[3][4] = std::numeric_limits<double>::quiet_NaN();
+	EXPECT_FALSE(ShapeModel::train(nan));
+	std::vector<ShapeVector> tiny(4, ShapeVector::Ones(4));
+	EXPECT_FALSE(ShapeModel::train(tiny));
+	// The same shape again and again has no modes to learn.
+	std::vector<ShapeVector> same(5, g.shapes[0]);
+	EXPECT_FALSE(ShapeModel::train(same));
+}
+
+TEST(ShapeModel, FromPartsValidatesSizes)
+{
+	const Generator g;
+	const ShapeModel m = trained(g);
+	EXPECT_TRUE(ShapeModel::fromParts(m.mean(), m.components(), m.variances()));
+	EXPECT_FALSE(ShapeModel::fromParts(m.mean().head(2 * kPoints - 1), m.components(),
+	                                   m.variances()));
+	EXPECT_FALSE(ShapeModel::fromParts(m.mean(), m.components(), m.variances().head(1)));
+	EXPECT_FALSE(ShapeModel::fromParts(m.mean(), Eigen::MatrixXd(2 * kPoints, 0),
+	                                   Eigen::VectorXd()));
+	Eigen::MatrixXd bad = m.components();
+	bad(0, 0) = std::numeric_limits<double>::infinity();
+	Result<ShapeModel> r = ShapeModel::fromParts(m.mean(), bad, m.variances());
+	ASSERT_FALSE(r);
+	EXPECT_EQ(r.error().code(), ErrorCode::Corrupt);
+}
+
+} // namespace
+} // namespace th
