@@ -115,7 +115,7 @@ TEST(AppearanceModel, RefusesBadInput)
 	ASSERT_FALSE(r);
 	EXPECT_NE(r.error().message().find("training image 1"), std::string::npos);
 	std::vector<ShapeVector> shortShapes = shapes;
-	shortShapes[2] = shortShapes[2].head(10);
+	shortShapes[2] = shortShapes[2].head(10).eval();
 	r = AppearanceModel::train(*warp, images, shortShapes, 1);
 	ASSERT_FALSE(r);
 	EXPECT_NE(r.error().message().find("training shape 2"), std::string::npos);

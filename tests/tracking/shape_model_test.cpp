@@ -183,7 +183,7 @@ TEST(ShapeModel, RefusesBadTrainingSets)
 	EXPECT_NE(r.error().message().find("at least 3"), std::string::npos) << r.error().message();
 
 	std::vector<ShapeVector> mixed = g.shapes;
-	mixed[5] = mixed[5].head(2 * kPoints - 2);
+	mixed[5] = mixed[5].head(2 * kPoints - 2).eval(); // (eval: no aliasing)
 	r = ShapeModel::train(mixed);
 	ASSERT_FALSE(r);
 	EXPECT_NE(r.error().message().find("training shape 5 has 9 points"), std::string::npos)
