@@ -4,10 +4,10 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
-#include <thread>
 
 #include "capture/corpus.h"
 #include "capture/source_factory.h"
+#include "platform/parallel.h"
 #include "tracking/face_tracker.h"
 
 namespace th {
@@ -80,45 +80,31 @@ Result<TrackStats> trackCorpus(const FaceModel &model, const fs::path &corpusDir
 	if (!corpus)
 		return corpus.error();
 	const std::vector<std::string> &takes = corpus->info().takes;
-	unsigned workers = threads > 0 ? static_cast<unsigned>(threads)
-	                               : std::max(1u, std::thread::hardware_concurrency());
-	workers = std::min<unsigned>(workers,
-	                             static_cast<unsigned>(std::max<size_t>(takes.size(), 1)));
-
-	std::atomic<size_t> next{ 0 };
 	std::atomic<int> done{ 0 };
 	std::mutex mutex;
 	TrackStats total;
 	std::vector<Error> errors;
-	auto work = [&] {
-		for (size_t i = next.fetch_add(1); i < takes.size(); i = next.fetch_add(1)) {
-			const std::string &id = takes[i];
-			LandmarkTable marks;
-			FaceTrajectory traj;
-			Result<TrackStats> s = trackSource(
-			        model, "take:" + corpusDir.string() + "/" + id, marks, &traj);
-			Status w = s ? writeLandmarksCsv(corpus->takeDir(id) / "track.csv", marks)
-			             : Status{};
-			if (s && w)
-				w = writeFaceTrajectory(corpus->takeDir(id) / "track.params", traj);
-			std::lock_guard lock(mutex);
-			if (!s)
-				errors.push_back(s.error().withContext(id));
-			else if (!w)
-				errors.push_back(w.error());
-			else
-				total.add(*s);
-			if (progress)
-				progress(++done, static_cast<int>(takes.size()), id);
-		}
-	};
 	const auto t0 = std::chrono::steady_clock::now();
-	std::vector<std::thread> pool;
-	for (unsigned w = 1; w < workers; ++w)
-		pool.emplace_back(work);
-	work();
-	for (std::thread &t : pool)
-		t.join();
+	parallelFor(takes.size(), threads, [&](size_t i) {
+		const std::string &id = takes[i];
+		LandmarkTable marks;
+		FaceTrajectory traj;
+		Result<TrackStats> s =
+		        trackSource(model, "take:" + corpusDir.string() + "/" + id, marks, &traj);
+		Status w =
+		        s ? writeLandmarksCsv(corpus->takeDir(id) / "track.csv", marks) : Status{};
+		if (s && w)
+			w = writeFaceTrajectory(corpus->takeDir(id) / "track.params", traj);
+		std::lock_guard lock(mutex);
+		if (!s)
+			errors.push_back(s.error().withContext(id));
+		else if (!w)
+			errors.push_back(w.error());
+		else
+			total.add(*s);
+		if (progress)
+			progress(++done, static_cast<int>(takes.size()), id);
+	});
 	if (!errors.empty())
 		return errors.front();
 	total.seconds =

@@ -5,6 +5,7 @@ th_module(platform
 		error.cpp
 		file.cpp
 		log.cpp
+		parallel.cpp
 		text_fields.cpp
 		htk_label.cpp
 		landmarks_csv.cpp
