@@ -189,6 +189,8 @@ int runVideo(const EvalTrackArgs &args)
 	j["detected"] = stats->detected;
 	j["low_confidence"] = stats->lowConfidence;
 	j["ms_per_frame"] = 1000 * stats->seconds / static_cast<double>(stats->frames);
+	j["iterations_per_frame"] =
+	        static_cast<double>(stats->iterations) / static_cast<double>(stats->frames);
 	Status s = writeJson(args.json, j);
 	if (!s)
 		return fail(s.error());

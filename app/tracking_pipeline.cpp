@@ -18,16 +18,20 @@ void TrackStats::add(const TrackStats &o)
 	reinitialised += o.reinitialised;
 	detected += o.detected;
 	lowConfidence += o.lowConfidence;
+	iterations += o.iterations;
 	seconds += o.seconds;
 }
 
 Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
-                               LandmarkTable &landmarks, FaceTrajectory *trajectory)
+                               LandmarkTable &landmarks, FaceTrajectory *trajectory,
+                               std::unique_ptr<FaceDetector> detector)
 {
 	Result<std::unique_ptr<FrameSource>> src = openFrameSource(uri);
 	if (!src)
 		return src.error();
-	FaceTracker tracker(model, model.boxPrior() ? DlibFaceDetector::create(0) : nullptr);
+	if (!detector && model.boxPrior())
+		detector = DlibFaceDetector::create(0);
+	FaceTracker tracker(model, std::move(detector));
 	const int n = model.shape().numPoints();
 	landmarks = {};
 	landmarks.numPoints = n;
@@ -51,6 +55,7 @@ Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
 		++stats.frames;
 		stats.reinitialised += r.reinitialised;
 		stats.detected += r.detected;
+		stats.iterations += r.iterations;
 		stats.lowConfidence += r.confidence < TrackerOptions{}.minConfidence;
 		if (trajectory) {
 			frames.push_back(frame.index);
@@ -85,12 +90,15 @@ Result<TrackStats> trackCorpus(const FaceModel &model, const fs::path &corpusDir
 	TrackStats total;
 	std::vector<Error> errors;
 	const auto t0 = std::chrono::steady_clock::now();
+	const std::unique_ptr<DlibFaceDetector> detector =
+	        model.boxPrior() ? DlibFaceDetector::create(0) : nullptr;
 	parallelFor(takes.size(), threads, [&](size_t i) {
 		const std::string &id = takes[i];
 		LandmarkTable marks;
 		FaceTrajectory traj;
 		Result<TrackStats> s =
-		        trackSource(model, "take:" + corpusDir.string() + "/" + id, marks, &traj);
+		        trackSource(model, "take:" + corpusDir.string() + "/" + id, marks, &traj,
+		                    detector ? detector->clone() : nullptr);
 		Status w =
 		        s ? writeLandmarksCsv(corpus->takeDir(id) / "track.csv", marks) : Status{};
 		if (s && w)

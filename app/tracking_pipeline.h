@@ -4,11 +4,13 @@
 // encoding each frame in face space (Section 4).
 
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "platform/error.h"
 #include "platform/file.h"
 #include "platform/landmarks_csv.h"
+#include "tracking/face_detector.h"
 #include "tracking/face_model.h"
 #include "tracking/face_trajectory.h"
 
@@ -19,15 +21,18 @@ struct TrackStats {
 	int64_t reinitialised = 0; // frames that started again from the detector or the prior
 	int64_t detected = 0;      // of those, frames where the detector found a face
 	int64_t lowConfidence = 0; // frames left below the tracker's confidence threshold
+	int64_t iterations = 0;    // fitting iterations, all levels, of the fits kept
 	double seconds = 0;        // wall time of tracking and encoding
 
 	void add(const TrackStats &o);
 };
 
 // Track every frame of `uri`; fills `landmarks` (with confidence) and, when not
-// null, the face-space trajectory.
+// null, the face-space trajectory. Without a detector, one is made when the model
+// has a box prior.
 Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
-                               LandmarkTable &landmarks, FaceTrajectory *trajectory);
+                               LandmarkTable &landmarks, FaceTrajectory *trajectory,
+                               std::unique_ptr<FaceDetector> detector = nullptr);
 
 // Track every take of a corpus, `threads` at a time (0: every core), writing
 // track.csv and track.params into each take. Progress: (done, all, take id).

@@ -55,6 +55,7 @@ void AamFitter::fit(const ShapeVector &initial, const FitOptions &options, FitRe
 		if (l == 0) {
 			result.converged = f.converged;
 			result.residual = f.residual;
+			result.contrast = f.contrast;
 		}
 	}
 }

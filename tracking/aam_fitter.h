@@ -25,6 +25,7 @@ struct FitResult {
 	int iterations = 0;
 	bool converged = false;
 	double residual = 0; // at the finest level, grey levels RMS
+	double contrast = 0; // at the finest level: see LevelFit
 };
 
 class AamFitter

@@ -28,6 +28,13 @@ std::unique_ptr<DlibFaceDetector> DlibFaceDetector::create(int upsample)
 	return d;
 }
 
+std::unique_ptr<DlibFaceDetector> DlibFaceDetector::clone() const
+{
+	std::unique_ptr<DlibFaceDetector> d(new DlibFaceDetector);
+	d->impl_ = std::make_unique<Impl>(Impl{ impl_->detector, impl_->upsample, {} });
+	return d;
+}
+
 DlibFaceDetector::~DlibFaceDetector() = default;
 
 std::vector<FaceBox> DlibFaceDetector::detect(const cv::Mat &image)

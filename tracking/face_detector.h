@@ -31,7 +31,11 @@ class DlibFaceDetector : public FaceDetector
 {
 public:
 	// `upsample`: how many times dlib doubles the image first (finds smaller faces).
+	// Building dlib's detector decodes and prepares its filters, which takes
+	// seconds: make one and clone() it for each thread.
 	static std::unique_ptr<DlibFaceDetector> create(int upsample = 0);
+	// A detector of its own (the detector is not safe to share between threads).
+	std::unique_ptr<DlibFaceDetector> clone() const;
 	~DlibFaceDetector() override;
 	std::vector<FaceBox> detect(const cv::Mat &image) override;
 

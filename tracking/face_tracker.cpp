@@ -14,16 +14,11 @@ FaceTracker::FaceTracker(const FaceModel &model, std::unique_ptr<FaceDetector> d
                          const TrackerOptions &options)
         : model_(model), fitter_(model), detector_(std::move(detector)), options_(options)
 {
-	options_.track.coarsestLevel = std::min(options_.track.coarsestLevel, 0);
-	if (options.init.maxIterations == FitOptions{}.maxIterations)
-		options_.init.maxIterations = 40;
-	const FitLevel &finest = model_.fitLevels().front();
-	const Eigen::VectorXf &a0 = finest.grey.mean();
+	const Eigen::VectorXf &a0 = model_.fitLevels().front().grey.mean();
 	modelContrast_ = std::sqrt(static_cast<double>((a0.array() - a0.mean()).square().mean()));
-	warped_.resize(static_cast<size_t>(finest.warp.numPixels()));
 }
 
-double FaceTracker::judge(const FitResult &fit)
+double FaceTracker::judge(const FitResult &fit) const
 {
 	double c = confidence(fit.shape, fit.residual);
 	if (c <= 0)
@@ -32,13 +27,7 @@ double FaceTracker::judge(const FitResult &fit)
 	// frame (a covered lens, a dropped frame) fits "perfectly" wherever the shape
 	// is. A face must show at least part of the model's contrast: full confidence
 	// from half of it, none below 15%.
-	const FitLevel &finest = model_.fitLevels().front();
-	finest.warp.warpToReference(fitter_.levelImage(0), fit.shape, warped_.data());
-	const Eigen::Map<const Eigen::VectorXf> w(warped_.data(),
-	                                          static_cast<Eigen::Index>(warped_.size()));
-	const double contrast =
-	        std::sqrt(static_cast<double>((w.array() - w.mean()).square().mean()));
-	const double ratio = contrast / std::max(1e-6, modelContrast_);
+	const double ratio = fit.contrast / std::max(1e-6, modelContrast_);
 	return c * std::clamp((ratio - 0.15) / (0.5 - 0.15), 0.0, 1.0);
 }
 
@@ -51,13 +40,15 @@ double FaceTracker::confidence(const ShapeVector &shape, double residual) const
 	double c = std::exp(-0.5 * excess * excess);
 
 	// A fit that collapsed, exploded or turned over is lost whatever its residual.
-	Eigen::VectorXd bs;
-	Similarity pose;
-	model_.shape().project(shape, bs, pose);
+	// The similarity that best maps the mean shape onto the fit is close enough to
+	// the model's pose for these wide bounds, and costs no allocation.
+	if (!shape.allFinite())
+		return 0;
+	const Similarity pose = alignSimilarity(model_.shape().mean(), shape);
 	const double scale = pose.scale() / model_.meanScale();
 	double turn = pose.angle() - model_.meanPose().angle();
 	turn = std::remainder(turn, 2 * std::numbers::pi);
-	if (!(scale > 0.5 && scale < 2.0) || std::abs(turn) > 0.6 || !shape.allFinite())
+	if (!(scale > 0.5 && scale < 2.0) || std::abs(turn) > 0.6)
 		c = 0;
 	return c;
 }

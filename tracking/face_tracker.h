@@ -13,8 +13,11 @@
 namespace th {
 
 struct TrackerOptions {
-	FitOptions track;           // from the previous frame
-	FitOptions init;            // from a detection: the whole pyramid, more iterations
+	// From the previous frame: a frame-to-frame motion is within the finest level's
+	// reach, so the coarse levels would only cost time.
+	FitOptions track{ .maxIterations = 20, .tolerance = 0.02, .coarsestLevel = 0 };
+	// From a detection or the prior: the whole pyramid, and more iterations.
+	FitOptions init{ .maxIterations = 40, .tolerance = 0.02, .coarsestLevel = -1 };
 	double minConfidence = 0.3; // below this the fit counts as lost
 };
 
@@ -44,7 +47,7 @@ public:
 private:
 	void initialise(const cv::Mat &frame, FitResult &best, double &bestConfidence);
 	// confidence() times a contrast check on the current frame at the fit.
-	double judge(const FitResult &fit);
+	double judge(const FitResult &fit) const;
 
 	const FaceModel &model_;
 	AamFitter fitter_;
@@ -53,8 +56,7 @@ private:
 	bool havePrevious_ = false;
 	TrackResult result_;
 	FitResult fit_, candidate_;
-	double modelContrast_ = 0;  // standard deviation of the finest level's mean appearance
-	std::vector<float> warped_; // the frame at the fit, in that level's reference frame
+	double modelContrast_ = 0; // standard deviation of the finest level's mean appearance
 };
 
 } // namespace th

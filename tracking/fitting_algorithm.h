@@ -14,8 +14,14 @@ struct LevelFit {
 	int iterations = 0;
 	bool converged = false;
 	// RMS of the residual left after projecting out the appearance subspace
-	// (grey levels): how well the model explains the image at the fit.
+	// (grey levels): how well the model explains the image at the fit. A converged
+	// fit measures it at its last warp, less than `tolerance` from the final shape,
+	// rather than warping once more.
 	double residual = 0;
+	// Standard deviation of the image warped to the reference frame at the fit
+	// (grey levels): the projected-out residual ignores gain, so a blank frame
+	// "fits" anywhere, and the tracker checks the contrast it sees.
+	double contrast = 0;
 };
 
 class FittingAlgorithm

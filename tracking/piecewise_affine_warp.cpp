@@ -54,6 +54,8 @@ Result<PiecewiseAffineWarp> PiecewiseAffineWarp::create(const ShapeVector &refer
 	if (n < 3 || triangulation.size() == 0)
 		return Error{ ErrorCode::InvalidArgument,
 			      "a warp needs a shape and its triangles" };
+	if (!reference.allFinite())
+		return Error{ ErrorCode::InvalidArgument, "the reference shape is not finite" };
 	for (const Triangulation::Triangle &t : triangulation.triangles())
 		for (int v : t)
 			if (v < 0 || v >= n)
@@ -68,6 +70,9 @@ Result<PiecewiseAffineWarp> PiecewiseAffineWarp::create(const ShapeVector &refer
 		minY = std::min(minY, reference[2 * i + 1]);
 		maxY = std::max(maxY, reference[2 * i + 1]);
 	}
+	if (maxX - minX > 4096 || maxY - minY > 4096)
+		return Error{ ErrorCode::InvalidArgument,
+			      "the reference frame is larger than 4096 pixels" };
 	// Shift so that the frame starts at 0 with the margin.
 	w.reference_ = reference;
 	for (int i = 0; i < n; ++i) {
@@ -76,37 +81,52 @@ Result<PiecewiseAffineWarp> PiecewiseAffineWarp::create(const ShapeVector &refer
 	}
 	w.size_ = cv::Size(static_cast<int>(std::ceil(maxX - minX)) + 2 * margin + 1,
 	                   static_cast<int>(std::ceil(maxY - minY)) + 2 * margin + 1);
-	if (w.size_.width > 4096 || w.size_.height > 4096)
-		return Error{ ErrorCode::InvalidArgument,
-			      "the reference frame is larger than 4096 pixels" };
 	w.triangulation_ = triangulation;
 	w.mask_ = cv::Mat::zeros(w.size_, CV_8UC1);
 
+	// Rasterise each triangle over its bounding box; a pixel on a shared edge
+	// belongs to the first triangle that holds it.
 	const ShapeVector &r = w.reference_;
-	for (int y = 0; y < w.size_.height; ++y) {
-		for (int x = 0; x < w.size_.width; ++x) {
-			int ti = 0;
-			for (const Triangulation::Triangle &t : triangulation.triangles()) {
+	cv::Mat owner(w.size_, CV_32SC1, cv::Scalar(-1));
+	const auto &tris = triangulation.triangles();
+	for (size_t ti = 0; ti < tris.size(); ++ti) {
+		const auto &t = tris[ti];
+		const double ax = r[2 * t[0]], ay = r[2 * t[0] + 1];
+		const double bx = r[2 * t[1]], by = r[2 * t[1] + 1];
+		const double cx = r[2 * t[2]], cy = r[2 * t[2] + 1];
+		const double det = (by - cy) * (ax - cx) + (cx - bx) * (ay - cy);
+		w.toBarycentric_.push_back({ (by - cy) / det, (cx - bx) / det,
+		                             (-(by - cy) * cx - (cx - bx) * cy) / det,
+		                             (cy - ay) / det, (ax - cx) / det,
+		                             (-(cy - ay) * cx - (ax - cx) * cy) / det });
+		const int x0 = std::max(0, static_cast<int>(std::floor(std::min({ ax, bx, cx }))));
+		const int x1 = std::min(w.size_.width - 1,
+		                        static_cast<int>(std::ceil(std::max({ ax, bx, cx }))));
+		const int y0 = std::max(0, static_cast<int>(std::floor(std::min({ ay, by, cy }))));
+		const int y1 = std::min(w.size_.height - 1,
+		                        static_cast<int>(std::ceil(std::max({ ay, by, cy }))));
+		for (int y = y0; y <= y1; ++y) {
+			int32_t *row = owner.ptr<int32_t>(y);
+			for (int x = x0; x <= x1; ++x) {
 				double l0, l1, l2;
-				const bool ok = barycentric(
-				        x, y, r[2 * t[0]], r[2 * t[0] + 1], r[2 * t[1]],
-				        r[2 * t[1] + 1], r[2 * t[2]], r[2 * t[2] + 1], l0, l1, l2);
+				const bool ok =
+				        barycentric(x, y, ax, ay, bx, by, cx, cy, l0, l1, l2);
 				constexpr double eps = -1e-9;
-				if (ok && l0 >= eps && l1 >= eps && l2 >= eps) {
-					w.px_.push_back(x);
-					w.py_.push_back(y);
-					w.tri_.push_back(ti);
-					w.v0_.push_back(t[0]);
-					w.v1_.push_back(t[1]);
-					w.v2_.push_back(t[2]);
-					w.w0_.push_back(static_cast<float>(l0));
-					w.w1_.push_back(static_cast<float>(l1));
-					w.w2_.push_back(static_cast<float>(l2));
-					w.mask_.at<uint8_t>(y, x) = 255;
-					break;
-				}
-				++ti;
+				if (ok && l0 >= eps && l1 >= eps && l2 >= eps && row[x] < 0)
+					row[x] = static_cast<int32_t>(ti);
 			}
+		}
+	}
+	// Pixels in row-major order: the order of every appearance vector.
+	for (int y = 0; y < w.size_.height; ++y) {
+		const int32_t *row = owner.ptr<int32_t>(y);
+		for (int x = 0; x < w.size_.width; ++x) {
+			if (row[x] < 0)
+				continue;
+			w.px_.push_back(x);
+			w.py_.push_back(y);
+			w.tri_.push_back(row[x]);
+			w.mask_.at<uint8_t>(y, x) = 255;
 		}
 	}
 	if (w.px_.empty())
@@ -114,36 +134,88 @@ Result<PiecewiseAffineWarp> PiecewiseAffineWarp::create(const ShapeVector &refer
 	return w;
 }
 
+namespace {
+
+// Bilinear sample of a point known to lie at least one pixel inside the image.
+template <typename T, int C>
+inline void sampleInside(const cv::Mat &img, float x, float y, float *out)
+{
+	const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+	const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
+	const T *r0 = img.ptr<T>(y0) + x0 * C;
+	const T *r1 = r0 + img.step1();
+	for (int c = 0; c < C; ++c) {
+		const float a = static_cast<float>(r0[c]), b = static_cast<float>(r0[C + c]);
+		const float d = static_cast<float>(r1[c]), e = static_cast<float>(r1[C + c]);
+		const float top = a + fx * (b - a), bottom = d + fx * (e - d);
+		out[c] = top + fy * (bottom - top);
+	}
+}
+
+template <typename T, int C, bool Inside>
+void warpPixels(const cv::Mat &image, const std::vector<int32_t> &px,
+                const std::vector<int32_t> &py, const std::vector<int32_t> &tri,
+                const float *affine, float *out)
+{
+	const size_t n = px.size();
+	for (size_t i = 0; i < n; ++i) {
+		const float *a = affine + 6 * tri[i];
+		const float u = static_cast<float>(px[i]), v = static_cast<float>(py[i]);
+		const float x = a[0] * u + a[1] * v + a[2];
+		const float y = a[3] * u + a[4] * v + a[5];
+		if constexpr (Inside)
+			sampleInside<T, C>(image, x, y, out + C * i);
+		else
+			sample<T, C>(image, x, y, out + C * i);
+	}
+}
+
+} // namespace
+
 void PiecewiseAffineWarp::warpToReference(const cv::Mat &image, const ShapeVector &shape,
                                           float *out) const
 {
-	const double *s = shape.data();
-	const size_t n = px_.size();
 	const int type = image.type();
-	for (size_t i = 0; i < n; ++i) {
-		const int a = v0_[i], b = v1_[i], c = v2_[i];
-		const float l0 = w0_[i], l1 = w1_[i], l2 = w2_[i];
-		const float x = l0 * static_cast<float>(s[2 * a]) +
-		                l1 * static_cast<float>(s[2 * b]) +
-		                l2 * static_cast<float>(s[2 * c]);
-		const float y = l0 * static_cast<float>(s[2 * a + 1]) +
-		                l1 * static_cast<float>(s[2 * b + 1]) +
-		                l2 * static_cast<float>(s[2 * c + 1]);
-		switch (type) {
-		case CV_32FC1:
-			sample<float, 1>(image, x, y, out + i);
-			break;
-		case CV_8UC1:
-			sample<uint8_t, 1>(image, x, y, out + i);
-			break;
-		case CV_8UC3:
-			sample<uint8_t, 3>(image, x, y, out + 3 * i);
-			break;
-		default:
-			CV_Error(cv::Error::StsUnsupportedFormat,
-			         "warpToReference: unsupported image type");
+	CV_Assert(type == CV_32FC1 || type == CV_8UC1 || type == CV_8UC3);
+	CV_Assert(shape.size() == reference_.size());
+
+	// Each triangle's affine map from reference pixels into the image:
+	// X = l0 (s_a - s_c) + l1 (s_b - s_c) + s_c with l0, l1 affine in (x, y).
+	thread_local std::vector<float> affine;
+	affine.resize(6 * toBarycentric_.size());
+	const auto &tris = triangulation_.triangles();
+	const double *s = shape.data();
+	for (size_t ti = 0; ti < tris.size(); ++ti) {
+		const auto &t = tris[ti];
+		const auto &m = toBarycentric_[ti];
+		const double *sa = s + 2 * t[0], *sb = s + 2 * t[1], *sc = s + 2 * t[2];
+		float *a = affine.data() + 6 * ti;
+		for (int d = 0; d < 2; ++d) {
+			const double da = sa[d] - sc[d], db = sb[d] - sc[d];
+			a[3 * d + 0] = static_cast<float>(m[0] * da + m[3] * db);
+			a[3 * d + 1] = static_cast<float>(m[1] * da + m[4] * db);
+			a[3 * d + 2] = static_cast<float>(m[2] * da + m[5] * db + sc[d]);
 		}
 	}
+
+	// Every sample is a convex combination of the shape's points: when they all
+	// lie a pixel inside the image, no sample needs clamping. (A non-finite shape
+	// takes the clamped path, which is safe with NaN.)
+	const Eigen::Map<const Eigen::Matrix2Xd> pts(s, 2,
+	                                             static_cast<Eigen::Index>(shape.size() / 2));
+	const bool inside = shape.allFinite() && pts.row(0).minCoeff() >= 1 &&
+	                    pts.row(1).minCoeff() >= 1 && pts.row(0).maxCoeff() <= image.cols - 3 &&
+	                    pts.row(1).maxCoeff() <= image.rows - 3;
+	const float *a = affine.data();
+	if (type == CV_32FC1)
+		inside ? warpPixels<float, 1, true>(image, px_, py_, tri_, a, out)
+		       : warpPixels<float, 1, false>(image, px_, py_, tri_, a, out);
+	else if (type == CV_8UC1)
+		inside ? warpPixels<uint8_t, 1, true>(image, px_, py_, tri_, a, out)
+		       : warpPixels<uint8_t, 1, false>(image, px_, py_, tri_, a, out);
+	else
+		inside ? warpPixels<uint8_t, 3, true>(image, px_, py_, tri_, a, out)
+		       : warpPixels<uint8_t, 3, false>(image, px_, py_, tri_, a, out);
 }
 
 void PiecewiseAffineWarp::warpFromReference(const cv::Mat &reference, const ShapeVector &shape,

@@ -5,13 +5,15 @@
 // the landmarks to the mean shape", and Section 5's warp of a shape-normalised
 // image back onto synthesised landmarks.
 //
-// Each reference pixel's triangle and barycentric weights are computed once, so
-// that warping to the reference is a tight loop: the source position of a pixel is
-// the same barycentric combination of its triangle's vertices in the image shape,
-// followed by a bilinear sample. Written by hand because OpenCV has no
+// Each reference pixel's triangle is found once, and each triangle's map from
+// reference coordinates to barycentric weights is kept, so that warping to the
+// reference is a tight loop: per call, every triangle's affine map into the image
+// (six numbers), then per pixel one affine transform of its position and a
+// bilinear sample. Written by hand because OpenCV has no
 // piecewise-affine warp (cv::warpAffine per triangle would resample whole images
 // per triangle and cost two orders of magnitude more).
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -48,7 +50,8 @@ public:
 
 	// Sample `image` (CV_32FC1, CV_8UC1 or CV_8UC3) at every reference pixel, the
 	// face being at `shape` in the image. `out` holds numPixels() * channels floats,
-	// channels interleaved. Allocates nothing.
+	// channels interleaved. Allocates nothing after the first call on a thread.
+	// (An unsupported image type is a programming error: cv::Exception.)
 	void warpToReference(const cv::Mat &image, const ShapeVector &shape, float *out) const;
 
 	// The inverse: draw a reference-frame image (`reference`, size(), CV_8UC3 or
@@ -66,9 +69,9 @@ private:
 	cv::Size size_;
 	cv::Mat mask_;
 	std::vector<int32_t> px_, py_, tri_;
-	// Per pixel: the three vertex indices and barycentric weights of its triangle.
-	std::vector<int32_t> v0_, v1_, v2_;
-	std::vector<float> w0_, w1_, w2_;
+	// Per triangle: reference (x, y) -> barycentric weights of its first two
+	// vertices, l0 = m0 x + m1 y + m2 and l1 = m3 x + m4 y + m5 (l2 = 1 - l0 - l1).
+	std::vector<std::array<double, 6>> toBarycentric_;
 };
 
 } // namespace th

@@ -111,7 +111,16 @@ ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel 
 	apo_ = orthonormalColumns(app).cast<float>();
 	const Eigen::MatrixXf sdpo = sd - apo_ * (apo_.transpose() * sd);
 	const Eigen::MatrixXd h = (sdpo.transpose() * sdpo).cast<double>();
-	update_ = (h.ldlt().solve(sdpo.transpose().cast<double>())).cast<float>();
+	// A model without texture in some direction of motion (a flat region, a tiny
+	// reference frame) leaves H singular: the minimum-norm solution then simply
+	// does not move along that direction, where LDLT would return garbage.
+	const Eigen::LDLT<Eigen::MatrixXd> ldlt(h);
+	const Eigen::MatrixXd sdT = sdpo.transpose().cast<double>();
+	const double floor = 1e-9 * std::max(1e-300, h.diagonal().maxCoeff());
+	if (ldlt.info() == Eigen::Success && ldlt.isPositive() && ldlt.vectorD().minCoeff() > floor)
+		update_ = ldlt.solve(sdT).cast<float>();
+	else
+		update_ = h.completeOrthogonalDecomposition().solve(sdT).cast<float>();
 
 	// For composition: each triangle's map from reference coordinates to
 	// barycentric weights, and the triangles around each vertex.
@@ -131,6 +140,7 @@ ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel 
 			vertexTriangles_[static_cast<size_t>(v)].push_back(static_cast<int>(ti));
 	}
 
+	update0_ = update_ * a0_;
 	warped_.resize(npix);
 	error_.resize(npix);
 	coeff_.resize(apo_.cols());
@@ -194,20 +204,26 @@ void ProjectOutInverseCompositional::constrain(ShapeVector &shape)
 	pose.apply(instance_.data(), shape.data(), numPoints_);
 }
 
-double ProjectOutInverseCompositional::projectedResidual()
+void ProjectOutInverseCompositional::measure(LevelFit &result)
 {
+	error_ = warped_ - a0_;
 	// |e_po|^2 = |e|^2 - |A^T e|^2 since the projected-out basis is orthonormal.
 	coeff_.noalias() = apo_.transpose() * error_;
 	const double e2 = static_cast<double>(error_.squaredNorm());
 	const double c2 = static_cast<double>(coeff_.squaredNorm());
-	return std::sqrt(std::max(0.0, e2 - c2) / static_cast<double>(error_.size()));
+	const double n = static_cast<double>(error_.size());
+	result.residual = std::sqrt(std::max(0.0, e2 - c2) / n);
+	const double mean = static_cast<double>(warped_.sum()) / n;
+	const double m2 = static_cast<double>(warped_.squaredNorm()) / n;
+	result.contrast = std::sqrt(std::max(0.0, m2 - mean * mean));
 }
 
 double ProjectOutInverseCompositional::residual(const cv::Mat &grey, const ShapeVector &shape)
 {
 	level_.warp.warpToReference(grey, shape, warped_.data());
-	error_ = warped_ - a0_;
-	return projectedResidual();
+	LevelFit f;
+	measure(f);
+	return f.residual;
 }
 
 LevelFit ProjectOutInverseCompositional::fit(const cv::Mat &grey, ShapeVector &shape,
@@ -216,23 +232,31 @@ LevelFit ProjectOutInverseCompositional::fit(const cv::Mat &grey, ShapeVector &s
 	LevelFit result;
 	for (int it = 0; it < maxIterations; ++it) {
 		level_.warp.warpToReference(grey, shape, warped_.data());
-		error_ = warped_ - a0_;
-		dpf_.noalias() = update_ * error_;
+		// Δp = H^-1 SD_po^T (I(W(x; p)) - A0): A0's part is precomputed.
+		dpf_.noalias() = update_ * warped_;
+		dpf_ -= update0_;
 		dp_ = dpf_.cast<double>();
+		if (!dp_.allFinite())
+			break; // a non-finite image or shape: leave the shape where it was
 		compose(shape, dp_, next_);
 		constrain(next_);
 		double moved = 0;
 		for (int v = 0; v < numPoints_; ++v)
 			moved = std::max(moved, std::hypot(next_[2 * v] - shape[2 * v],
 			                                   next_[2 * v + 1] - shape[2 * v + 1]));
-		shape = next_;
 		result.iterations = it + 1;
 		if (moved < tolerance) {
+			// The last warp was taken less than `tolerance` from where the
+			// shape ends: measure there instead of warping once more.
+			measure(result);
+			shape = next_;
 			result.converged = true;
-			break;
+			return result;
 		}
+		shape = next_;
 	}
-	result.residual = residual(grey, shape);
+	level_.warp.warpToReference(grey, shape, warped_.data());
+	measure(result);
 	return result;
 }
 

@@ -38,16 +38,18 @@ private:
 	void compose(const ShapeVector &current, const Eigen::VectorXd &dp, ShapeVector &out);
 	// Bring a shape back into the span of the shape model (pose + b_s within ±3 sd).
 	void constrain(ShapeVector &shape);
-	double projectedResidual();
+	// Residual and contrast of the image in warped_ (error_ filled from it).
+	void measure(LevelFit &result);
 
 	const ShapeModel &shapeModel_;
 	const FitLevel &level_;
 	int numPoints_ = 0;
 
-	Eigen::MatrixXd basis_;  // 2N x (4 + t_s): similarity then shape, orthonormal
-	Eigen::VectorXf a0_;     // mean grey appearance
-	Eigen::MatrixXf apo_;    // pixels x m: appearance subspace + gain + bias, orthonormal
-	Eigen::MatrixXf update_; // (4 + t_s) x pixels: H^-1 SD_po^T
+	Eigen::MatrixXd basis_;   // 2N x (4 + t_s): similarity then shape, orthonormal
+	Eigen::VectorXf a0_;      // mean grey appearance
+	Eigen::MatrixXf apo_;     // pixels x m: appearance subspace + gain + bias, orthonormal
+	Eigen::MatrixXf update_;  // (4 + t_s) x pixels: H^-1 SD_po^T
+	Eigen::VectorXf update0_; // update_ * a0_: the step is update_ * I(W) - update0_
 
 	std::vector<std::array<double, 6>> refInverse_; // per triangle: reference -> barycentric
 	std::vector<std::vector<int>> vertexTriangles_;
