@@ -123,7 +123,9 @@ int runVideo(const EvalTrackArgs &args)
 	if (!src)
 		return fail(src.error());
 	std::vector<int64_t> annotated;
-	std::vector<Eigen::VectorXf> desc;
+	// The frames `talkinghead label` would choose among the annotated ones.
+	std::unique_ptr<DlibFaceDetector> finder = DlibFaceDetector::create(0);
+	CoveringFrameSelector selector(finder.get());
 	std::map<int64_t, cv::Mat> images;
 	Frame frame;
 	for (;;) {
@@ -135,15 +137,12 @@ int runVideo(const EvalTrackArgs &args)
 		if (!truth.count(frame.index))
 			continue;
 		annotated.push_back(frame.index);
-		desc.push_back(frameDescriptor(frame.image));
+		selector.add(frame.image);
 		images[frame.index] = frame.image.clone();
 	}
-	Eigen::MatrixXf features(static_cast<Eigen::Index>(desc.size()), desc.front().size());
-	for (size_t i = 0; i < desc.size(); ++i)
-		features.row(static_cast<Eigen::Index>(i)) = desc[i].transpose();
 	std::set<int64_t> training;
 	TrainingSet set;
-	for (int i : selectCoveringFrames(features, args.trainCount)) {
+	for (int i : selector.select(args.trainCount)) {
 		const int64_t f = annotated[static_cast<size_t>(i)];
 		training.insert(f);
 		set.images.push_back(images[f]);

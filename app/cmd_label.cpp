@@ -33,12 +33,13 @@ std::string stemFor(int64_t index)
 
 int runLabel(const LabelArgs &args)
 {
-	// Pass 1: a small appearance descriptor of every frame (the video is not kept
-	// in memory: 5,000 frames of 360x288 would be 1.5 GB).
+	// Pass 1: a small appearance descriptor of every frame's face (the video is
+	// not kept in memory: 5,000 frames of 360x288 would be 1.5 GB).
 	Result<std::unique_ptr<FrameSource>> src = openFrameSource(args.video);
 	if (!src)
 		return fail(src.error());
-	std::vector<Eigen::VectorXf> desc;
+	std::unique_ptr<DlibFaceDetector> finder = DlibFaceDetector::create(0);
+	CoveringFrameSelector selector(finder.get());
 	Frame frame;
 	for (;;) {
 		Result<bool> got = (*src)->read(frame);
@@ -46,14 +47,16 @@ int runLabel(const LabelArgs &args)
 			return fail(got.error());
 		if (!*got)
 			break;
-		desc.push_back(frameDescriptor(frame.image));
+		selector.add(frame.image);
 	}
-	if (desc.empty())
+	if (selector.frames() == 0)
 		return fail(args.video + ": no frames");
-	Eigen::MatrixXf features(static_cast<Eigen::Index>(desc.size()), desc.front().size());
-	for (size_t i = 0; i < desc.size(); ++i)
-		features.row(static_cast<Eigen::Index>(i)) = desc[i].transpose();
-	const std::vector<int> chosen = selectCoveringFrames(features, args.count);
+	const std::vector<int> chosen = selector.select(args.count);
+	if (selector.facesFound() < args.count)
+		std::fprintf(stderr,
+		             "label: a face was found in only %d of %d frames: choosing among "
+		             "whole frames\n",
+		             selector.facesFound(), selector.frames());
 
 	Status s = createDirectories(args.out);
 	if (!s)
@@ -116,9 +119,10 @@ int runLabel(const LabelArgs &args)
 	s = writePng(sheet, composeContactSheet(tiles, 6));
 	if (!s)
 		return fail(s.error());
-	std::printf("%zu of %zu frames chosen to cover the video's appearance; %d with proposed "
-	            "landmarks (dlib, iBUG 68, to be reviewed); contact sheet %s\n",
-	            tiles.size(), desc.size(), proposed, sheet.c_str());
+	std::printf(
+	        "%zu of %d frames (a face found in %d) chosen to cover the face's appearance; "
+	        "%d with proposed landmarks (dlib, iBUG 68, to be reviewed); contact sheet %s\n",
+	        tiles.size(), selector.frames(), selector.facesFound(), proposed, sheet.c_str());
 	return kExitOk;
 }
 

@@ -1,16 +1,20 @@
 // talkinghead track: follow the face through every frame and encode it.
 
+#include <algorithm>
 #include <cstdio>
 
 #include "app/cli.h"
+#include "app/contact_sheet.h"
 #include "app/tracking_pipeline.h"
+#include "capture/source_factory.h"
 
 namespace th::cli {
 
 namespace {
 
 struct TrackArgs {
-	std::string model, video, out, paramsOut, corpus;
+	std::string model, video, out, paramsOut, corpus, sheet;
+	int sheetFrames = 24;
 	int threads = 0;
 	bool quiet = false;
 };
@@ -24,6 +28,39 @@ void report(const TrackStats &s)
 	        s.seconds > 0 ? static_cast<double>(s.frames) / s.seconds : 0.0,
 	        static_cast<long long>(s.reinitialised), static_cast<long long>(s.detected),
 	        static_cast<long long>(s.lowConfidence));
+}
+
+// Every n-th tracked frame with its landmarks and confidence, for a person to check
+// the tracking by eye (the source is read a second time).
+Status writeTrackSheet(const std::string &uri, const LandmarkTable &marks, int count,
+                       const fs::path &path)
+{
+	Result<std::unique_ptr<FrameSource>> src = openFrameSource(uri);
+	if (!src)
+		return src.error();
+	const size_t rows = marks.rows();
+	const size_t step = std::max<size_t>(1, rows / static_cast<size_t>(std::max(1, count)));
+	std::vector<SheetTile> tiles;
+	Frame frame;
+	for (size_t r = 0; r < rows; ++r) {
+		Result<bool> got = (*src)->read(frame);
+		if (!got)
+			return got.error();
+		if (!*got)
+			break;
+		if (r % step != 0 || tiles.size() >= static_cast<size_t>(count))
+			continue;
+		SheetTile t;
+		t.image = frame.image.clone();
+		t.xy.assign(marks.row(r), marks.row(r) + 2 * marks.numPoints);
+		char caption[64];
+		std::snprintf(caption, sizeof(caption), "frame %lld  conf %.2f",
+		              static_cast<long long>(marks.frame[r]),
+		              marks.confidence.empty() ? 1.0 : marks.confidence[r]);
+		t.caption = caption;
+		tiles.push_back(std::move(t));
+	}
+	return writePng(path, composeContactSheet(tiles, 6));
 }
 
 int runTrack(const TrackArgs &args)
@@ -54,6 +91,8 @@ int runTrack(const TrackArgs &args)
 	Status w = writeLandmarksCsv(args.out, marks);
 	if (w && !args.paramsOut.empty())
 		w = writeFaceTrajectory(args.paramsOut, traj);
+	if (w && !args.sheet.empty())
+		w = writeTrackSheet(args.video, marks, args.sheetFrames, args.sheet);
 	if (!w)
 		return fail(w.error());
 	report(*s);
@@ -79,6 +118,11 @@ void addTrackCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--video", args->video, "Source: a file: or take: URI, or a path");
 	cmd->add_option("--out", args->out, "Landmark CSV to write");
 	cmd->add_option("--params-out", args->paramsOut, "Also write the face-space trajectory");
+	cmd->add_option("--sheet", args->sheet,
+	                "With --video: a contact sheet PNG of tracked frames to check by eye");
+	cmd->add_option("--sheet-frames", args->sheetFrames, "Frames on the sheet")
+	        ->capture_default_str()
+	        ->check(CLI::Range(1, 200));
 	cmd->add_option("--corpus", args->corpus, "Track every take of this corpus");
 	cmd->add_option("--threads", args->threads, "Workers for --corpus (0: every core)")
 	        ->capture_default_str()

@@ -1,6 +1,7 @@
 #include "tracking/frame_selection.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include <Eigen/SVD>
@@ -63,6 +64,66 @@ std::vector<int> selectCoveringFrames(const Eigen::MatrixXf &features, int count
 	}
 	std::sort(chosen.begin(), chosen.end());
 	return chosen;
+}
+
+namespace {
+
+Eigen::MatrixXf stack(const std::vector<Eigen::VectorXf> &rows)
+{
+	Eigen::MatrixXf m(static_cast<Eigen::Index>(rows.size()), rows.front().size());
+	for (size_t i = 0; i < rows.size(); ++i)
+		m.row(static_cast<Eigen::Index>(i)) = rows[i].transpose();
+	return m;
+}
+
+} // namespace
+
+void CoveringFrameSelector::add(const cv::Mat &bgr)
+{
+	const int index = static_cast<int>(whole_.size());
+	whole_.push_back(frameDescriptor(bgr));
+	if (!detector_)
+		return;
+	const std::vector<FaceBox> boxes = detector_->detect(bgr);
+	if (boxes.empty())
+		return;
+	const FaceBox &b = boxes.front();
+	const double grow = 0.1 * b.width;
+	const cv::Rect box(static_cast<int>(std::lround(b.x - grow)),
+	                   static_cast<int>(std::lround(b.y - grow)),
+	                   static_cast<int>(std::lround(b.width + 2 * grow)),
+	                   static_cast<int>(std::lround(b.height + 2 * grow)));
+	const cv::Rect inside = box & cv::Rect(0, 0, bgr.cols, bgr.rows);
+	if (inside.width < 8 || inside.height < 8)
+		return;
+	// The face, and the mouth region on its own at equal weight: the paper picks
+	// its frames to cover "a broad range of the mouth shapes" (Section 3), which
+	// the whole face box underweights beside hair, hands and lighting.
+	const cv::Rect mouth(static_cast<int>(std::lround(b.x + 0.2 * b.width)),
+	                     static_cast<int>(std::lround(b.y + 0.55 * b.height)),
+	                     static_cast<int>(std::lround(0.6 * b.width)),
+	                     static_cast<int>(std::lround(0.5 * b.height)));
+	const cv::Rect mouthInside = mouth & cv::Rect(0, 0, bgr.cols, bgr.rows);
+	if (mouthInside.width < 8 || mouthInside.height < 8)
+		return;
+	const Eigen::VectorXf f = frameDescriptor(bgr(inside), 24, 24);
+	const Eigen::VectorXf m = frameDescriptor(bgr(mouthInside), 16, 12);
+	Eigen::VectorXf both(f.size() + m.size());
+	both << f, m;
+	face_.push_back(both);
+	faceFrames_.push_back(index);
+}
+
+std::vector<int> CoveringFrameSelector::select(int count) const
+{
+	if (whole_.empty())
+		return {};
+	if (static_cast<int>(faceFrames_.size()) < count)
+		return selectCoveringFrames(stack(whole_), count);
+	std::vector<int> chosen;
+	for (int i : selectCoveringFrames(stack(face_), count))
+		chosen.push_back(faceFrames_[static_cast<size_t>(i)]);
+	return chosen; // ascending: faceFrames_ is
 }
 
 } // namespace th

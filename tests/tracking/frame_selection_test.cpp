@@ -2,6 +2,7 @@
 #include <set>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "synthetic_face.h"
 #include "tracking/frame_selection.h"
@@ -79,6 +80,81 @@ TEST(FrameSelection, DescriptorIsNormalisedAndLightingInsensitive)
 	const Eigen::VectorXf flat = frameDescriptor(cv::Mat(50, 60, CV_8UC3, cv::Scalar::all(9)));
 	EXPECT_TRUE(flat.allFinite());
 	EXPECT_EQ(flat.norm(), 0);
+}
+
+// A detector that always reports the same box, or none.
+class FixedBoxDetector : public FaceDetector
+{
+public:
+	explicit FixedBoxDetector(std::vector<FaceBox> boxes) : boxes_(std::move(boxes)) {}
+	std::vector<FaceBox> detect(const cv::Mat &) override { return boxes_; }
+
+private:
+	std::vector<FaceBox> boxes_;
+};
+
+// Frames whose picture is dominated by a big change outside the face (a bright
+// block sweeping over the left half, like a hand or the lamp), while the "face"
+// at the right holds one of four mouth shapes that repeat.
+std::vector<cv::Mat> distractedFrames()
+{
+	std::vector<cv::Mat> frames;
+	for (int i = 0; i < 40; ++i) {
+		cv::Mat f(120, 160, CV_8UC3, cv::Scalar(90, 90, 90));
+		cv::rectangle(f, cv::Rect(0, 0, 2 * i, 120), cv::Scalar(250, 250, 250), cv::FILLED);
+		cv::rectangle(f, cv::Rect(100, 20, 50, 70), cv::Scalar(150, 160, 170), cv::FILLED);
+		const int open = 2 + 6 * (i % 4); // the mouth: 2, 8, 14 or 20 pixels tall
+		cv::rectangle(f, cv::Rect(112, 68 - open / 2, 26, open), cv::Scalar(40, 30, 30),
+		              cv::FILLED);
+		frames.push_back(f);
+	}
+	return frames;
+}
+
+std::set<int> mouthStates(const std::vector<int> &chosen)
+{
+	std::set<int> states;
+	for (int i : chosen)
+		states.insert(i % 4);
+	return states;
+}
+
+TEST(CoveringFrameSelector, CoversTheFaceNotTheBackground)
+{
+	const std::vector<cv::Mat> frames = distractedFrames();
+	FixedBoxDetector detector({ FaceBox{ 100, 20, 50, 70, 1 } });
+	CoveringFrameSelector withFaces(&detector);
+	CoveringFrameSelector wholeFrames(nullptr);
+	for (const cv::Mat &f : frames) {
+		withFaces.add(f);
+		wholeFrames.add(f);
+	}
+	EXPECT_EQ(withFaces.facesFound(), 40);
+	EXPECT_EQ(wholeFrames.facesFound(), 0);
+	// Four frames from the face region are the four mouth shapes.
+	EXPECT_EQ(mouthStates(withFaces.select(4)), (std::set<int>{ 0, 1, 2, 3 }));
+	// The whole frames follow the sweeping block and miss at least one shape.
+	EXPECT_LT(mouthStates(wholeFrames.select(4)).size(), 4u);
+}
+
+TEST(CoveringFrameSelector, FallsBackToWholeFramesWithoutEnoughFaces)
+{
+	const std::vector<cv::Mat> frames = distractedFrames();
+	FixedBoxDetector none({});
+	CoveringFrameSelector selector(&none);
+	for (const cv::Mat &f : frames)
+		selector.add(f);
+	EXPECT_EQ(selector.frames(), 40);
+	EXPECT_EQ(selector.facesFound(), 0);
+	const std::vector<int> chosen = selector.select(5);
+	ASSERT_EQ(chosen.size(), 5u);
+	EXPECT_TRUE(std::is_sorted(chosen.begin(), chosen.end()));
+	// A box entirely outside the picture counts as no face.
+	FixedBoxDetector outside({ FaceBox{ 500, 500, 40, 40, 1 } });
+	CoveringFrameSelector off(&outside);
+	off.add(frames.front());
+	EXPECT_EQ(off.facesFound(), 0);
+	EXPECT_TRUE(CoveringFrameSelector(nullptr).select(3).empty());
 }
 
 } // namespace
