@@ -166,7 +166,10 @@ Status FaceModel::finish()
 {
 	// The fingerprint is the checksum of the model's face space: everything but the
 	// box prior (which can be relearned without changing b_s or b_a).
-	fingerprint_ = crc32(writer(false).serialise());
+	// (Without the file's own trailing CRC: a CRC over data followed by its CRC is
+	// the same constant for every input.)
+	const std::string bytes = writer(false).serialise();
+	fingerprint_ = crc32(std::string_view(bytes).substr(0, bytes.size() - 4));
 	return {};
 }
 

@@ -133,6 +133,17 @@ TEST(FaceModel, SaveAndLoadRoundTrip)
 	EXPECT_EQ(test::readText(dir / "again.model"), test::readText(path));
 }
 
+TEST(FaceModel, DifferentModelsHaveDifferentFingerprints)
+{
+	// A model trained on fewer faces is another face space: codebooks and
+	// trajectories made with one must not pass for the other's.
+	const test::FaceSet faces = test::trainingFaces(8);
+	Result<FaceModel> other =
+	        FaceModel::train(faces.images, faces.shapes, test::syntheticModelOptions());
+	ASSERT_TRUE(other) << other.error().message();
+	EXPECT_NE(other->fingerprint(), test::syntheticModel().fingerprint());
+}
+
 TEST(FaceModel, TheBoxPriorTravelsButIsNotPartOfTheFingerprint)
 {
 	FaceModel m = test::syntheticModel();
