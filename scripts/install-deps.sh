@@ -9,13 +9,15 @@ packages=(
 	# libraries (see cmake/dependencies.cmake)
 	libopencv-dev libeigen3-dev nlohmann-json3-dev libcli11-dev
 	libsndfile1-dev zlib1g-dev
+	# FFmpeg's libraries: MJPEG takes, replay, 16 kHz resampling, MP4 (H.264 + AAC)
+	libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libswresample-dev
 	# face detection and the generic 68-point predictor (label proposals, baselines)
 	libdlib-dev libdlib-data
 	# OpenCV contrib's FacemarkAAM: the tracker's baseline in bench/
 	libopencv-contrib-dev
-	# speech: espeak-ng for text to phones and audio; the CMU dictionary shipped
-	# with pocketsphinx-en-us for composing the fixture sentences
-	libespeak-ng-dev espeak-ng-data pocketsphinx-en-us
+	# speech: espeak-ng for text to phones and audio; pocketsphinx with its en-us
+	# model (and CMU dictionary) for forced alignment and the fixture sentences
+	libespeak-ng-dev espeak-ng-data libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us
 	# tests and benchmarks
 	libgtest-dev libgmock-dev libbenchmark-dev
 )
