@@ -1,6 +1,7 @@
 add_executable(talkinghead
 	main.cpp
 	cli.cpp
+	cmd_codebook.cpp
 	cmd_corpus.cpp
 	cmd_eval.cpp
 	cmd_label.cpp
@@ -9,7 +10,12 @@ add_executable(talkinghead
 	tracking_pipeline.cpp
 	training.cpp
 	cmd_fixture.cpp
-	contact_sheet.cpp)
+	contact_sheet.cpp
+	cmd_align.cpp
+	cmd_eval_align.cpp
+	take_alignment.cpp
+	cmd_synth.cpp
+	cmd_eval_synth.cpp)
 target_link_libraries(talkinghead PRIVATE th::fixtures th::render th::synth th::tracking th::capture
 		      th::platform CLI11::CLI11 ${OpenCV_LIBS})
 target_include_directories(talkinghead PRIVATE ${PROJECT_SOURCE_DIR})

@@ -34,5 +34,14 @@ void addLabelCommand(CLI::App &app, int &exitCode);
 void addTrainCommand(CLI::App &app, int &exitCode);
 void addTrackCommand(CLI::App &app, int &exitCode);
 void addEvalCommand(CLI::App &app, int &exitCode);
+// `codebook` and `similarity` (app/cmd_codebook.cpp).
+void addCodebookCommand(CLI::App &app, int &exitCode);
+void addAlignCommand(CLI::App &app, int &exitCode);
+// `eval align`: added to the eval command by addEvalCommand.
+void addEvalAlignCommand(CLI::App &eval, int &exitCode);
+// `synth` (app/cmd_synth.cpp).
+void addSynthCommand(CLI::App &app, int &exitCode);
+// `eval synth` (app/cmd_eval_synth.cpp): added to the eval command by addEvalCommand.
+void addEvalSynthCommand(CLI::App &eval, int &exitCode);
 
 } // namespace th::cli

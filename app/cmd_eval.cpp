@@ -317,6 +317,8 @@ void addEvalCommand(CLI::App &app, int &exitCode)
 			exitCode = fail("eval track needs --video and --truth, or --corpus",
 			                kExitUsage);
 	});
+	addEvalAlignCommand(*eval, exitCode);
+	addEvalSynthCommand(*eval, exitCode);
 }
 
 } // namespace th::cli

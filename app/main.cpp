@@ -29,6 +29,9 @@ int main(int argc, char **argv)
 	th::cli::addTrainCommand(app, exitCode);
 	th::cli::addTrackCommand(app, exitCode);
 	th::cli::addEvalCommand(app, exitCode);
+	th::cli::addCodebookCommand(app, exitCode);
+	th::cli::addAlignCommand(app, exitCode);
+	th::cli::addSynthCommand(app, exitCode);
 
 	try {
 		app.parse(argc, argv);

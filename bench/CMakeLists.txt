@@ -20,3 +20,10 @@ add_executable(warp_bench warp_bench.cpp)
 target_link_libraries(warp_bench PRIVATE th::tracking th::fixture_face th::platform ${OpenCV_LIBS}
 		      benchmark::benchmark)
 th_warnings(warp_bench)
+
+# synth_bench: synthesis of the paper's test sentence as a multiple of real time
+# (needs a codebook and model: --codebook/--model or TH_SYNTH_CODEBOOK/TH_SYNTH_MODEL).
+add_executable(synth_bench synth_bench.cpp)
+target_link_libraries(synth_bench PRIVATE th::synth th::tracking th::platform ${OpenCV_LIBS}
+		      CLI11::CLI11 nlohmann_json::nlohmann_json)
+th_warnings(synth_bench)

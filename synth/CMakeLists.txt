@@ -1,9 +1,36 @@
 # Speech (phone set, pronunciations, espeak-ng TTS front end), and later the
 # codebook, similarity and unit selection of the synthesiser.
+# pocketsphinx (the forced aligner's decoder) and libswresample (its 16 kHz input).
+pkg_check_modules(POCKETSPHINX REQUIRED pocketsphinx)
+# Debian 12's pocketsphinx.pc also names /usr/include/sphinxbase, which the
+# multiarch sphinxbase package does not have (an imported target refuses it):
+# keep the include folders that exist.
+set(TH_POCKETSPHINX_INCLUDE_DIRS)
+foreach(dir IN LISTS POCKETSPHINX_INCLUDE_DIRS)
+	if(EXISTS ${dir})
+		list(APPEND TH_POCKETSPHINX_INCLUDE_DIRS ${dir})
+	endif()
+endforeach()
+add_library(th_pocketsphinx INTERFACE IMPORTED)
+target_include_directories(th_pocketsphinx INTERFACE ${TH_POCKETSPHINX_INCLUDE_DIRS})
+target_link_libraries(th_pocketsphinx INTERFACE ${POCKETSPHINX_LINK_LIBRARIES})
+pkg_check_modules(SWRESAMPLE REQUIRED IMPORTED_TARGET libswresample libavutil)
 th_module(synth
 	SOURCES
+		codebook.cpp
+		hermite_trajectory.cpp
+		similarity_matrix.cpp
+		smoothing_spline.cpp
+		speech/alignment_error.cpp
 		speech/cmu_dict.cpp
 		speech/espeak_tts.cpp
+		speech/forced_aligner.cpp
 		speech/phone_set.cpp
-	PUBLIC_DEPS th::tracking th::platform
-	PRIVATE_DEPS espeak_ng::espeak_ng)
+		synthesis_baselines.cpp
+		synthesis_renderer.cpp
+		synthesiser.cpp
+		time_warp.cpp
+		trajectory_metrics.cpp
+		unit_selection.cpp
+	PUBLIC_DEPS th::tracking th::capture th::platform
+	PRIVATE_DEPS espeak_ng::espeak_ng th_pocketsphinx PkgConfig::SWRESAMPLE)

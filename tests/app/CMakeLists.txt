@@ -7,3 +7,11 @@ add_test(NAME app.tracking_cli
 	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tracking_cli_test.sh $<TARGET_FILE:talkinghead>
 		 ${PROJECT_SOURCE_DIR}/fixtures/corpus)
 set_tests_properties(app.tracking_cli PROPERTIES TIMEOUT 900)
+add_test(NAME app.codebook_cli
+	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/codebook_cli_test.sh $<TARGET_FILE:talkinghead>
+		 ${PROJECT_SOURCE_DIR}/fixtures/corpus)
+set_tests_properties(app.codebook_cli PROPERTIES TIMEOUT 900)
+add_test(NAME app.align_cli
+	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/align_cli_test.sh $<TARGET_FILE:talkinghead>
+		 ${PROJECT_SOURCE_DIR}/fixtures/corpus)
+set_tests_properties(app.align_cli PROPERTIES TIMEOUT 900)

@@ -4,3 +4,37 @@ th_test(synth_speech_test
 		espeak_tts_test.cpp
 		phone_set_test.cpp
 	LIBS th::synth th::platform)
+# Synthesis (Section 5): smoothing, time warp, unit selection by Eq. (3), the
+# synthesiser and its baselines, on small codebooks built from hand-made takes
+# and the tracking tests' procedural face model.
+th_test(synthesis_test
+	SOURCES
+		smoothing_spline_test.cpp
+		time_warp_test.cpp
+		trajectory_metrics_test.cpp
+		unit_selection_test.cpp
+		synthesiser_test.cpp
+		synthesis_fixture.cpp
+		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
+	LIBS th::synth th::tracking th::capture th::platform ${OpenCV_LIBS})
+target_include_directories(synthesis_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform
+			   ${CMAKE_CURRENT_SOURCE_DIR}/../tracking)
+# The codebook (Sections 4, 4.1, 4.2): Hermite curves, the similarity matrix
+# (Eqs. 1-2) and codebooks built from hand-made takes with the tracking tests'
+# procedural face model.
+th_test(codebook_test
+	SOURCES
+		hermite_trajectory_test.cpp
+		similarity_matrix_test.cpp
+		codebook_test.cpp
+		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
+	LIBS th::synth th::tracking th::capture th::platform ${OpenCV_LIBS})
+target_include_directories(codebook_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform
+			   ${CMAKE_CURRENT_SOURCE_DIR}/../tracking)
+# The forced aligner (pocketsphinx) on committed fixture takes against their
+# espeak-ng ground truth, and the boundary comparison behind `eval align`.
+th_test(forced_aligner_test
+	SOURCES
+		forced_aligner_test.cpp
+		alignment_error_test.cpp
+	LIBS th::synth th::platform)

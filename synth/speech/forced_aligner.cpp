@@ -1,0 +1,510 @@
+#include "synth/speech/forced_aligner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <mutex>
+#include <set>
+
+extern "C" {
+#include <libavutil/channel_layout.h>
+#include <libavutil/opt.h>
+#include <libswresample/swresample.h>
+}
+#include <pocketsphinx.h>
+#include <sphinxbase/err.h>
+#include <sphinxbase/jsgf.h>
+
+#include "platform/log.h"
+#include "synth/speech/espeak_tts.h"
+
+namespace th {
+
+TH_LOG_DEFINE_CATEGORY(ForcedAligner)
+TH_LOG_DEFINE_CATEGORY(Pocketsphinx)
+
+namespace {
+
+constexpr int kDecoderRate = 16000; // the en-us model's sample rate
+constexpr int kFrameRate = 100;     // the model's frames per second (-frate)
+constexpr int64_t kHtkPerFrame = kHtkUnitsPerSecond / kFrameRate;
+constexpr double kMinSeconds = 0.1;
+constexpr const char *kSearchName = "align";
+constexpr const char *kSilWord = "sil";
+
+// sphinxbase formats each message and hands it to this callback, sometimes in
+// pieces (INFOCONT continues a line). Collect per thread and log whole lines.
+void pocketsphinxLog(void *, err_lvl_t, const char *format, ...)
+{
+	thread_local std::string pending;
+	char buffer[1024];
+	va_list args;
+	va_start(args, format);
+	std::vsnprintf(buffer, sizeof(buffer), format, args);
+	va_end(args);
+	pending += buffer;
+	size_t newline;
+	while ((newline = pending.find('\n')) != std::string::npos) {
+		if (newline > 0)
+			TH_LOG(Pocketsphinx, Debug) << pending.substr(0, newline);
+		pending.erase(0, newline + 1);
+	}
+}
+
+// sphinxbase's log is process-wide; -logfn would reopen a file per decoder
+// and close the previous decoder's FILE under any thread still logging to it.
+void routePocketsphinxLog()
+{
+	static std::once_flag once;
+	std::call_once(once, [] {
+		// The option dump of cmd_ln goes straight to the log FILE, not
+		// through the callback.
+		err_set_logfp(nullptr);
+		err_set_callback(pocketsphinxLog, nullptr);
+	});
+}
+
+std::string phoneWord(Phone phone)
+{
+	return phone == Phone::Sil ? std::string(kSilWord) : "p_" + std::string(phoneName(phone));
+}
+
+std::string upper(std::string_view s)
+{
+	std::string out(s);
+	for (char &c : out)
+		c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+	return out;
+}
+
+// Lower-case words of the transcript: letters, digits, inner apostrophes and any
+// non-ASCII byte (left to espeak-ng) make words; everything else separates them.
+std::vector<std::string> transcriptWords(const std::string &transcript)
+{
+	std::vector<std::string> words;
+	std::string word;
+	auto flush = [&] {
+		while (!word.empty() && word.back() == '\'')
+			word.pop_back();
+		size_t lead = word.find_first_not_of('\'');
+		if (lead != std::string::npos)
+			words.push_back(word.substr(lead));
+		word.clear();
+	};
+	for (char c : transcript) {
+		const auto u = static_cast<unsigned char>(c);
+		if (std::isalnum(u) || u >= 0x80 || c == '\'')
+			word += static_cast<char>(std::tolower(u));
+		else
+			flush();
+	}
+	flush();
+	return words;
+}
+
+// Does the phone sequence spell the words in order, each by one of its
+// pronunciations? The decoder's best path may miss the grammar's final state
+// and then returns whatever it reached; this catches that.
+bool followsGrammar(std::span<const Phone> phones, std::span<const WordPronunciations> words)
+{
+	std::set<size_t> reach{ 0 };
+	for (const WordPronunciations &w : words) {
+		std::set<size_t> next;
+		for (size_t at : reach)
+			for (const Pronunciation &p : w.alternatives)
+				if (at + p.size() <= phones.size() &&
+				    std::equal(p.begin(), p.end(),
+				               phones.begin() + static_cast<long>(at)))
+					next.insert(at + p.size());
+		reach = std::move(next);
+		if (reach.empty())
+			return false;
+	}
+	return reach.count(phones.size()) > 0;
+}
+
+// ps_set_jsgf_string() as it should be: 5prealpha's never frees the parsed
+// grammar (a leak per call, which LeakSanitizer reports), so parse and build
+// the FSG here with sphinxbase's JSGF API and free both.
+bool setGrammar(ps_decoder_t *ps, const std::string &grammar)
+{
+	jsgf_t *jsgf = jsgf_parse_string(grammar.c_str(), nullptr);
+	if (!jsgf)
+		return false;
+	bool ok = false;
+	if (jsgf_rule_t *rule = jsgf_get_public_rule(jsgf)) {
+		const float lw = cmd_ln_float32_r(ps_get_config(ps), "-lw");
+		if (fsg_model_t *fsg = jsgf_build_fsg(jsgf, rule, ps_get_logmath(ps), lw)) {
+			ok = ps_set_fsg(ps, kSearchName, fsg) >= 0;
+			fsg_model_free(fsg); // the search keeps its own reference
+		}
+	}
+	jsgf_grammar_free(jsgf);
+	return ok;
+}
+
+std::string formatBeam(double beam)
+{
+	char text[32];
+	std::snprintf(text, sizeof(text), "%g", beam);
+	return text;
+}
+
+} // namespace
+
+// One pocketsphinx decoder with the phone-word dictionary loaded.
+class ForcedAligner::Decoder
+{
+public:
+	static Result<std::unique_ptr<Decoder>> create(const ForcedAlignerOptions &options);
+	~Decoder()
+	{
+		if (ps_)
+			ps_free(ps_);
+	}
+	Decoder(const Decoder &) = delete;
+	Decoder &operator=(const Decoder &) = delete;
+
+	ps_decoder_t *get() const { return ps_; }
+
+private:
+	explicit Decoder(ps_decoder_t *ps) : ps_(ps) {}
+	ps_decoder_t *ps_;
+};
+
+Result<std::unique_ptr<ForcedAligner::Decoder>>
+ForcedAligner::Decoder::create(const ForcedAlignerOptions &options)
+{
+	routePocketsphinxLog();
+	std::vector<std::string> args = {
+		"-hmm",
+		options.modelDir.string(),
+		"-beam",
+		formatBeam(options.beam),
+		"-pbeam",
+		formatBeam(options.pbeam),
+		"-wbeam",
+		formatBeam(options.wbeam),
+		"-frate",
+		std::to_string(kFrameRate),
+		"-samprate",
+		std::to_string(kDecoderRate),
+		// Silence is in the grammar; voice activity detection would cut it.
+		"-remove_silence",
+		"no",
+		// The front end's noise subtraction keeps its noise estimate from
+		// one utterance to the next, so a reused decoder aligned the same
+		// take differently the second time (and results depended on which
+		// takes a worker had seen). Without it alignment is deterministic,
+		// and on fixture sentences 101-160 no worse (16.9 ms mean, was 17.3).
+		"-remove_noise",
+		"no",
+		"-cmn",
+		"batch",
+		// Filler words (noise, breath) would let the path skip phones' frames.
+		"-fsgusefiller",
+		"no",
+	};
+	std::vector<char *> argv;
+	for (std::string &a : args)
+		argv.push_back(a.data());
+	cmd_ln_t *config = cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()),
+	                                  argv.data(), TRUE);
+	if (!config)
+		return Error(ErrorCode::Internal, "pocketsphinx rejected the decoder options");
+	ps_decoder_t *ps = ps_init(config);
+	cmd_ln_free_r(config);
+	if (!ps)
+		return Error(ErrorCode::Corrupt,
+		             options.modelDir.string() +
+		                     ": pocketsphinx cannot load this acoustic model");
+	std::unique_ptr<Decoder> decoder(new Decoder(ps));
+	// The dictionary has one word per phone; the grammar spells words with them.
+	for (Phone phone : allPhones()) {
+		const std::string word = phoneWord(phone);
+		const std::string phones = phone == Phone::Sil ? "SIL" : upper(phoneName(phone));
+		if (ps_add_word(ps, word.c_str(), phones.c_str(), FALSE) < 0)
+			return Error(ErrorCode::Corrupt,
+			             options.modelDir.string() +
+			                     ": the acoustic model has no phone " + phones);
+	}
+	return decoder;
+}
+
+ForcedAligner::ForcedAligner(const ForcedAlignerOptions &options, CmuDict dict,
+                             std::unique_ptr<EspeakTts> tts)
+        : options_(options), dict_(std::move(dict)), tts_(std::move(tts))
+{}
+
+ForcedAligner::~ForcedAligner() = default;
+
+Result<std::unique_ptr<ForcedAligner>> ForcedAligner::create(const ForcedAlignerOptions &options)
+{
+	for (double beam : { options.beam, options.pbeam, options.wbeam })
+		if (!(beam > 0 && beam < 1))
+			return Error(ErrorCode::InvalidArgument,
+			             "aligner beams must lie in (0, 1), not " + formatBeam(beam));
+	if (!std::isfinite(options.boundaryShiftMs) || std::abs(options.boundaryShiftMs) > 100)
+		return Error(ErrorCode::InvalidArgument,
+		             "aligner boundary shift must lie within +-100 ms");
+	// pocketsphinx aborts the process on some missing model files; look first.
+	for (const char *file : { "mdef", "means", "variances", "transition_matrices" }) {
+		std::error_code ec;
+		if (!fs::is_regular_file(options.modelDir / file, ec))
+			return Error(ErrorCode::NotFound,
+			             options.modelDir.string() +
+			                     ": not a pocketsphinx acoustic model (no " + file +
+			                     ")");
+	}
+	Result<CmuDict> dict = CmuDict::read(options.dictionary);
+	if (!dict)
+		return dict.error();
+	Result<std::unique_ptr<EspeakTts>> tts = EspeakTts::create(options.espeakVoice);
+	if (!tts)
+		return tts.error();
+	return std::unique_ptr<ForcedAligner>(
+	        new ForcedAligner(options, std::move(*dict), std::move(*tts)));
+}
+
+Result<std::vector<WordPronunciations>> ForcedAligner::pronunciations(const std::string &transcript)
+{
+	const std::vector<std::string> words = transcriptWords(transcript);
+	if (words.empty())
+		return Error(ErrorCode::InvalidArgument,
+		             "transcript '" + transcript + "' has no words to align");
+	std::vector<WordPronunciations> out;
+	for (const std::string &word : words) {
+		WordPronunciations w{ word, {} };
+		for (const Pronunciation &p : dict_.find(word))
+			if (std::find(w.alternatives.begin(), w.alternatives.end(), p) ==
+			    w.alternatives.end())
+				w.alternatives.push_back(p);
+		if (w.alternatives.empty() || options_.espeakAlternatives) {
+			Result<std::vector<Phone>> spoken = tts_->pronounce(word);
+			if (spoken && !spoken->empty() &&
+			    std::find(w.alternatives.begin(), w.alternatives.end(), *spoken) ==
+			            w.alternatives.end())
+				w.alternatives.push_back(std::move(*spoken));
+		}
+		if (w.alternatives.empty())
+			return Error(ErrorCode::InvalidArgument,
+			             "transcript word '" + word +
+			                     "' is neither in the dictionary nor pronounceable by "
+			                     "espeak-ng");
+		out.push_back(std::move(w));
+	}
+	return out;
+}
+
+std::string alignmentGrammar(std::span<const WordPronunciations> words)
+{
+	std::string g = "#JSGF V1.0;\ngrammar align;\npublic <utterance> = [ sil ]";
+	for (const WordPronunciations &w : words) {
+		g += " (";
+		for (size_t a = 0; a < w.alternatives.size(); ++a) {
+			if (a > 0)
+				g += " |";
+			for (Phone phone : w.alternatives[a])
+				g += " " + phoneWord(phone);
+		}
+		g += " ) [ sil ]";
+	}
+	g += " ;\n";
+	return g;
+}
+
+Result<std::vector<int16_t>> resampleToMono(std::span<const int16_t> samples, int sampleRate,
+                                            int channels, int outRate)
+{
+	if (sampleRate <= 0 || outRate <= 0 || sampleRate > 1'000'000 || outRate > 1'000'000)
+		return Error(ErrorCode::InvalidArgument,
+		             "cannot resample from " + std::to_string(sampleRate) + " Hz to " +
+		                     std::to_string(outRate) + " Hz");
+	if (channels <= 0 || channels > 64 || samples.size() % static_cast<size_t>(channels) != 0)
+		return Error(ErrorCode::InvalidArgument,
+		             "audio of " + std::to_string(samples.size()) +
+		                     " samples does not hold " + std::to_string(channels) +
+		                     "-channel frames");
+	const size_t frames = samples.size() / static_cast<size_t>(channels);
+	std::vector<int16_t> mono(frames);
+	for (size_t f = 0; f < frames; ++f) {
+		int sum = 0;
+		for (int c = 0; c < channels; ++c)
+			sum += samples[f * static_cast<size_t>(channels) + static_cast<size_t>(c)];
+		mono[f] = static_cast<int16_t>(sum / channels);
+	}
+	if (sampleRate == outRate || mono.empty())
+		return mono;
+
+	AVChannelLayout layout;
+	av_channel_layout_default(&layout, 1);
+	SwrContext *swr = nullptr;
+	if (swr_alloc_set_opts2(&swr, &layout, AV_SAMPLE_FMT_S16, outRate, &layout,
+	                        AV_SAMPLE_FMT_S16, sampleRate, 0, nullptr) < 0 ||
+	    swr_init(swr) < 0) {
+		swr_free(&swr);
+		return Error(ErrorCode::Internal, "libswresample cannot convert " +
+		                                          std::to_string(sampleRate) + " Hz to " +
+		                                          std::to_string(outRate) + " Hz");
+	}
+	const int64_t expected =
+	        av_rescale_rnd(static_cast<int64_t>(frames), outRate, sampleRate, AV_ROUND_UP);
+	std::vector<int16_t> out(static_cast<size_t>(expected) + 256);
+	const uint8_t *in = reinterpret_cast<const uint8_t *>(mono.data());
+	uint8_t *dst = reinterpret_cast<uint8_t *>(out.data());
+	int got =
+	        swr_convert(swr, &dst, static_cast<int>(out.size()), &in, static_cast<int>(frames));
+	int total = got;
+	// Drain what the filter still holds (the end of the clip).
+	while (got > 0 && static_cast<size_t>(total) < out.size()) {
+		dst = reinterpret_cast<uint8_t *>(out.data() + total);
+		got = swr_convert(swr, &dst, static_cast<int>(out.size()) - total, nullptr, 0);
+		if (got > 0)
+			total += got;
+	}
+	swr_free(&swr);
+	if (got < 0 || total <= 0)
+		return Error(ErrorCode::Internal, "libswresample failed to resample the audio");
+	out.resize(std::min<size_t>(static_cast<size_t>(total), static_cast<size_t>(expected)));
+	return out;
+}
+
+Result<std::unique_ptr<ForcedAligner::Decoder>> ForcedAligner::takeDecoder()
+{
+	{
+		std::lock_guard lock(poolMutex_);
+		if (!pool_.empty()) {
+			std::unique_ptr<Decoder> d = std::move(pool_.back());
+			pool_.pop_back();
+			return d;
+		}
+	}
+	return Decoder::create(options_);
+}
+
+void ForcedAligner::returnDecoder(std::unique_ptr<Decoder> decoder)
+{
+	std::lock_guard lock(poolMutex_);
+	pool_.push_back(std::move(decoder));
+}
+
+Result<std::vector<Label>> ForcedAligner::align(const AudioClip &clip,
+                                                const std::string &transcript)
+{
+	return align(clip.samples, clip.sampleRate, clip.channels, transcript);
+}
+
+Result<std::vector<Label>> ForcedAligner::align(std::span<const int16_t> samples, int sampleRate,
+                                                int channels, const std::string &transcript)
+{
+	if (sampleRate <= 0 || channels <= 0)
+		return Error(ErrorCode::InvalidArgument,
+		             "audio has no sample rate or channel count to align");
+	const int64_t inFrames = static_cast<int64_t>(samples.size()) / channels;
+	if (static_cast<double>(inFrames) < kMinSeconds * sampleRate)
+		return Error(ErrorCode::InvalidArgument,
+		             inFrames == 0
+		                     ? std::string("no audio to align")
+		                     : "audio of " + std::to_string(inFrames) +
+		                               " samples is too short to align (under 0.1 s)");
+	Result<std::vector<WordPronunciations>> words = pronunciations(transcript);
+	if (!words)
+		return words.error();
+	Result<std::vector<int16_t>> audio =
+	        resampleToMono(samples, sampleRate, channels, kDecoderRate);
+	if (!audio)
+		return audio.error();
+
+	Result<std::unique_ptr<Decoder>> decoder = takeDecoder();
+	if (!decoder)
+		return decoder.error();
+	ps_decoder_t *ps = (*decoder)->get();
+	const std::string grammar = alignmentGrammar(*words);
+
+	struct Segment {
+		Phone phone;
+		int startFrame;
+	};
+	std::vector<Segment> segments;
+	std::string fault;
+	if (!setGrammar(ps, grammar) || ps_set_search(ps, kSearchName) < 0) {
+		fault = "pocketsphinx rejected the alignment grammar";
+	} else if (ps_start_utt(ps) < 0 ||
+	           ps_process_raw(ps, audio->data(), audio->size(), FALSE, TRUE) < 0 ||
+	           ps_end_utt(ps) < 0) {
+		fault = "pocketsphinx failed to decode the audio";
+	} else {
+		for (ps_seg_t *seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
+			const std::string_view word = ps_seg_word(seg);
+			int sf = 0, ef = 0;
+			ps_seg_frames(seg, &sf, &ef);
+			Phone phone = Phone::Sil;
+			if (word.starts_with("p_")) {
+				Result<Phone> p = phoneFromName(word.substr(2));
+				if (!p) {
+					fault = "pocketsphinx returned an unknown word '" +
+					        std::string(word) + "'";
+					break;
+				}
+				phone = *p;
+			} else if (word != kSilWord && word != "<sil>" && word != "<s>" &&
+			           word != "</s>") {
+				continue; // "(NULL)": a transition without frames
+			}
+			if (ef < sf)
+				continue;
+			segments.push_back({ phone, sf });
+		}
+	}
+	// A decoder that failed mid-utterance is not trusted again.
+	if (!fault.empty())
+		return Error(ErrorCode::Internal, fault);
+	returnDecoder(std::move(*decoder));
+
+	std::vector<Phone> spoken;
+	for (const Segment &s : segments)
+		if (s.phone != Phone::Sil)
+			spoken.push_back(s.phone);
+	if (!followsGrammar(spoken, *words)) {
+		std::string text;
+		for (const WordPronunciations &w : *words)
+			text += (text.empty() ? "" : " ") + w.word;
+		return Error(
+		        ErrorCode::Internal,
+		        "alignment failed: the decoder found no path through the transcript '" +
+		                text + "' (" + std::to_string(spoken.size()) + " phones decoded)");
+	}
+
+	// Contiguous labels: runs of silence become one, the first label starts at
+	// 0 and the last ends with the audio; inner boundaries move by the shift.
+	const int64_t end = (inFrames * kHtkUnitsPerSecond + sampleRate - 1) / sampleRate;
+	const auto shift = static_cast<int64_t>(std::llround(options_.boundaryShiftMs * 1e4));
+	std::vector<Label> labels;
+	for (const Segment &s : segments) {
+		const std::string name(phoneName(s.phone));
+		if (!labels.empty() && s.phone == Phone::Sil && labels.back().name == name)
+			continue;
+		int64_t start = 0;
+		if (!labels.empty()) {
+			// Keep every label at least one HTK unit long and inside the
+			// audio: a shift past the end puts the boundary halfway.
+			const int64_t previous = labels.back().start;
+			start = std::max(s.startFrame * kHtkPerFrame + shift, previous + 1);
+			if (start >= end)
+				start = previous + (end - previous) / 2;
+			if (start <= previous)
+				return Error(ErrorCode::Internal,
+				             "alignment put a phone after the end of the audio");
+			labels.back().end = start;
+		}
+		labels.push_back({ start, end, name });
+	}
+	if (labels.empty() || labels.back().start >= end)
+		return Error(ErrorCode::Internal, "alignment produced no usable labels");
+	TH_LOG(ForcedAligner, Debug) << "aligned " << spoken.size() << " phones in "
+	                             << static_cast<double>(inFrames) / sampleRate << " s";
+	return labels;
+}
+
+} // namespace th

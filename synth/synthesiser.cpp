@@ -1,0 +1,153 @@
+#include "synth/synthesiser.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "platform/log.h"
+
+namespace th {
+
+TH_LOG_DEFINE_CATEGORY(Synthesiser)
+
+void renderUnits(const Codebook &codebook, Synthesis &out, std::vector<double> &sample)
+{
+	const std::vector<PhoneSegment> &segments = codebook.segments();
+	const int64_t frames = static_cast<int64_t>(out.frames());
+	const Eigen::Index dims = out.params.cols();
+	sample.resize(static_cast<size_t>(dims));
+	const std::span<double> s(sample.data(), sample.size());
+	for (const SynthesisedPhone &p : out.phones) {
+		const int64_t first = std::clamp<int64_t>(p.frames.first, 0, frames);
+		const int64_t last = std::clamp<int64_t>(p.frames.last, first, frames);
+		if (last == first)
+			continue;
+		out.params.middleRows(first, last - first).setZero();
+		for (uint32_t u = p.firstUnit; u < p.firstUnit + p.unitCount; ++u) {
+			const UnitChoice &c = out.units[u];
+			const PhoneSegment &seg = segments[static_cast<size_t>(c.segment)];
+			const HermiteTrajectory &curve =
+			        codebook.trajectory(static_cast<size_t>(seg.take));
+			// Section 5: the example "temporally warped to the desired duration".
+			Result<TimeWarp> warp =
+			        TimeWarp::create(p.target.start, p.target.end, seg.start, seg.end);
+			if (!warp) // a segment without duration: its start stands for it
+				warp = TimeWarp::create(p.target.start, p.target.end, seg.start,
+				                        seg.start + 1e-9);
+			for (int64_t f = first; f < last; ++f) {
+				// Frames past the phone's end (the last phone held) take its end.
+				const double t =
+				        std::min(out.times[static_cast<size_t>(f)], p.target.end);
+				curve.evaluate(std::clamp(warp->source(t), seg.start, seg.end), s);
+				for (Eigen::Index d = 0; d < dims; ++d)
+					out.params(f, d) +=
+					        c.weight * sample[static_cast<size_t>(d)];
+			}
+		}
+	}
+}
+
+Status beginSynthesis(const Codebook &codebook, std::span<const Label> labels, double fps,
+                      int64_t frameCount, std::vector<TargetPhone> &targets, Synthesis &out)
+{
+	if (frameCount < 0)
+		return Error{ ErrorCode::InvalidArgument, "synthesis: a negative frame count (" +
+			                                          std::to_string(frameCount) +
+			                                          ")" };
+	if (!(fps > 0) || !std::isfinite(fps))
+		return Error{ ErrorCode::InvalidArgument,
+			      "synthesis: the frame rate must be positive, got " +
+			              std::to_string(fps) };
+	Result<std::vector<TargetPhone>> t = targetPhones(labels);
+	if (!t)
+		return t.error();
+	targets = std::move(*t);
+	const int64_t frames = frameCount > 0 ? frameCount : framesFor(targets.back().end, fps);
+
+	out.fps = fps;
+	out.shapeParams = codebook.shapeParams();
+	out.appearanceParams = codebook.appearanceParams();
+	out.times.resize(static_cast<size_t>(frames));
+	for (int64_t f = 0; f < frames; ++f)
+		out.times[static_cast<size_t>(f)] = static_cast<double>(f) / fps;
+	out.params.resize(frames, codebook.dims());
+	out.params.setZero();
+	out.units.clear();
+	out.phones.resize(targets.size());
+	for (size_t k = 0; k < targets.size(); ++k) {
+		SynthesisedPhone &p = out.phones[k];
+		p = SynthesisedPhone{};
+		p.target = targets[k];
+		p.source = targets[k].phone;
+		p.frames = framesIn(targets[k].start, targets[k].end, fps);
+	}
+	out.phones.back().frames.last = std::max(out.phones.back().frames.last, frames);
+	return {};
+}
+
+Synthesiser::Synthesiser(UnitSelector selector, const SynthesisOptions &options, double fps)
+        : selector_(std::move(selector)), options_(options), fps_(fps)
+{}
+
+Result<Synthesiser> Synthesiser::create(const Codebook &codebook, const SynthesisOptions &options)
+{
+	if (options.units < 1)
+		return Error{ ErrorCode::InvalidArgument,
+			      "synthesiser: at least one example per phone is needed, got " +
+			              std::to_string(options.units) };
+	if (!std::isfinite(options.smoothingHz) || !std::isfinite(options.fps))
+		return Error{ ErrorCode::InvalidArgument,
+			      "synthesiser: the smoothing cut-off and frame rate must be finite" };
+	const double fps = options.fps > 0 ? options.fps : codebook.fps();
+	if (!(fps > 0))
+		return Error{ ErrorCode::InvalidArgument,
+			      "synthesiser: the codebook has no frame rate (is it empty?)" };
+	Result<UnitSelector> selector = UnitSelector::create(codebook, options.context);
+	if (!selector)
+		return selector.error().withContext("synthesiser");
+	return Synthesiser(std::move(*selector), options, fps);
+}
+
+Status Synthesiser::synthesise(std::span<const Label> labels, Synthesis &out, int64_t frameCount)
+{
+	Status begun = beginSynthesis(codebook(), labels, fps_, frameCount, targets_, out);
+	if (!begun)
+		return begun;
+	out.units.reserve(targets_.size() * static_cast<size_t>(options_.units));
+	for (size_t k = 0; k < targets_.size(); ++k) {
+		SynthesisedPhone &p = out.phones[k];
+		selector_.select(targets_, k, options_.units, choices_);
+		p.source = selector_.standIn(p.target.phone);
+		p.firstUnit = static_cast<uint32_t>(out.units.size());
+		p.unitCount = static_cast<uint32_t>(choices_.size());
+		out.units.insert(out.units.end(), choices_.begin(), choices_.end());
+		if (p.source != p.target.phone)
+			TH_LOG(Synthesiser, Warning)
+			        << "the codebook has no /" << phoneName(p.target.phone) << "/: /"
+			        << phoneName(p.source) << "/ stands in for it at " << p.target.start
+			        << " s";
+	}
+	renderUnits(codebook(), out, sample_);
+
+	// Section 5: "smoothing splines [10] are fitted through the model parameters to
+	// ensure a smooth transition between synthesis units".
+	const int64_t frames = static_cast<int64_t>(out.frames());
+	if (options_.smoothingHz > 0 && frames >= 3) {
+		Status s = spline_.configure(static_cast<int>(frames), fps_, options_.smoothingHz);
+		if (!s)
+			return s;
+		spline_.smoothColumns(out.params);
+	}
+	return {};
+}
+
+Result<Synthesis> Synthesiser::synthesise(std::span<const Label> phones, int64_t frameCount)
+{
+	Synthesis out;
+	Status s = synthesise(phones, out, frameCount);
+	if (!s)
+		return s.error();
+	return out;
+}
+
+} // namespace th
