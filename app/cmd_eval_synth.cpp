@@ -11,7 +11,6 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <unistd.h>
 
 #include "app/cli.h"
 #include "capture/corpus.h"
@@ -24,6 +23,7 @@
 #include "synth/synthesiser.h"
 #include "synth/trajectory_metrics.h"
 #include "tracking/face_trajectory.h"
+#include "tracking/ibug68.h"
 
 namespace th::cli {
 
@@ -34,12 +34,11 @@ namespace {
 constexpr int kLeadingParams = 3;
 
 struct EvalSynthArgs {
-	std::string corpus, model, json, plot, plotTake, workDir;
+	std::string corpus, model, json, plot, plotTake;
 	int holdout = 20;
 	int holdoutShift = 0;
 	SynthesisOptions synthesis;
 	CodebookOptions codebook;
-	bool keepWork = false;
 };
 
 // The held-out takes: K spread evenly over the corpus's N, the middle of each
@@ -51,31 +50,6 @@ std::vector<size_t> heldOutIndices(size_t n, size_t k, size_t shift)
 	for (size_t i = 0; i < k; ++i)
 		out.push_back((std::min(n - 1, (2 * i + 1) * n / (2 * k)) + shift) % n);
 	return out;
-}
-
-// A corpus of some of another corpus's takes, without copying them: a corpus.json
-// of its own and a symbolic link per take. Codebook::build takes every take of a
-// corpus, and a codebook that leaves takes out is what a held-out test needs.
-Result<Corpus> corpusView(const Corpus &corpus, const fs::path &dir,
-                          const std::vector<std::string> &takes)
-{
-	CorpusInfo info = corpus.info();
-	info.takes.clear();
-	Result<Corpus> view = Corpus::create(dir, info);
-	if (!view)
-		return view.error();
-	for (const std::string &id : takes) {
-		std::error_code ec;
-		fs::create_directory_symlink(fs::absolute(corpus.takeDir(id)), view->takeDir(id),
-		                             ec);
-		if (ec)
-			return Error{ ErrorCode::Io,
-				      view->takeDir(id).string() +
-				              ": cannot link to the take: " + ec.message() };
-		if (Status s = view->registerTake(id); !s)
-			return s.error();
-	}
-	return view;
 }
 
 // A take's tracked trajectory at the synthesis frame times (frame f at f / fps on
@@ -293,16 +267,16 @@ nlohmann::json shapeModeRegions(const FaceModel &model, std::vector<int> &mouth)
 	nlohmann::json out = nlohmann::json::array();
 	mouth.clear();
 	const ShapeModel &shape = model.shape();
-	if (model.pointScheme() != "ibug68" || shape.numPoints() != 68)
+	if (model.pointScheme() != "ibug68" || shape.numPoints() != ibug68::kNumPoints)
 		return out;
 	for (int k = 0; k < shape.numParams(); ++k) {
 		double jawMouth = 0, eyes = 0, rest = 0;
 		for (int i = 0; i < 68; ++i) {
 			const double e = std::pow(shape.components()(2 * i, k), 2) +
 			                 std::pow(shape.components()(2 * i + 1, k), 2);
-			if (i <= 16 || i >= 48)
+			if (ibug68::isJawOrMouth(i))
 				jawMouth += e;
-			else if (i >= 36)
+			else if (ibug68::isEye(i))
 				eyes += e;
 			else
 				rest += e;
@@ -442,25 +416,9 @@ int runEvalSynth(const EvalSynthArgs &args)
 	for (size_t i = 0; i < all.size(); ++i)
 		(isHeld[i] ? held : training).push_back(all[i]);
 
-	// The codebook without the held-out takes, from a view of the corpus.
-	const fs::path work = args.workDir.empty()
-	                              ? fs::temp_directory_path() /
-	                                        ("th-eval-synth-" + std::to_string(::getpid()))
-	                              : fs::path(args.workDir);
-	std::error_code ec;
-	fs::remove_all(work / "codebook-corpus", ec);
+	// The codebook without the held-out takes.
 	const auto t0 = std::chrono::steady_clock::now();
-	Result<Codebook> codebook = [&]() -> Result<Codebook> {
-		Result<Corpus> view = corpusView(*corpus, work / "codebook-corpus", training);
-		if (!view)
-			return view.error();
-		return Codebook::build(*view, *model, args.codebook);
-	}();
-	if (!args.keepWork) {
-		fs::remove_all(work / "codebook-corpus", ec);
-		if (args.workDir.empty())
-			fs::remove_all(work, ec);
-	}
+	Result<Codebook> codebook = Codebook::build(*corpus, *model, training, args.codebook);
 	if (!codebook)
 		return fail(codebook.error());
 	const double buildSeconds =
@@ -653,10 +611,6 @@ void addEvalSynthCommand(CLI::App &eval, int &exitCode)
 	        ->capture_default_str();
 	cmd->add_option("--params", args->codebook.paramsName, "Trajectory file of each take")
 	        ->capture_default_str();
-	cmd->add_option("--work-dir", args->workDir,
-	                "Where the codebook's view of the corpus is made (default: a temporary "
-	                "folder)");
-	cmd->add_flag("--keep-work", args->keepWork, "Keep the view of the corpus");
 	cmd->callback([args, &exitCode] { exitCode = runEvalSynth(*args); });
 }
 

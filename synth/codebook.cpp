@@ -192,6 +192,13 @@ Result<LoadedTake> loadTake(const Corpus &corpus, const FaceModel &model, const 
 Result<Codebook> Codebook::build(const Corpus &corpus, const FaceModel &model,
                                  const CodebookOptions &options, CodebookBuildReport *report)
 {
+	return build(corpus, model, corpus.info().takes, options, report);
+}
+
+Result<Codebook> Codebook::build(const Corpus &corpus, const FaceModel &model,
+                                 std::span<const std::string> takeIds,
+                                 const CodebookOptions &options, CodebookBuildReport *report)
+{
 	Codebook cb;
 	cb.fingerprint_ = model.fingerprint();
 	cb.fps_ = corpus.info().fps;
@@ -217,7 +224,7 @@ Result<Codebook> Codebook::build(const Corpus &corpus, const FaceModel &model,
 
 	CodebookBuildReport local;
 	CodebookBuildReport &rep = report ? *report : local;
-	if (Status s = cb.addFrom(corpus, model, corpus.info().takes, options, &rep); !s)
+	if (Status s = cb.addFrom(corpus, model, takeIds, options, &rep); !s)
 		return s.error();
 	if (cb.takes_.empty())
 		return Error{ ErrorCode::InvalidArgument,

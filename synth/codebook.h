@@ -88,6 +88,11 @@ public:
 	static Result<Codebook> build(const Corpus &corpus, const FaceModel &model,
 	                              const CodebookOptions &options = {},
 	                              CodebookBuildReport *report = nullptr);
+	// Only the named takes of the corpus (a held-out test leaves some out).
+	static Result<Codebook> build(const Corpus &corpus, const FaceModel &model,
+	                              std::span<const std::string> takeIds,
+	                              const CodebookOptions &options = {},
+	                              CodebookBuildReport *report = nullptr);
 
 	// Adds the corpus's takes whose ids the codebook does not have yet, then
 	// recomputes the similarity matrix from the stored observations (old takes

@@ -365,7 +365,9 @@ Result<FaceModel> FaceModel::load(const fs::path &path)
 			return s.error();
 		if (meta.contains("fingerprint") &&
 		    meta["fingerprint"].get<uint32_t>() != m.fingerprint_)
-			return bad("contents do not match the recorded fingerprint");
+			return bad("contents do not match the recorded fingerprint (saved by an "
+			           "older talkinghead, or damaged): retrain it with `talkinghead "
+			           "train`");
 		return m;
 	} catch (const nlohmann::json::exception &e) {
 		return bad(std::string("malformed header: ") + e.what());

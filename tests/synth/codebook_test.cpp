@@ -590,5 +590,28 @@ TEST_F(CodebookTest, AddingTakesFailsWithoutChangingTheCodebook)
 	EXPECT_EQ(cb.takes().back().id, more[0].id);
 }
 
+TEST_F(CodebookTest, BuildsFromTheNamedTakesOnly)
+{
+	const std::vector<TakeSpec> all = sentences(4);
+	writeTakes(corpusDir, model, talker, all);
+	const std::vector<std::string> some{ all[3].id, all[1].id };
+	Result<Corpus> corpus = Corpus::open(corpusDir);
+	ASSERT_TRUE(corpus);
+	Result<Codebook> partial = Codebook::build(*corpus, model, some);
+	ASSERT_TRUE(partial) << partial.error().message();
+	ASSERT_EQ(partial->takes().size(), 2u);
+	std::vector<std::string> ids;
+	for (const CodebookTake &t : partial->takes())
+		ids.push_back(t.id);
+	std::sort(ids.begin(), ids.end());
+	EXPECT_EQ(ids, (std::vector<std::string>{ all[1].id, all[3].id }));
+
+	// The same takes added to a codebook of nothing give the same codebook.
+	Result<Codebook> one = Codebook::build(*corpus, model, std::span(some).first(1));
+	ASSERT_TRUE(one);
+	ASSERT_TRUE(one->addTakes(*corpus, model, std::span(some).last(1)));
+	expectSameCodebook(*partial, *one);
+}
+
 } // namespace
 } // namespace th
