@@ -27,3 +27,19 @@ add_executable(synth_bench synth_bench.cpp)
 target_link_libraries(synth_bench PRIVATE th::synth th::tracking th::platform ${OpenCV_LIBS}
 		      CLI11::CLI11 nlohmann_json::nlohmann_json)
 th_warnings(synth_bench)
+
+# render_bench: the avatar's texture upload, rendering and read-back at 640x480 on
+# EGL (llvmpipe here), with and without the RBF deformation of a 10,000-vertex face.
+add_executable(render_bench render_bench.cpp)
+# The default avatar is bound to the fixture talker's face (tests/render/mesh_fixture.h).
+target_link_libraries(render_bench PRIVATE th::render th::fixture_face th::platform opencv_core
+		      opencv_imgproc benchmark::benchmark)
+th_warnings(render_bench)
+
+# deform_bench: the avatar's RBF deformation (Eqs. 4-5) of a ~10,000-vertex face
+# per frame (target < 0.5 ms), its normals, and building the deformer.
+add_executable(deform_bench deform_bench.cpp)
+# The default avatar over the fixture talker's mean shape (tests/render/mesh_fixture.h).
+target_link_libraries(deform_bench PRIVATE th::render th::fixture_face th::platform opencv_core
+		      benchmark::benchmark)
+th_warnings(deform_bench)

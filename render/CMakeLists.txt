@@ -1,10 +1,25 @@
-# Video out: MP4 (H.264 + AAC) through FFmpeg's libraries, for the synthesiser's
-# output. EGL rendering, RBF deformation and the avatar follow with issue 5.
-# render knows platform and OpenCV only (not synth: ARCHITECTURE.md).
+# Section 5.1: the 2.5D avatar (mesh, RBF deformation of Eqs. 4-5, dynamic face
+# texture, offscreen OpenGL ES 3 through EGL) and video out (MP4: H.264 + AAC
+# through FFmpeg's libraries).
+# render knows platform, tracking's types and OpenCV, never synth (ARCHITECTURE.md).
 pkg_check_modules(RENDER_AV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+# EGL with Mesa's surfaceless platform (llvmpipe) or an EGL device, and GLES 3.
+pkg_check_modules(RENDER_GL REQUIRED IMPORTED_TARGET egl glesv2)
+find_package(glm REQUIRED)
+# Debian ships tinygltf as a shared library (README.Debian), so no
+# TINYGLTF_IMPLEMENTATION here.
+find_package(TinyGLTF REQUIRED)
 
 th_module(render
 	SOURCES
 		video_writer.cpp
-	PUBLIC_DEPS th::platform opencv_core
-	PRIVATE_DEPS PkgConfig::RENDER_AV)
+		avatar_mesh.cpp
+		avatar_binding.cpp
+		rbf_deformer.cpp
+		avatar_generator.cpp
+		egl_context.cpp
+		face_texture.cpp
+		avatar_renderer.cpp
+	PUBLIC_DEPS th::platform th::tracking opencv_core glm::glm
+	PRIVATE_DEPS PkgConfig::RENDER_AV PkgConfig::RENDER_GL TinyGLTF::TinyGLTF
+		nlohmann_json::nlohmann_json opencv_imgproc)

@@ -18,6 +18,9 @@ packages=(
 	# speech: espeak-ng for text to phones and audio; pocketsphinx with its en-us
 	# model (and CMU dictionary) for forced alignment and the fixture sentences
 	libespeak-ng-dev espeak-ng-data libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us
+	# the avatar (Section 5.1): glTF meshes, vector maths, offscreen OpenGL ES 3
+	# through EGL on Mesa (surfaceless platform, llvmpipe where there is no GPU)
+	libtinygltf-dev libglm-dev libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
 	# tests and benchmarks
 	libgtest-dev libgmock-dev libbenchmark-dev
 )
