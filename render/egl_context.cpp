@@ -94,14 +94,21 @@ void acquireDisplay(EGLDisplay display)
 	++displayUsers[display];
 }
 
-void releaseDisplay(EGLDisplay display)
+// A display that has drawn is left initialised when its last context goes,
+// for the life of the process: Mesa 22.3 unloads its driver on eglTerminate
+// with some of the driver's allocations still live (LeakSanitizer sees them
+// from an unloaded module that no suppression can name), and initialising the
+// same display again for the next context is cheap anyway. A display that
+// gave no context (a candidate that failed) is terminated.
+void releaseDisplay(EGLDisplay display, bool terminate)
 {
 	std::lock_guard lock(displayMutex);
 	auto it = displayUsers.find(display);
 	if (it == displayUsers.end() || --it->second > 0)
 		return;
 	displayUsers.erase(it);
-	eglTerminate(display);
+	if (terminate)
+		eglTerminate(display);
 }
 
 struct Candidate {
@@ -328,7 +335,7 @@ void EglContext::release()
 		eglDestroyContext(display_, context_);
 		context_ = nullptr;
 	}
-	releaseDisplay(display_);
+	releaseDisplay(display_, !counted);
 	display_ = nullptr;
 	// The thread's EGL state (its current API, last error) is freed by
 	// eglReleaseThread; only when no other context of ours may be current.

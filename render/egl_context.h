@@ -35,8 +35,8 @@ public:
 	// gives an OpenGL ES 3 context: the message names every attempt and the
 	// EGL error it ended with.
 	static Result<std::unique_ptr<EglContext>> create(const EglOptions &options = {});
-	// Releases the context and terminates its display (when it was the last
-	// context on it).
+	// Releases the context. Its display stays initialised for the next context
+	// (egl_context.cpp says why).
 	~EglContext();
 
 	EglContext(const EglContext &) = delete;
