@@ -15,7 +15,11 @@ add_executable(talkinghead
 	cmd_eval_align.cpp
 	take_alignment.cpp
 	cmd_synth.cpp
-	cmd_eval_synth.cpp)
+	cmd_eval_synth.cpp
+	parameter_track.cpp
+	avatar_video.cpp
+	cmd_avatar.cpp
+	cmd_render.cpp)
 target_link_libraries(talkinghead PRIVATE th::fixtures th::render th::synth th::tracking th::capture
 		      th::platform CLI11::CLI11 ${OpenCV_LIBS})
 target_include_directories(talkinghead PRIVATE ${PROJECT_SOURCE_DIR})

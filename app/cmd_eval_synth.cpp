@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "app/cli.h"
+#include "app/contact_sheet.h"
 #include "capture/corpus.h"
 #include "platform/frames_csv.h"
 #include "platform/htk_label.h"
@@ -383,15 +384,6 @@ cv::Mat figureOne(const Synthesis &original, const Synthesis &synthetic,
 	            { x0, img.rows - 12 }, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60),
 	            1, cv::LINE_AA);
 	return img;
-}
-
-Status writePng(const std::string &path, const cv::Mat &img)
-{
-	std::vector<uint8_t> png;
-	if (!cv::imencode(".png", img, png))
-		return Error{ ErrorCode::Io, path + ": cannot encode the PNG" };
-	return writeFileAtomic(
-	        path, std::string_view(reinterpret_cast<const char *>(png.data()), png.size()));
 }
 
 int runEvalSynth(const EvalSynthArgs &args)

@@ -4,13 +4,18 @@
 // landmarks, shape-normalised images and frames.
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include "app/avatar_video.h"
 #include "app/cli.h"
+#include "app/contact_sheet.h"
+#include "app/parameter_track.h"
 #include "platform/htk_label.h"
 #include "platform/landmarks_csv.h"
 #include "platform/log.h"
@@ -35,6 +40,73 @@ struct SynthArgs {
 	SynthesisOptions synthesis;
 	bool quiet = false;
 	bool textGiven = false; // --text was on the command line (perhaps empty)
+	// Section 5.1: the face on the avatar instead of, or beside, the 2D frame.
+	AvatarVideoOptions avatar;
+	bool avatarGiven = false;
+	std::string layout = "auto"; // 2d, avatar, side-by-side
+};
+
+// Each output frame in the chosen layout: the 2D frame (the shape-normalised
+// image warped onto the synthesised landmarks over the background), the avatar,
+// or both side by side at the avatar's height.
+class FrameComposer
+{
+public:
+	FrameComposer(SynthesisRenderer &renderer, const cv::Mat &background, AvatarVideo *avatar,
+	              bool sideBySide, double fps)
+	        : renderer_(renderer), background_(background), avatar_(avatar),
+	          sideBySide_(sideBySide), fps_(fps)
+	{}
+
+	cv::Size size() const
+	{
+		if (!avatar_)
+			return background_.size();
+		const cv::Size a = avatar_->size();
+		if (!sideBySide_)
+			return a;
+		return { evenUp(a.width + scaledWidth()), a.height };
+	}
+
+	Status compose(const Synthesis &s, size_t f, cv::Mat &out)
+	{
+		if (!avatar_) {
+			renderer_.frame(s, f, background_, out);
+			return {};
+		}
+		renderer_.shapeNormalisedImage(s, f, texture_);
+		bs_ = s.params.row(static_cast<Eigen::Index>(f)).head(s.shapeParams).transpose();
+		const glm::mat4 pose = avatar_->sweepPose(static_cast<double>(f) / fps_);
+		if (!sideBySide_)
+			return avatar_->render(bs_, texture_, pose, out);
+		if (Status r = avatar_->render(bs_, texture_, pose, avatarFrame_); !r)
+			return r;
+		renderer_.frame(s, f, background_, flat_);
+		out.create(size(), CV_8UC3);
+		out.setTo(cv::Scalar::all(0));
+		const cv::Size a = avatar_->size();
+		cv::resize(flat_, flatScaled_, cv::Size(scaledWidth(), a.height), 0, 0,
+		           cv::INTER_AREA);
+		flatScaled_.copyTo(out(cv::Rect(0, 0, flatScaled_.cols, a.height)));
+		avatarFrame_.copyTo(out(cv::Rect(flatScaled_.cols, 0, a.width, a.height)));
+		return {};
+	}
+
+private:
+	static int evenUp(int v) { return v + (v & 1); }
+	int scaledWidth() const
+	{
+		return static_cast<int>(std::lround(static_cast<double>(background_.cols) *
+		                                    avatar_->size().height / background_.rows));
+	}
+
+	SynthesisRenderer &renderer_;
+	const cv::Mat &background_;
+	AvatarVideo *avatar_;
+	bool sideBySide_;
+	double fps_;
+	Eigen::VectorXd bs_;
+	cv::Mat texture_, avatarFrame_, flat_, flatScaled_;
 };
 
 // A word of the text, as the dictionary spells words: lower case, without the
@@ -99,37 +171,6 @@ Status checkWords(const std::string &text)
 	return {};
 }
 
-std::string paramsCsv(const Synthesis &s)
-{
-	std::string out = "frame,time";
-	for (int k = 0; k < s.shapeParams; ++k)
-		out += ",bs" + std::to_string(k);
-	for (int k = 0; k < s.appearanceParams; ++k)
-		out += ",ba" + std::to_string(k);
-	out += "\n";
-	char buf[64];
-	for (size_t f = 0; f < s.frames(); ++f) {
-		std::snprintf(buf, sizeof(buf), "%zu,%.6f", f, s.times[f]);
-		out += buf;
-		for (Eigen::Index d = 0; d < s.params.cols(); ++d) {
-			std::snprintf(buf, sizeof(buf), ",%.6f",
-			              s.params(static_cast<Eigen::Index>(f), d));
-			out += buf;
-		}
-		out += "\n";
-	}
-	return out;
-}
-
-Status writePng(const fs::path &path, const cv::Mat &img)
-{
-	std::vector<uint8_t> png;
-	if (!cv::imencode(".png", img, png))
-		return Error{ ErrorCode::Io, path.string() + ": cannot encode the PNG" };
-	return writeFileAtomic(
-	        path, std::string_view(reinterpret_cast<const char *>(png.data()), png.size()));
-}
-
 int runSynth(const SynthArgs &args)
 {
 	if (args.textGiven == !args.phones.empty())
@@ -190,7 +231,9 @@ int runSynth(const SynthArgs &args)
 		return fail(renderer.error().withContext(args.model));
 
 	if (!args.paramsOut.empty())
-		if (Status w = writeFileAtomic(args.paramsOut, paramsCsv(s)); !w)
+		if (Status w = writeFileAtomic(args.paramsOut,
+		                               parameterCsv(s.times, s.params, s.shapeParams));
+		    !w)
 			return fail(w.error());
 	if (!args.landmarksOut.empty())
 		if (Status w = writeLandmarksCsv(args.landmarksOut, renderer->landmarks(s)); !w)
@@ -215,12 +258,25 @@ int runSynth(const SynthArgs &args)
 	} else {
 		background = cv::Mat(args.height, args.width, CV_8UC3, cv::Scalar(96, 96, 96));
 	}
+	std::string layout = args.layout;
+	if (layout == "auto")
+		layout = args.avatarGiven ? "avatar" : "2d";
+	std::unique_ptr<AvatarVideo> avatar;
+	if (layout != "2d") {
+		Result<std::unique_ptr<AvatarVideo>> a = AvatarVideo::create(*model, args.avatar);
+		if (!a)
+			return fail(a.error());
+		avatar = std::move(*a);
+	}
+	FrameComposer composer(*renderer, background, avatar.get(), layout == "side-by-side",
+	                       synth->fps());
+	cv::Mat frame;
 	if (!args.framesOut.empty()) {
 		if (Status c = createDirectories(args.framesOut); !c)
 			return fail(c.error());
-		cv::Mat frame;
 		for (size_t f = 0; f < s.frames(); ++f) {
-			renderer->frame(s, f, background, frame);
+			if (Status r = composer.compose(s, f, frame); !r)
+				return fail(r.error());
 			char name[32];
 			std::snprintf(name, sizeof(name), "frame_%05zu.png", f);
 			if (Status w = writePng(fs::path(args.framesOut) / name, frame); !w)
@@ -231,17 +287,17 @@ int runSynth(const SynthArgs &args)
 		// Section 5's output: the synthesised face, with the speech it says (a
 		// label file brings no sound: the video then has no audio stream).
 		VideoFileFormat format;
-		format.width = background.cols;
-		format.height = background.rows;
+		format.width = composer.size().width;
+		format.height = composer.size().height;
 		format.fps = synth->fps();
 		format.audioRate = speech.sampleRate;
 		format.audioChannels = speech.sampleRate > 0 ? 1 : 0;
 		Result<std::unique_ptr<Mp4Writer>> video = Mp4Writer::open(args.out, format);
 		if (!video)
 			return fail(video.error());
-		cv::Mat frame;
 		for (size_t f = 0; f < s.frames(); ++f) {
-			renderer->frame(s, f, background, frame);
+			if (Status r = composer.compose(s, f, frame); !r)
+				return fail(r.error());
 			if (Status w = (*video)->writeFrame(frame); !w)
 				return fail(w.error());
 		}
@@ -313,9 +369,16 @@ void addSynthCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--fps", args->synthesis.fps, "Output frame rate (0: the codebook's)")
 	        ->capture_default_str()
 	        ->check(CLI::NonNegativeNumber);
+	addAvatarOptions(*cmd, args->avatar);
+	cmd->add_option("--layout", args->layout,
+	                "auto (avatar with --avatar, else 2d), 2d, avatar, or side-by-side (the 2D "
+	                "frame scaled to the avatar's height, then the avatar)")
+	        ->capture_default_str()
+	        ->check(CLI::IsMember({ "auto", "2d", "avatar", "side-by-side" }));
 	cmd->add_flag("-q,--quiet", args->quiet, "No summary on stdout");
 	cmd->callback([cmd, args, &exitCode] {
 		args->textGiven = cmd->count("--text") > 0;
+		args->avatarGiven = cmd->count("--avatar") > 0;
 		exitCode = runSynth(*args);
 	});
 }

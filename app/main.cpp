@@ -32,6 +32,8 @@ int main(int argc, char **argv)
 	th::cli::addCodebookCommand(app, exitCode);
 	th::cli::addAlignCommand(app, exitCode);
 	th::cli::addSynthCommand(app, exitCode);
+	th::cli::addAvatarCommand(app, exitCode);
+	th::cli::addRenderCommand(app, exitCode);
 
 	try {
 		app.parse(argc, argv);

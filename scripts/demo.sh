@@ -4,7 +4,10 @@
 #   fixture (corpus with audio and transcripts) -> corpus check -> train the face
 #   model on 30 frames -> track and encode every take -> align the audio to phones
 #   -> build the codebook and similarity matrix -> synthesise the paper's test
-#   sentence as out/charlie.mp4 (H.264 + AAC) with its parameters and landmarks.
+#   sentence as out/charlie.mp4 (H.264 + AAC) with its parameters and landmarks
+#   -> make the default avatar for the model (out/avatar.glb) -> the avatar says
+#   the sentence beside the 2D face, turning its head +/-25 degrees
+#   (out/charlie-avatar.mp4, Section 5.1).
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/scripts/install-deps.sh"
@@ -29,4 +32,8 @@ rm -rf "$out/fixture"
 	--text "Charlie brought his dog out but their only pure intent was to catch churchgoers wearing turquoise." \
 	--out "$out/charlie.mp4" --params-out "$out/charlie-params.csv" \
 	--landmarks-out "$out/charlie-landmarks.csv"
-echo "demo: wrote $out/charlie.mp4"
+"$th" avatar --model "$out/face.model" --out "$out/avatar.glb"
+"$th" synth --codebook "$out/fixture.codebook" --model "$out/face.model" \
+	--text "Charlie brought his dog out but their only pure intent was to catch churchgoers wearing turquoise." \
+	--avatar "$out/avatar.glb" --layout side-by-side --yaw 25 --out "$out/charlie-avatar.mp4"
+echo "demo: wrote $out/charlie.mp4 and $out/charlie-avatar.mp4"

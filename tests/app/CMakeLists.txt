@@ -15,3 +15,7 @@ add_test(NAME app.align_cli
 	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/align_cli_test.sh $<TARGET_FILE:talkinghead>
 		 ${PROJECT_SOURCE_DIR}/fixtures/corpus)
 set_tests_properties(app.align_cli PROPERTIES TIMEOUT 900)
+add_test(NAME app.synth_cli
+	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/synth_cli_test.sh $<TARGET_FILE:talkinghead>
+		 ${PROJECT_SOURCE_DIR}/fixtures/corpus)
+set_tests_properties(app.synth_cli PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)

@@ -3,20 +3,9 @@
 # written atomically beside the take, ground truth never overwritten without
 # --force, the same labels every run, accuracy against the truth, and clear
 # messages naming the take for bad inputs.
-set -u
 th=$1
 corpus=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-expect_error() { # description, text the message must contain, command...
-	local what=$1 needle=$2; shift 2
-	out=$("$@" 2>&1)
-	local rc=$?
-	[ $rc -ne 0 ] || fail "$what: exited 0"
-	[ $rc -lt 128 ] || fail "$what: crashed (exit $rc): $out"
-	echo "$out" | grep -qF -- "$needle" || fail "$what: message does not mention '$needle': $out"
-}
+. "$(dirname "$0")/common.sh"
 # A corpus of the given takes of the fixture corpus.
 subset() { # dir, take ids...
 	local dir=$1; shift

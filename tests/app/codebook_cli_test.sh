@@ -2,20 +2,9 @@
 # codebook / similarity end to end on the committed fixture corpus (trained and
 # tracked here), an incremental --add-to, and the bad inputs: each a clear
 # message and a non-zero exit, never a crash.
-set -u
 th=$1
 corpus=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-expect_error() { # description, text the message must contain, command...
-	local what=$1 needle=$2; shift 2
-	out=$("$@" 2>&1)
-	local rc=$?
-	[ $rc -ne 0 ] || fail "$what: exited 0"
-	[ $rc -lt 128 ] || fail "$what: crashed (exit $rc): $out"
-	echo "$out" | grep -qF -- "$needle" || fail "$what: message does not mention '$needle': $out"
-}
+. "$(dirname "$0")/common.sh"
 
 cp -a "$corpus" "$tmp/c"
 "$th" train --corpus "$tmp/c" --count 12 --out "$tmp/model" >/dev/null || fail "train failed"

@@ -2,11 +2,8 @@
 # A freshly generated fixture corpus passes `corpus check`; corrupting any one
 # file of a take makes it fail with a message naming that file; a second
 # generation with the same arguments gives byte-identical landmarks, labels and audio.
-set -u
 th=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+. "$(dirname "$0")/common.sh"
 
 "$th" fixture --out "$tmp/c" --takes 2 --seed 7 -q >/dev/null || fail "fixture generation failed"
 "$th" corpus check "$tmp/c" >/dev/null || fail "a fresh corpus does not pass the check"

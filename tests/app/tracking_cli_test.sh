@@ -2,20 +2,9 @@
 # train / track / label end to end on the committed fixture corpus, and the bad
 # inputs of issue 3: each a clear message and a non-zero exit, or low-confidence
 # frames, never a crash.
-set -u
 th=$1
 corpus=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-expect_error() { # description, text the message must contain, command...
-	local what=$1 needle=$2; shift 2
-	out=$("$@" 2>&1)
-	local rc=$?
-	[ $rc -ne 0 ] || fail "$what: exited 0"
-	[ $rc -lt 128 ] || fail "$what: crashed (exit $rc): $out"
-	echo "$out" | grep -qF -- "$needle" || fail "$what: message does not mention '$needle': $out"
-}
+. "$(dirname "$0")/common.sh"
 
 cp -a "$corpus" "$tmp/c"
 "$th" train --corpus "$tmp/c" --count 12 --out "$tmp/model" >/dev/null || fail "train --corpus failed"

@@ -1,0 +1,136 @@
+// talkinghead render: any face-space trajectory on the avatar (Section 5.1) —
+// one `synth --params-out` wrote, or a tracked take's track.params, whose
+// tracked pose then drives the avatar's (retargeting a recorded performance).
+
+#include <cstdio>
+#include <memory>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "app/avatar_video.h"
+#include "app/cli.h"
+#include "app/contact_sheet.h"
+#include "app/parameter_track.h"
+#include "platform/wav.h"
+#include "render/video_writer.h"
+#include "tracking/face_model.h"
+
+namespace th::cli {
+
+namespace {
+
+struct RenderArgs {
+	std::string model, params, out, audio, framesOut, pose = "auto";
+	AvatarVideoOptions avatar;
+	bool quiet = false;
+};
+
+int runRender(const RenderArgs &args)
+{
+	if (args.out.empty() && args.framesOut.empty())
+		return fail("render needs --out or --frames-out", kExitUsage);
+	Result<FaceModel> model = FaceModel::load(args.model);
+	if (!model)
+		return fail(model.error());
+	Result<ParameterTrack> track = readParameterTrack(args.params, *model);
+	if (!track)
+		return fail(track.error());
+	const bool tracked =
+	        args.pose == "tracked" || (args.pose == "auto" && !track->pose.empty());
+	if (tracked && track->pose.empty())
+		return fail(args.params +
+		                    ": --pose tracked needs a tracked trajectory (track.params)",
+		            kExitUsage);
+	AudioClip audio;
+	if (!args.audio.empty()) {
+		Result<AudioClip> a = readWav(args.audio);
+		if (!a)
+			return fail(a.error());
+		audio = std::move(*a);
+	}
+
+	Result<std::unique_ptr<AvatarVideo>> video = AvatarVideo::create(*model, args.avatar);
+	if (!video)
+		return fail(video.error());
+
+	std::unique_ptr<Mp4Writer> mp4;
+	if (!args.out.empty()) {
+		VideoFileFormat format;
+		format.width = (*video)->size().width;
+		format.height = (*video)->size().height;
+		format.fps = track->fps;
+		format.audioRate = audio.sampleRate;
+		format.audioChannels = audio.channels;
+		Result<std::unique_ptr<Mp4Writer>> w = Mp4Writer::open(args.out, format);
+		if (!w)
+			return fail(w.error());
+		mp4 = std::move(*w);
+	}
+	if (!args.framesOut.empty())
+		if (Status c = createDirectories(args.framesOut); !c)
+			return fail(c.error());
+
+	Eigen::VectorXd bs, ba;
+	cv::Mat texture, frame;
+	std::vector<float> scratch;
+	for (size_t f = 0; f < track->frames(); ++f) {
+		bs = track->bs.row(static_cast<Eigen::Index>(f)).transpose();
+		ba = track->ba.row(static_cast<Eigen::Index>(f)).transpose();
+		model->shapeNormalisedImage(ba, texture, scratch);
+		const double t = track->times[f] - track->times.front();
+		const glm::mat4 pose =
+		        tracked ? (*video)->trackedPose(track->pose[f]) : (*video)->sweepPose(t);
+		if (Status s = (*video)->render(bs, texture, pose, frame); !s)
+			return fail(s.error().withContext("frame " + std::to_string(f)));
+		if (mp4)
+			if (Status w = mp4->writeFrame(frame); !w)
+				return fail(w.error());
+		if (!args.framesOut.empty()) {
+			char name[32];
+			std::snprintf(name, sizeof(name), "frame_%05zu.png", f);
+			if (Status w = writePng(fs::path(args.framesOut) / name, frame); !w)
+				return fail(w.error());
+		}
+	}
+	if (mp4) {
+		if (audio.sampleRate > 0)
+			if (Status w = mp4->writeAudio(audio.samples); !w)
+				return fail(w.error());
+		if (Status w = mp4->close(); !w)
+			return fail(w.error());
+	}
+	if (!args.quiet)
+		std::printf("%zu frames at %g fps on the avatar (%s pose), %s\n", track->frames(),
+		            track->fps, tracked ? "tracked" : "swept",
+		            (*video)->renderer().c_str());
+	return kExitOk;
+}
+
+} // namespace
+
+void addRenderCommand(CLI::App &app, int &exitCode)
+{
+	auto args = std::make_shared<RenderArgs>();
+	CLI::App *cmd = app.add_subcommand(
+	        "render",
+	        "Render a face-space trajectory on the 2.5D avatar (Section 5.1): b_s deforms the\n"
+	        "mesh (Eqs. 4-5), b_a's shape-normalised image textures the face, and the pose is\n"
+	        "the tracker's (a take's track.params: the recorded performance retargeted) or a\n"
+	        "yaw sweep (--yaw; a CSV from `synth --params-out`).");
+	cmd->add_option("--model", args->model, "The face model of the trajectory")->required();
+	cmd->add_option("--params", args->params,
+	                "The trajectory: a CSV (frame,time,bs0..,ba0..) or a take's track.params")
+	        ->required();
+	cmd->add_option("--out", args->out, "MP4 video (H.264, + AAC with --audio)");
+	cmd->add_option("--audio", args->audio, "WAV sound track (e.g. the take's audio.wav)");
+	cmd->add_option("--frames-out", args->framesOut, "Folder for every frame as PNG");
+	cmd->add_option("--pose", args->pose,
+	                "auto (tracked when the trajectory has poses), tracked, or sweep")
+	        ->capture_default_str()
+	        ->check(CLI::IsMember({ "auto", "tracked", "sweep" }));
+	addAvatarOptions(*cmd, args->avatar);
+	cmd->add_flag("-q,--quiet", args->quiet, "No summary on stdout");
+	cmd->callback([args, &exitCode] { exitCode = runRender(*args); });
+}
+
+} // namespace th::cli

@@ -1,0 +1,16 @@
+# Shared by the end-to-end tests of the talkinghead command: a scratch folder
+# removed on exit, and the two checks every test makes.
+# shellcheck shell=bash
+set -u
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+# Bad input: a non-zero exit that is not a crash, and a message that says what.
+expect_error() { # description, text the message must contain, command...
+	local what=$1 needle=$2; shift 2
+	out=$("$@" 2>&1)
+	local rc=$?
+	[ $rc -ne 0 ] || fail "$what: exited 0"
+	[ $rc -lt 128 ] || fail "$what: crashed (exit $rc): $out"
+	echo "$out" | grep -qF -- "$needle" || fail "$what: message does not mention '$needle': $out"
+}
