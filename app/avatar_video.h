@@ -15,11 +15,11 @@
 #include <opencv2/core.hpp>
 
 #include "platform/error.h"
-#include "render/avatar_binding.h"
 #include "render/avatar_generator.h"
 #include "render/avatar_mesh.h"
 #include "render/avatar_renderer.h"
 #include "render/egl_context.h"
+#include "render/face_avatar.h"
 #include "render/rbf_deformer.h"
 #include "tracking/face_model.h"
 
@@ -52,50 +52,33 @@ public:
 	static Result<std::unique_ptr<AvatarVideo>> create(const FaceModel &model,
 	                                                   const AvatarVideoOptions &options);
 
-	// The default avatar for `model`: the generator's mesh adapted to its mean
-	// shape, skin coloured like the mean appearance near the face's edge.
-	static Result<AvatarMesh> defaultAvatar(const FaceModel &model,
-	                                        const AvatarOptions &options = {});
-
-	// One frame: b_s (pose-free, the model's shape parameters) deforms the mesh,
-	// `shapeNormalised` (the model's reference frame, CV_8UC3) textures its face,
-	// `pose` places it. `out` is reused (no allocation per frame).
+	// One frame (FaceAvatar::render).
 	Status render(const Eigen::VectorXd &bs, const cv::Mat &shapeNormalised,
-	              const glm::mat4 &pose, cv::Mat &out);
+	              const glm::mat4 &pose, cv::Mat &out)
+	{
+		return avatar_->render(bs, shapeNormalised, pose, out);
+	}
 
 	// Pose for synthesis: a slow yaw sweep of +/- `amplitudeDeg` with the given
-	// period (seconds), 0 amplitude: facing the camera.
+	// period (seconds); period 0: a fixed yaw of `amplitudeDeg`.
 	static glm::mat4 sweepPose(double t, double amplitudeDeg, double periodSeconds);
 	glm::mat4 sweepPose(double t) const
 	{
 		return sweepPose(t, options_.yawDeg, options_.yawPeriod);
 	}
-	// Pose for retargeting a tracked face: its similarity relative to the
-	// model's mean pose (in-plane rotation, scale, translation).
-	glm::mat4 trackedPose(const Similarity &pose) const;
+	// Pose for retargeting a tracked face (FaceAvatar::trackedPose).
+	glm::mat4 trackedPose(const Similarity &pose) const { return avatar_->trackedPose(pose); }
 
-	const AvatarMesh &mesh() const { return mesh_; }
+	const AvatarMesh &mesh() const { return avatar_->mesh(); }
 	const std::string &renderer() const { return context_->renderer(); }
 	cv::Size size() const { return { options_.render.width, options_.render.height }; }
 
 private:
-	AvatarVideo(const FaceModel &model, const AvatarVideoOptions &options)
-	        : model_(model), options_(options)
-	{}
+	explicit AvatarVideo(const AvatarVideoOptions &options) : options_(options) {}
 
-	const FaceModel &model_;
 	AvatarVideoOptions options_;
-	AvatarMesh mesh_;
-	AvatarBinding binding_;
-	RbfDeformer deformer_;
-	std::unique_ptr<EglContext> context_;
-	std::unique_ptr<AvatarRenderer> renderer_;
-	Similarity modelToReference_;
-	// Per-frame buffers, sized once.
-	ShapeVector shape_;     // model frame
-	ShapeVector reference_; // reference-frame pixels
-	std::vector<float> displacements_;
-	std::vector<float> positions_;
+	std::unique_ptr<EglContext> context_; // before avatar_: destroyed after it
+	std::unique_ptr<FaceAvatar> avatar_;
 };
 
 } // namespace th::cli

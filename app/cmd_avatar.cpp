@@ -9,6 +9,7 @@
 #include "app/avatar_video.h"
 #include "app/cli.h"
 #include "render/avatar_mesh.h"
+#include "render/face_avatar.h"
 #include "tracking/face_model.h"
 
 namespace th::cli {
@@ -29,7 +30,7 @@ int runAvatar(const AvatarArgs &args)
 	Result<FaceModel> model = FaceModel::load(args.model);
 	if (!model)
 		return fail(model.error());
-	Result<AvatarMesh> mesh = AvatarVideo::defaultAvatar(*model, args.options);
+	Result<AvatarMesh> mesh = FaceAvatar::defaultMesh(*model, args.options);
 	if (!mesh)
 		return fail(mesh.error().withContext(args.model));
 	if (Status s = saveAvatarGlb(*mesh, args.out); !s)

@@ -20,6 +20,7 @@ th_module(render
 		egl_context.cpp
 		face_texture.cpp
 		avatar_renderer.cpp
+		face_avatar.cpp
 	PUBLIC_DEPS th::platform th::tracking opencv_core glm::glm
 	PRIVATE_DEPS PkgConfig::RENDER_AV PkgConfig::RENDER_GL TinyGLTF::TinyGLTF
 		nlohmann_json::nlohmann_json opencv_imgproc)

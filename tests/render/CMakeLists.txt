@@ -22,4 +22,9 @@ th_test(render_gl_test
 		egl_context_test.cpp
 		face_texture_test.cpp
 		avatar_renderer_test.cpp
-	LIBS th::render th::tracking th::platform opencv_core opencv_imgproc opencv_imgcodecs)
+		face_avatar_test.cpp
+		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
+	LIBS th::render th::tracking th::fixture_face th::platform opencv_core opencv_imgproc
+		opencv_imgcodecs)
+# The tracking tests' procedural face model drives the model-to-avatar test.
+target_include_directories(render_gl_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tracking)

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "golden_image.h"
 #include "platform/file.h"
 #include "render/avatar_renderer.h"
 
@@ -201,27 +202,7 @@ TEST_F(AvatarRendererTest, MatchesTheGoldenImage)
 	cv::Mat out;
 	ASSERT_TRUE(r->render(p.data(), faceImage(a.mask), goldenPose(), out).ok());
 
-	const fs::path golden = fs::path(TH_SOURCE_DIR) / "tests/render/data/avatar_golden.png";
-	const char *update = std::getenv("TH_UPDATE_GOLDEN");
-	if (update && std::string(update) == "1") {
-		std::vector<uint8_t> png;
-		ASSERT_TRUE(cv::imencode(".png", out, png));
-		ASSERT_TRUE(createDirectories(golden.parent_path()).ok());
-		ASSERT_TRUE(writeFileAtomic(golden,
-		                            std::string_view(reinterpret_cast<char *>(png.data()),
-		                                             png.size()))
-		                    .ok());
-		GTEST_SKIP() << "rewrote " << golden << " (" << r->renderer() << ")";
-	}
-	const cv::Mat reference = cv::imread(golden.string(), cv::IMREAD_COLOR);
-	ASSERT_FALSE(reference.empty())
-	        << golden << " is missing: run with TH_UPDATE_GOLDEN=1 to make it";
-	ASSERT_EQ(reference.size(), out.size());
-	// llvmpipe is deterministic for one Mesa version; the bound absorbs the
-	// small differences between Mesa builds (and a GPU's rasteriser).
-	const double psnr = cv::PSNR(out, reference);
-	EXPECT_GE(psnr, 35.0) << "against " << golden << " on " << r->renderer()
-	                      << "; TH_UPDATE_GOLDEN=1 rewrites it";
+	test::expectMatchesGolden(out, "avatar_golden.png", r->renderer());
 }
 
 TEST_F(AvatarRendererTest, RendersTheOutputSizeAsBgrReusingTheBuffer)
