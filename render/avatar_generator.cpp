@@ -19,6 +19,9 @@ TH_LOG_DEFINE_CATEGORY(AvatarGenerator)
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+// Half-width of the blend between two static colours (hairline, collar), in
+// face heights.
+constexpr double kSoftEdge = 0.03;
 
 double sgn(double v)
 {
@@ -362,7 +365,10 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 		const double t = std::abs(std::atan2(p.x, p.z)) / kPi;
 		double hairline = yHairFront + (yHairSide - yHairFront) * smoothstep(0.1, 0.3, t);
 		hairline += (yHairBack - hairline) * smoothstep(0.55, 0.85, t);
-		return p.y > hairline ? hair : skin;
+		// A soft edge: a hard threshold would follow the triangles' edges in steps.
+		const float w = static_cast<float>(
+		        smoothstep(hairline - kSoftEdge * H, hairline + kSoftEdge * H, p.y));
+		return glm::mix(skin, hair, w);
 	};
 
 	// Rings from the rim (s = 1, z = 0) inwards, equally spaced in the profile's
@@ -569,8 +575,10 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 				                                   std::pow(std::abs(sn), 2 / p));
 				// The collar dips at the front.
 				const double collar = yBot - 0.62 * H - 0.2 * H * std::max(0.0, sn);
+				const float w = static_cast<float>(smoothstep(
+				        collar - kSoftEdge * H, collar + kSoftEdge * H, y));
 				cur[static_cast<size_t>(j)] =
-				        b.add(q, y > collar ? skin : shirt, false);
+				        b.add(q, glm::mix(shirt, skin, w), false);
 			}
 			if (!above.empty()) {
 				const glm::dvec3 mid = (centre + aboveCentre) / 2.0;
