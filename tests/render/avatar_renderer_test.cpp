@@ -143,11 +143,8 @@ std::vector<float> flatten(const std::vector<glm::vec3> &p)
 class AvatarRendererTest : public ::testing::Test
 {
 protected:
-	// The context lives to the end of the process, deliberately: Mesa 22.3
-	// leaks 112 bytes when a display that has drawn is terminated (its driver,
-	// swrast_dri.so, is unloaded with them still allocated, so LeakSanitizer
-	// reports them with no name that a suppression could match). Left alive,
-	// the driver's state stays reachable and nothing is reported.
+	// One context for the suite, destroyed after it (EglContext leaves the
+	// display initialised: see egl_context.cpp).
 	static void SetUpTestSuite()
 	{
 		if (context_ || skipReason_)
@@ -157,6 +154,13 @@ protected:
 			context_ = std::move(*ctx).release();
 		else
 			skipReason_ = new std::string(ctx.error().message());
+	}
+	static void TearDownTestSuite()
+	{
+		delete context_;
+		context_ = nullptr;
+		delete skipReason_;
+		skipReason_ = nullptr;
 	}
 	void SetUp() override
 	{
