@@ -69,7 +69,6 @@ public:
 	// Pose for retargeting a tracked face (FaceAvatar::trackedPose).
 	glm::mat4 trackedPose(const Similarity &pose) const { return avatar_->trackedPose(pose); }
 
-	const AvatarMesh &mesh() const { return avatar_->mesh(); }
 	const std::string &renderer() const { return context_->renderer(); }
 	cv::Size size() const { return { options_.render.width, options_.render.height }; }
 

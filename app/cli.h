@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "platform/error.h"
+#include "synth/synthesiser.h"
 #include "tracking/face_model.h"
 
 namespace th::cli {
@@ -22,6 +23,9 @@ enum ExitCode : int {
 // Print "talkinghead: <message>" to stderr and return the exit code for it.
 int fail(const Error &error);
 int fail(const std::string &message, int code = kExitFailure);
+
+// -n/--units, --context and --smooth-hz of the synthesiser (synth, eval synth).
+void addSynthesisOptions(CLI::App &cmd, SynthesisOptions &options);
 
 // Each command file adds its subcommand(s) to the application; the callback
 // stores the command's exit code in `exitCode`.

@@ -590,15 +590,7 @@ void addEvalSynthCommand(CLI::App &eval, int &exitCode)
 	cmd->add_option("--plot", args->plot, "Figure 1 style PNG of one held-out take");
 	cmd->add_option("--plot-take", args->plotTake,
 	                "The take to plot (default: the first held out)");
-	cmd->add_option("-n,--units", args->synthesis.units, "Examples blended per phone (n)")
-	        ->capture_default_str()
-	        ->check(CLI::Range(1, 100));
-	cmd->add_option("--context", args->synthesis.context, "Context width C of Eq. (3)")
-	        ->capture_default_str()
-	        ->check(CLI::Range(0, 16));
-	cmd->add_option("--smooth-hz", args->synthesis.smoothingHz,
-	                "Cut-off of the smoothing spline, Hz (0: none)")
-	        ->capture_default_str();
+	addSynthesisOptions(*cmd, args->synthesis);
 	cmd->add_option("--labels", args->codebook.labelsName, "Label file of each take")
 	        ->capture_default_str();
 	cmd->add_option("--params", args->codebook.paramsName, "Trajectory file of each take")

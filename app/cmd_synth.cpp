@@ -357,15 +357,7 @@ void addSynthCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--height", args->height, "Frame height without --background")
 	        ->capture_default_str();
 	cmd->add_option("--voice", args->voice, "espeak-ng voice")->capture_default_str();
-	cmd->add_option("-n,--units", args->synthesis.units, "Examples blended per phone (n)")
-	        ->capture_default_str()
-	        ->check(CLI::Range(1, 100));
-	cmd->add_option("--context", args->synthesis.context, "Context width C of Eq. (3)")
-	        ->capture_default_str()
-	        ->check(CLI::Range(0, 16));
-	cmd->add_option("--smooth-hz", args->synthesis.smoothingHz,
-	                "Cut-off of the smoothing spline, Hz (0: none)")
-	        ->capture_default_str();
+	addSynthesisOptions(*cmd, args->synthesis);
 	cmd->add_option("--fps", args->synthesis.fps, "Output frame rate (0: the codebook's)")
 	        ->capture_default_str()
 	        ->check(CLI::NonNegativeNumber);
