@@ -13,6 +13,7 @@ namespace {
 struct AlignArgs {
 	std::string corpus;
 	std::string labels = "phones.lab";
+	ForcedAlignerOptions aligner;
 	int threads = 0;
 	bool force = false;
 	bool quiet = false;
@@ -52,16 +53,11 @@ int runAlign(const AlignArgs &args)
 			            "to write another file");
 	}
 
-	Result<std::unique_ptr<ForcedAligner>> aligner = ForcedAligner::create();
-	if (!aligner)
-		return fail(aligner.error());
-	auto progress = [&](int done, int all, const std::string &id) {
-		if (!args.quiet)
-			std::fprintf(stderr, "\ralign: %d/%d takes (%s)   %s", done, all,
-			             id.c_str(), done == all ? "\n" : "");
-	};
-	std::vector<Result<std::vector<Label>>> results =
-	        alignTakes(**aligner, *corpus, ids, args.threads, progress);
+	Result<std::vector<Result<std::vector<Label>>>> aligned =
+	        alignCorpus(args.aligner, *corpus, args.threads, "align", args.quiet);
+	if (!aligned)
+		return fail(aligned.error());
+	const std::vector<Result<std::vector<Label>>> &results = *aligned;
 
 	int failed = 0;
 	size_t phones = 0;
@@ -98,6 +94,7 @@ void addAlignCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--labels", args->labels, "Label file name in each take folder")
 	        ->capture_default_str();
 	cmd->add_flag("--force", args->force, "Overwrite existing label files");
+	addAlignerOptions(*cmd, args->aligner);
 	cmd->add_option("--threads", args->threads, "Workers (0: every core)")
 	        ->capture_default_str()
 	        ->check(CLI::NonNegativeNumber);

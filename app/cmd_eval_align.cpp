@@ -17,9 +17,8 @@ namespace {
 struct EvalAlignArgs {
 	std::string corpus, json;
 	std::string truth = "phones.lab";
-	double shiftMs = ForcedAlignerOptions{}.boundaryShiftMs;
+	ForcedAlignerOptions aligner;
 	int threads = 0;
-	bool espeak = false;
 	bool quiet = false;
 };
 
@@ -56,19 +55,11 @@ int runEvalAlign(const EvalAlignArgs &args)
 		truth.push_back(std::move(*t));
 	}
 
-	ForcedAlignerOptions options;
-	options.boundaryShiftMs = args.shiftMs;
-	options.espeakAlternatives = args.espeak;
-	Result<std::unique_ptr<ForcedAligner>> aligner = ForcedAligner::create(options);
-	if (!aligner)
-		return fail(aligner.error());
-	auto progress = [&](int done, int all, const std::string &id) {
-		if (!args.quiet)
-			std::fprintf(stderr, "\reval align: %d/%d takes (%s)   %s", done, all,
-			             id.c_str(), done == all ? "\n" : "");
-	};
-	std::vector<Result<std::vector<Label>>> results =
-	        alignTakes(**aligner, *corpus, ids, args.threads, progress);
+	Result<std::vector<Result<std::vector<Label>>>> run =
+	        alignCorpus(args.aligner, *corpus, args.threads, "eval align", args.quiet);
+	if (!run)
+		return fail(run.error());
+	const std::vector<Result<std::vector<Label>>> &results = *run;
 
 	std::vector<BoundaryOffset> all;
 	std::map<std::string, std::vector<BoundaryOffset>> byClass;
@@ -108,7 +99,8 @@ int runEvalAlign(const EvalAlignArgs &args)
 	j["matched_phones"] = matchedPhones;
 	j["truth_inner_pauses"] = truthPauses;
 	j["aligned_inner_pauses"] = alignedPauses;
-	j["boundary_shift_ms"] = args.shiftMs;
+	j["boundary_shift_ms"] = args.aligner.boundaryShiftMs;
+	j["pause_penalty_nats"] = args.aligner.pausePenaltyNats;
 	j["failures"] = failures;
 	nlohmann::json classes = nlohmann::json::object();
 	for (const auto &[name, offsets] : byClass)
@@ -145,12 +137,7 @@ void addEvalAlignCommand(CLI::App &eval, int &exitCode)
 	cmd->add_option("--truth", args->truth, "Ground-truth label file in each take folder")
 	        ->capture_default_str();
 	cmd->add_option("--json", args->json, "Write the figures here");
-	cmd->add_option("--shift-ms", args->shiftMs,
-	                "Move every aligned boundary by this much (the bias correction)")
-	        ->capture_default_str()
-	        ->check(CLI::Range(-100.0, 100.0));
-	cmd->add_flag("--espeak-alternatives", args->espeak,
-	              "Also offer espeak-ng's pronunciation of words the dictionary has");
+	addAlignerOptions(*cmd, args->aligner);
 	cmd->add_option("--threads", args->threads, "Workers (0: every core)")
 	        ->capture_default_str()
 	        ->check(CLI::NonNegativeNumber);

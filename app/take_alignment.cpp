@@ -1,5 +1,6 @@
 #include "app/take_alignment.h"
 
+#include <cstdio>
 #include <mutex>
 #include <optional>
 
@@ -45,6 +46,36 @@ alignTakes(ForcedAligner &aligner, const Corpus &corpus, const std::vector<std::
 	for (std::optional<Result<std::vector<Label>>> &r : results)
 		out.push_back(std::move(*r));
 	return out;
+}
+
+void addAlignerOptions(CLI::App &cmd, ForcedAlignerOptions &options)
+{
+	cmd.add_option("--shift-ms", options.boundaryShiftMs,
+	               "Move every aligned boundary by this much (the bias correction)")
+	        ->capture_default_str()
+	        ->check(CLI::Range(-100.0, 100.0));
+	cmd.add_option("--pause-penalty", options.pausePenaltyNats,
+	               "What a pause between two words costs, in nats of acoustic "
+	               "log-likelihood (0: pauses are free)")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.0, 100.0));
+	cmd.add_flag("--espeak-alternatives", options.espeakAlternatives,
+	             "Also offer espeak-ng's pronunciation of words the dictionary has");
+}
+
+Result<std::vector<Result<std::vector<Label>>>> alignCorpus(const ForcedAlignerOptions &options,
+                                                            const Corpus &corpus, int threads,
+                                                            const std::string &command, bool quiet)
+{
+	Result<std::unique_ptr<ForcedAligner>> aligner = ForcedAligner::create(options);
+	if (!aligner)
+		return aligner.error();
+	auto progress = [&](int done, int all, const std::string &id) {
+		if (!quiet)
+			std::fprintf(stderr, "\r%s: %d/%d takes (%s)   %s", command.c_str(), done,
+			             all, id.c_str(), done == all ? "\n" : "");
+	};
+	return alignTakes(**aligner, corpus, corpus.info().takes, threads, progress);
 }
 
 } // namespace th::cli

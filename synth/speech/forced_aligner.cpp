@@ -151,6 +151,47 @@ std::string formatBeam(double beam)
 	return text;
 }
 
+// A phone (or pause) of the decoder's best path and its first 10 ms frame.
+struct Segment {
+	Phone phone;
+	int startFrame;
+};
+
+// Decodes `audio` (16 kHz mono) through `grammar`; the segments of the best
+// path, empty or partial when the path does not reach the grammar's end.
+Result<std::vector<Segment>> decodeSegments(ps_decoder_t *ps, const std::string &grammar,
+                                            std::span<const int16_t> audio)
+{
+	if (!setGrammar(ps, grammar) || ps_set_search(ps, kSearchName) < 0)
+		return Error(ErrorCode::Internal, "pocketsphinx rejected the alignment grammar");
+	if (ps_start_utt(ps) < 0 ||
+	    ps_process_raw(ps, audio.data(), audio.size(), FALSE, TRUE) < 0 || ps_end_utt(ps) < 0)
+		return Error(ErrorCode::Internal, "pocketsphinx failed to decode the audio");
+	std::vector<Segment> segments;
+	for (ps_seg_t *seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
+		const std::string_view word = ps_seg_word(seg);
+		int sf = 0, ef = 0;
+		ps_seg_frames(seg, &sf, &ef);
+		Phone phone = Phone::Sil;
+		if (word.starts_with("p_")) {
+			Result<Phone> p = phoneFromName(word.substr(2));
+			if (!p) {
+				ps_seg_free(seg);
+				return Error(ErrorCode::Internal,
+				             "pocketsphinx returned an unknown word '" +
+				                     std::string(word) + "'");
+			}
+			phone = *p;
+		} else if (word != kSilWord && word != "<sil>" && word != "<s>" && word != "</s>") {
+			continue; // "(NULL)": a transition without frames
+		}
+		if (ef < sf)
+			continue;
+		segments.push_back({ phone, sf });
+	}
+	return segments;
+}
+
 } // namespace
 
 // One pocketsphinx decoder with the phone-word dictionary loaded.
@@ -248,6 +289,9 @@ Result<std::unique_ptr<ForcedAligner>> ForcedAligner::create(const ForcedAligner
 	if (!std::isfinite(options.boundaryShiftMs) || std::abs(options.boundaryShiftMs) > 100)
 		return Error(ErrorCode::InvalidArgument,
 		             "aligner boundary shift must lie within +-100 ms");
+	if (!(options.pausePenaltyNats >= 0.0 && options.pausePenaltyNats <= 100.0))
+		return Error(ErrorCode::InvalidArgument,
+		             "aligner pause penalty must lie in [0, 100] nats");
 	// pocketsphinx aborts the process on some missing model files; look first.
 	for (const char *file : { "mdef", "means", "variances", "transition_matrices" }) {
 		std::error_code ec;
@@ -297,10 +341,22 @@ Result<std::vector<WordPronunciations>> ForcedAligner::pronunciations(const std:
 	return out;
 }
 
-std::string alignmentGrammar(std::span<const WordPronunciations> words)
+std::string alignmentGrammar(std::span<const WordPronunciations> words, double pausePenaltyNats)
 {
+	// JSGF's "[ sil ]" is an alternative of weight 1 against a null branch of
+	// weight 1: a pause costs the path nothing. sphinxbase turns a weight w
+	// into a transition log-probability ln(w), not normalised and not scaled
+	// by the language weight, so "/exp(-c)/ sil | /1/ <NULL>" costs c nats.
+	std::string pause = " [ sil ]";
+	if (pausePenaltyNats > 0.0) {
+		char weighted[96];
+		std::snprintf(weighted, sizeof(weighted), " ( /%.6g/ sil | /1/ <NULL> )",
+		              std::exp(-pausePenaltyNats));
+		pause = weighted;
+	}
 	std::string g = "#JSGF V1.0;\ngrammar align;\npublic <utterance> = [ sil ]";
-	for (const WordPronunciations &w : words) {
+	for (size_t i = 0; i < words.size(); ++i) {
+		const WordPronunciations &w = words[i];
 		g += " (";
 		for (size_t a = 0; a < w.alternatives.size(); ++a) {
 			if (a > 0)
@@ -308,7 +364,8 @@ std::string alignmentGrammar(std::span<const WordPronunciations> words)
 			for (Phone phone : w.alternatives[a])
 				g += " " + phoneWord(phone);
 		}
-		g += " ) [ sil ]";
+		g += " )";
+		g += i + 1 == words.size() ? " [ sil ]" : pause;
 	}
 	g += " ;\n";
 	return g;
@@ -420,52 +477,32 @@ Result<std::vector<Label>> ForcedAligner::align(std::span<const int16_t> samples
 	if (!decoder)
 		return decoder.error();
 	ps_decoder_t *ps = (*decoder)->get();
-	const std::string grammar = alignmentGrammar(*words);
 
-	struct Segment {
-		Phone phone;
-		int startFrame;
-	};
 	std::vector<Segment> segments;
-	std::string fault;
-	if (!setGrammar(ps, grammar) || ps_set_search(ps, kSearchName) < 0) {
-		fault = "pocketsphinx rejected the alignment grammar";
-	} else if (ps_start_utt(ps) < 0 ||
-	           ps_process_raw(ps, audio->data(), audio->size(), FALSE, TRUE) < 0 ||
-	           ps_end_utt(ps) < 0) {
-		fault = "pocketsphinx failed to decode the audio";
-	} else {
-		for (ps_seg_t *seg = ps_seg_iter(ps); seg; seg = ps_seg_next(seg)) {
-			const std::string_view word = ps_seg_word(seg);
-			int sf = 0, ef = 0;
-			ps_seg_frames(seg, &sf, &ef);
-			Phone phone = Phone::Sil;
-			if (word.starts_with("p_")) {
-				Result<Phone> p = phoneFromName(word.substr(2));
-				if (!p) {
-					fault = "pocketsphinx returned an unknown word '" +
-					        std::string(word) + "'";
-					break;
-				}
-				phone = *p;
-			} else if (word != kSilWord && word != "<sil>" && word != "<s>" &&
-			           word != "</s>") {
-				continue; // "(NULL)": a transition without frames
-			}
-			if (ef < sf)
-				continue;
-			segments.push_back({ phone, sf });
-		}
-	}
-	// A decoder that failed mid-utterance is not trusted again.
-	if (!fault.empty())
-		return Error(ErrorCode::Internal, fault);
-	returnDecoder(std::move(*decoder));
-
 	std::vector<Phone> spoken;
-	for (const Segment &s : segments)
-		if (s.phone != Phone::Sil)
-			spoken.push_back(s.phone);
+	// A costly pause can lose the only path through the grammar (the beam
+	// prunes it while it pays; 1 take of 200 on the fixture corpus): then the
+	// take is decoded again with pauses free, as the aligner did before.
+	std::vector<double> penalties = { options_.pausePenaltyNats };
+	if (options_.pausePenaltyNats > 0.0)
+		penalties.push_back(0.0);
+	for (double penalty : penalties) {
+		Result<std::vector<Segment>> decoded =
+		        decodeSegments(ps, alignmentGrammar(*words, penalty), *audio);
+		// A decoder that failed mid-utterance is not trusted again.
+		if (!decoded)
+			return decoded.error();
+		segments = std::move(*decoded);
+		spoken.clear();
+		for (const Segment &s : segments)
+			if (s.phone != Phone::Sil)
+				spoken.push_back(s.phone);
+		if (followsGrammar(spoken, *words))
+			break;
+		TH_LOG(ForcedAligner, Debug)
+		        << "no path through the grammar with pauses at " << penalty << " nats";
+	}
+	returnDecoder(std::move(*decoder));
 	if (!followsGrammar(spoken, *words)) {
 		std::string text;
 		for (const WordPronunciations &w : *words)

@@ -4,8 +4,9 @@
 // paper (Section 4.1), here with pocketsphinx 5prealpha and its en-us acoustic
 // model. That version has no public phone aligner, so the transcript is spelt
 // as a JSGF grammar of one-phone "words" (p_dh p_ah ...), each word's
-// pronunciations as alternatives and an optional silence between words, and
-// the decoder's best path through that grammar gives the phone times.
+// pronunciations as alternatives and an optional, costly silence between
+// words, and the decoder's best path through that grammar gives the phone
+// times.
 //
 // pocketsphinx logs a great deal to stderr; here its messages go to the
 // Pocketsphinx log category at Debug level (talkinghead -vv shows them).
@@ -46,12 +47,26 @@ struct ForcedAlignerOptions {
 	// boundaries come out early. Measured on fixture sentences 101-160 (not
 	// the 1-60 the accuracy is reported on): mean absolute error 20.6 ms
 	// unshifted, 17.2 at 7.8 ms (the frame-centre midpoint), 16.9 at 10 and
-	// 12 ms, 17.2 at 15 ms; one frame it is.
+	// 12 ms, 17.2 at 15 ms; one frame it is (measured with free pauses).
 	double boundaryShiftMs = 10.0;
 	// Offer espeak-ng's pronunciation of every word besides the dictionary's.
 	// For words the dictionary lacks it is the only one either way; as an
 	// extra alternative it changed nothing measurable on the fixture corpus.
 	bool espeakAlternatives = false;
+	// What a pause between two words costs the path, in nats of acoustic
+	// log-likelihood: the grammar's silence branch has weight exp(-penalty)
+	// against 1 for going straight on. Free pauses (0) let the decoder call
+	// a stop's closure, or the silent gap before a weak fricative, a pause:
+	// 458 inner pauses on the 200-take fixture corpus against 2 in its
+	// labels (44 at 100 nats), so the codebook learned "sil" inside words
+	// that espeak-ng's phone times, which synthesis runs on, never have. On fixture
+	// sentences 301-360 (not the 1-200 the results are reported on), 0
+	// gave 128 inner pauses against none in the labels, 27.6 nats (a weight
+	// of 1e-12) 83, 69 nats 27 and 100 nats 7, with the mean boundary error
+	// 15.4, 15.4, 15.3 and 15.2 ms. A real pause of a few hundred ms is
+	// silence over tens of frames, worth far more than 100 nats, and stays.
+	// At most 100: the weight is a float in sphinxbase (1e-44 is its least).
+	double pausePenaltyNats = 100.0;
 	std::string espeakVoice = "en-us";
 };
 
@@ -118,10 +133,12 @@ private:
 	std::vector<std::unique_ptr<Decoder>> pool_; // idle decoders
 };
 
-// The JSGF grammar align() decodes with: optional silence at both ends and
-// between words, each word a choice among its pronunciations spelt as phone
-// words ("p_dh p_ah"). Exposed for tests and for inspecting failures.
-std::string alignmentGrammar(std::span<const WordPronunciations> words);
+// The JSGF grammar align() decodes with: optional silence at both ends and,
+// at a cost of `pausePenaltyNats` (see ForcedAlignerOptions), between words;
+// each word a choice among its pronunciations spelt as phone words
+// ("p_dh p_ah"). Exposed for tests and for inspecting failures.
+std::string alignmentGrammar(std::span<const WordPronunciations> words,
+                             double pausePenaltyNats = 0.0);
 
 // Resample interleaved S16 audio to mono at `outRate` with libswresample
 // (channels are averaged). InvalidArgument for a bad rate or channel count.

@@ -84,8 +84,8 @@ ForcedAligner *ForcedAlignerTest::aligner_ = nullptr;
 
 // Three committed fixture takes (two of them the corpus's hardest), against
 // espeak-ng's own phone times. On all 12 committed takes the mean error is
-// 15.6 ms with 94% within 50 ms; on these three 19.8 ms and 91%, bias -9 ms
-// (-19 ms without the one-frame shift).
+// 14.2 ms with 95% within 50 ms, bias -6 ms (15.6 ms and 94% with free
+// pauses).
 TEST_F(ForcedAlignerTest, AlignsFixtureTakesCloseToGroundTruth)
 {
 	std::vector<BoundaryOffset> offsets;
@@ -106,6 +106,61 @@ TEST_F(ForcedAlignerTest, AlignsFixtureTakesCloseToGroundTruth)
 	EXPECT_GE(s.within50, 0.8);
 	// The one-frame shift takes out half of the decoder's early bias.
 	EXPECT_LT(std::abs(s.biasMs), 15.0);
+}
+
+// Pauses cost 100 nats by default: the silent closures of the committed takes
+// stay inside their stops (their labels have no inner pause), while a real
+// pause, 400 ms spliced in after the first word, is found where it is.
+TEST_F(ForcedAlignerTest, FindsRealPausesNotStopClosures)
+{
+	auto innerPauses = [](const std::vector<Label> &labels) {
+		int n = 0;
+		for (size_t i = 1; i + 1 < labels.size(); ++i)
+			n += labels[i].name == "sil";
+		return n;
+	};
+	ForcedAlignerOptions freeOptions;
+	freeOptions.pausePenaltyNats = 0.0;
+	Result<std::unique_ptr<ForcedAligner>> free = ForcedAligner::create(freeOptions);
+	ASSERT_TRUE(free.ok()) << free.error().message();
+	int costly = 0, costless = 0;
+	for (const char *id : { "s0001", "s0002", "s0004", "s0008" }) {
+		const Take take = loadTake(id);
+		ASSERT_EQ(innerPauses(take.truth), 0) << id;
+		Result<std::vector<Label>> a = aligner_->align(take.audio, take.transcript);
+		Result<std::vector<Label>> b = (*free)->align(take.audio, take.transcript);
+		ASSERT_TRUE(a.ok() && b.ok()) << id;
+		costly += innerPauses(*a);
+		costless += innerPauses(*b);
+	}
+	EXPECT_LE(costly, 1);
+	EXPECT_GE(costless, costly + 3);
+
+	// "but | you he ...": the pause goes after the /t/ of "but".
+	const Take take = loadTake("s0001");
+	ASSERT_EQ(take.truth[3].name, "t");
+	const double at = take.truth[3].endSeconds();
+	const auto cut = static_cast<size_t>(std::lround(at * take.audio.sampleRate));
+	AudioClip paused = take.audio;
+	std::vector<int16_t> gap(static_cast<size_t>(0.4 * take.audio.sampleRate));
+	uint32_t noise = 12345;
+	for (int16_t &v : gap) { // a quiet room, not digital silence
+		noise = noise * 1664525u + 1013904223u;
+		v = static_cast<int16_t>(static_cast<int>(noise >> 28) - 8);
+	}
+	paused.samples.insert(paused.samples.begin() + static_cast<std::ptrdiff_t>(cut),
+	                      gap.begin(), gap.end());
+	Result<std::vector<Label>> labels = aligner_->align(paused, take.transcript);
+	ASSERT_TRUE(labels.ok()) << labels.error().message();
+	EXPECT_EQ(speechNames(*labels), speechNames(take.truth));
+	double overlap = 0.0;
+	for (size_t i = 1; i + 1 < labels->size(); ++i) {
+		const Label &l = (*labels)[i];
+		if (l.name == "sil")
+			overlap += std::max(0.0, std::min(l.endSeconds(), at + 0.4) -
+			                                 std::max(l.startSeconds(), at));
+	}
+	EXPECT_GT(overlap, 0.3) << formatHtkLabels(*labels);
 }
 
 // Interleaved stereo at another rate is the same speech: the same phones,
@@ -207,6 +262,16 @@ TEST_F(ForcedAlignerTest, PronouncesFromTheDictionaryAndEspeak)
 	EXPECT_EQ(g.rfind("#JSGF V1.0;", 0), 0u);
 	EXPECT_NE(g.find("( p_dh p_ah | p_dh p_iy ) [ sil ]"), std::string::npos) << g;
 	EXPECT_NE(g.find("= [ sil ] ( p_dh"), std::string::npos) << g;
+
+	// A costly pause weighs the silence branch by exp(-penalty) between words
+	// only; the ends keep their free silence.
+	const std::string costly = alignmentGrammar(*w, 100.0);
+	EXPECT_NE(costly.find("= [ sil ] ( p_dh"), std::string::npos) << costly;
+	EXPECT_NE(costly.find("p_dh p_iy ) ( /3.72008e-44/ sil | /1/ <NULL> ) ("),
+	          std::string::npos)
+	        << costly;
+	EXPECT_NE(costly.find("p_aa p_p ) [ sil ] ;"), std::string::npos) << costly;
+	EXPECT_EQ(costly.find("p_aa p_p ) ( /"), std::string::npos) << costly;
 }
 
 TEST(ForcedAlignerCreateTest, RejectsBadModelDictionaryAndBeams)
@@ -217,6 +282,13 @@ TEST(ForcedAlignerCreateTest, RejectsBadModelDictionaryAndBeams)
 	ASSERT_FALSE(a.ok());
 	EXPECT_EQ(a.error().code(), ErrorCode::NotFound);
 	EXPECT_NE(a.error().message().find("/nonexistent/model"), std::string::npos);
+
+	ForcedAlignerOptions badPause;
+	badPause.pausePenaltyNats = 101.0;
+	Result<std::unique_ptr<ForcedAligner>> p = ForcedAligner::create(badPause);
+	ASSERT_FALSE(p.ok());
+	EXPECT_EQ(p.error().code(), ErrorCode::InvalidArgument);
+	EXPECT_NE(p.error().message().find("pause penalty"), std::string::npos);
 
 	ForcedAlignerOptions noDict;
 	noDict.dictionary = "/nonexistent/dict.dict";
