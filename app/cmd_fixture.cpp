@@ -73,6 +73,12 @@ void addFixtureCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--seed", args->options.seed,
 	                "Seed for head motion, blinks, sensor noise and lighting drift")
 	        ->capture_default_str();
+	cmd->add_option(
+	           "--blink-rate", args->options.blinksPerMinute,
+	           "The talker's mean blinks per minute: 4.5 reading (the default), about 17 at "
+	           "rest, 26 in conversation; 0: none")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.0, 60.0));
 	cmd->add_option("--quality", args->options.jpegQuality,
 	                "MJPEG quality of the video (1-100)")
 	        ->capture_default_str()
