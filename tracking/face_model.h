@@ -21,7 +21,11 @@
 namespace th {
 
 struct FaceModelOptions {
-	ShapeModelOptions shape;
+	// The shape model is the tracker's too, so it keeps more than the
+	// paper's typical 95%: on the 200-take fixture corpus, 95% of 30 frames'
+	// variance is 4 modes, and the tracker, short of a mouth mode, lost 706
+	// frames to re-initialisation; 98% keeps 5 modes and lost none.
+	ShapeModelOptions shape{ .varianceShare = 0.98 };
 	AppearanceModelOptions appearance; // the RGB model used for encoding and synthesis
 	// Size of the synthesis reference frame relative to the mean training face:
 	// 1 samples the face at the resolution it was captured at.
