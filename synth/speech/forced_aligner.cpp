@@ -176,10 +176,12 @@ Result<std::vector<Segment>> decodeSegments(ps_decoder_t *ps, const std::string 
 		if (word.starts_with("p_")) {
 			Result<Phone> p = phoneFromName(word.substr(2));
 			if (!p) {
+				// The word belongs to the iterator: copy it before freeing.
+				Error error(ErrorCode::Internal,
+				            "pocketsphinx returned an unknown word '" +
+				                    std::string(word) + "'");
 				ps_seg_free(seg);
-				return Error(ErrorCode::Internal,
-				             "pocketsphinx returned an unknown word '" +
-				                     std::string(word) + "'");
+				return error;
 			}
 			phone = *p;
 		} else if (word != kSilWord && word != "<sil>" && word != "<s>" && word != "</s>") {

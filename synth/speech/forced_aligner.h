@@ -45,7 +45,8 @@ struct ForcedAlignerOptions {
 	// A segment "starts" at the first 10 ms frame it owns, but that frame's
 	// 25.6 ms analysis window is centred 12.8 ms later, so the decoder's
 	// boundaries come out early. Measured on fixture sentences 101-160 (not
-	// the 1-60 the accuracy is reported on): mean absolute error 20.6 ms
+	// the 1-60 the accuracy was first reported on; the 200-take evaluation
+	// corpus of docs/evaluation.md includes them): mean absolute error 20.6 ms
 	// unshifted, 17.2 at 7.8 ms (the frame-centre midpoint), 16.9 at 10 and
 	// 12 ms, 17.2 at 15 ms; one frame it is (measured with free pauses).
 	double boundaryShiftMs = 10.0;
@@ -65,7 +66,8 @@ struct ForcedAlignerOptions {
 	// of 1e-12) 83, 69 nats 27 and 100 nats 7, with the mean boundary error
 	// 15.4, 15.4, 15.3 and 15.2 ms. A real pause of a few hundred ms is
 	// silence over tens of frames, worth far more than 100 nats, and stays.
-	// At most 100: the weight is a float in sphinxbase (1e-44 is its least).
+	// At most 100: sphinxbase keeps the weight as a float, and exp(-100)
+	// is already a subnormal one (the least is 1.4e-45, about 103 nats).
 	double pausePenaltyNats = 100.0;
 	std::string espeakVoice = "en-us";
 };
@@ -84,7 +86,8 @@ public:
 	// Reads the dictionary and starts espeak-ng; the pocketsphinx decoder is
 	// made (about 0.2 s) on the first align(). Errors: NotFound for a missing
 	// model folder or dictionary, Corrupt for a bad dictionary, InvalidArgument
-	// for a beam outside (0, 1).
+	// for a beam outside (0, 1), a shift beyond +-100 ms or a pause penalty
+	// outside [0, 100].
 	static Result<std::unique_ptr<ForcedAligner>>
 	create(const ForcedAlignerOptions &options = {});
 	~ForcedAligner();
@@ -105,7 +108,9 @@ public:
 	// (resampled to 16 kHz mono first). The labels are contiguous, start at 0,
 	// end at the end of the audio (rounded up to a whole HTK unit), name phones
 	// in the project's set with silence as "sil" (one label per pause), and
-	// follow one of the allowed pronunciations of every word in order.
+	// follow one of the allowed pronunciations of every word in order. A take
+	// with no path at options().pausePenaltyNats is decoded again with free
+	// pauses before it is given up.
 	// Errors: InvalidArgument for no audio (or under 0.1 s), a bad rate or
 	// channel count, or an unusable transcript; NotFound/Corrupt when the
 	// model cannot be loaded; Internal when the decoder finds no path through
@@ -137,8 +142,7 @@ private:
 // at a cost of `pausePenaltyNats` (see ForcedAlignerOptions), between words;
 // each word a choice among its pronunciations spelt as phone words
 // ("p_dh p_ah"). Exposed for tests and for inspecting failures.
-std::string alignmentGrammar(std::span<const WordPronunciations> words,
-                             double pausePenaltyNats = 0.0);
+std::string alignmentGrammar(std::span<const WordPronunciations> words, double pausePenaltyNats);
 
 // Resample interleaved S16 audio to mono at `outRate` with libswresample
 // (channels are averaged). InvalidArgument for a bad rate or channel count.

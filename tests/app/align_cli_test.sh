@@ -60,14 +60,17 @@ import json, sys
 j = json.load(open(sys.argv[1]))
 assert j["takes_aligned"] == 4 and j["takes_same_phones"] == 4, j
 assert j["boundaries"] > 60, j
-# Measured 17.9 ms and 92% on these takes; 15.6 ms and 94% on sentences 1-60.
+# Measured 16.5 ms and 93% on these takes; 14.2 ms and 95% on all 12 committed takes.
 assert j["mean_ms"] < 30 and j["within_50ms"] >= 0.8, j
+assert j["pause_penalty_nats"] == 100, j
 assert 0 <= j["within_20ms"] <= j["within_50ms"] <= 1, j
 for key in ("median_ms", "bias_ms", "by_class", "per_take"):
     assert key in j, key
 PY
 
 # Bad inputs: each a message naming the take (and file), never a crash.
+expect_error "pause penalty out of range" "--pause-penalty" "$th" align --corpus "$tmp/e" \
+	--labels y.lab --pause-penalty 150
 expect_error "missing corpus" "/nonexistent/corpus" "$th" align --corpus /nonexistent/corpus
 subset "$tmp/b" s0001 s0002
 rm "$tmp/b/takes/s0001/transcript.txt"

@@ -121,14 +121,14 @@ TEST_F(ForcedAlignerTest, FindsRealPausesNotStopClosures)
 	};
 	ForcedAlignerOptions freeOptions;
 	freeOptions.pausePenaltyNats = 0.0;
-	Result<std::unique_ptr<ForcedAligner>> free = ForcedAligner::create(freeOptions);
-	ASSERT_TRUE(free.ok()) << free.error().message();
+	Result<std::unique_ptr<ForcedAligner>> freePauses = ForcedAligner::create(freeOptions);
+	ASSERT_TRUE(freePauses.ok()) << freePauses.error().message();
 	int costly = 0, costless = 0;
 	for (const char *id : { "s0001", "s0002", "s0004", "s0008" }) {
 		const Take take = loadTake(id);
 		ASSERT_EQ(innerPauses(take.truth), 0) << id;
 		Result<std::vector<Label>> a = aligner_->align(take.audio, take.transcript);
-		Result<std::vector<Label>> b = (*free)->align(take.audio, take.transcript);
+		Result<std::vector<Label>> b = (*freePauses)->align(take.audio, take.transcript);
 		ASSERT_TRUE(a.ok() && b.ok()) << id;
 		costly += innerPauses(*a);
 		costless += innerPauses(*b);
@@ -258,7 +258,7 @@ TEST_F(ForcedAlignerTest, PronouncesFromTheDictionaryAndEspeak)
 	EXPECT_EQ((*w)[3].word, "don't");
 	EXPECT_EQ((*w)[4].word, "stop");
 
-	const std::string g = alignmentGrammar(*w);
+	const std::string g = alignmentGrammar(*w, 0.0);
 	EXPECT_EQ(g.rfind("#JSGF V1.0;", 0), 0u);
 	EXPECT_NE(g.find("( p_dh p_ah | p_dh p_iy ) [ sil ]"), std::string::npos) << g;
 	EXPECT_NE(g.find("= [ sil ] ( p_dh"), std::string::npos) << g;
