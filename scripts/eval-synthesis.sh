@@ -10,8 +10,14 @@ set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 th=${TH_BIN:-$top/build/app/talkinghead}
 work=${1:-$top/out/eval-synthesis}
+# Only a folder this script made (or an empty or missing one) is replaced.
+if [ -e "$work" ] && [ -n "$(ls -A "$work")" ] && [ ! -f "$work/.eval-synthesis" ]; then
+	echo "eval-synthesis: $work exists and was not made by this script; not replaced" >&2
+	exit 2
+fi
 rm -rf "$work"
 mkdir -p "$work"
+touch "$work/.eval-synthesis"
 corpus="$work/corpus"
 # shellcheck disable=SC2086 # TH_FIXTURE_ARGS is a list of arguments
 "$th" fixture --out "$corpus" --takes 200 --seed 7 -q ${TH_FIXTURE_ARGS:-}

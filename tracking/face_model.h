@@ -22,9 +22,12 @@ namespace th {
 
 struct FaceModelOptions {
 	// The shape model is the tracker's too, so it keeps more than the
-	// paper's typical 95%: on the 200-take fixture corpus, 95% of 30 frames'
-	// variance is 4 modes, and the tracker, short of a mouth mode, lost 706
-	// frames to re-initialisation; 98% keeps 5 modes and lost none.
+	// paper's typical 95%. On the 200-take fixture corpus (seed 7), 95% of
+	// the 30 training frames' variance is 4 modes, and the tracker, short of
+	// a mouth mode, re-initialised 467 times (200 of them each take's first
+	// frame), with 164 frames below its confidence threshold and 0.24 px
+	// mean landmark error. 98% keeps 5 modes: 200 re-initialisations, the
+	// first frames only, none below the threshold, 0.06 px.
 	ShapeModelOptions shape{ .varianceShare = 0.98 };
 	AppearanceModelOptions appearance; // the RGB model used for encoding and synthesis
 	// Size of the synthesis reference frame relative to the mean training face:
