@@ -60,9 +60,9 @@ struct ForcedAlignerOptions {
 	// a stop's closure, or the silent gap before a weak fricative, a pause:
 	// 458 inner pauses on the 200-take fixture corpus against 2 in its
 	// labels (44 at 100 nats), so the codebook learned "sil" inside words
-	// that espeak-ng's phone times, which synthesis runs on, never have. On fixture
-	// sentences 301-360 (not the 1-200 the results are reported on), 0
-	// gave 128 inner pauses against none in the labels, 27.6 nats (a weight
+	// that espeak-ng's phone times, which synthesis runs on, never have. On
+	// fixture sentences 301-360 (not the 1-200 the results are reported
+	// on), 0 gave 128 inner pauses against none in the labels, 27.6 nats (a weight
 	// of 1e-12) 83, 69 nats 27 and 100 nats 7, with the mean boundary error
 	// 15.4, 15.4, 15.3 and 15.2 ms. A real pause of a few hundred ms is
 	// silence over tens of frames, worth far more than 100 nats, and stays.
