@@ -19,6 +19,12 @@ const char *errorCodeName(ErrorCode code)
 		return "device error";
 	case ErrorCode::Internal:
 		return "internal error";
+	case ErrorCode::Timeout:
+		return "timeout";
+	case ErrorCode::Transient:
+		return "passing fault";
+	case ErrorCode::DeviceLost:
+		return "device lost";
 	}
 	return "unknown error";
 }

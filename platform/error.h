@@ -19,9 +19,19 @@ enum class ErrorCode {
 	Unsupported,     // a valid request this build or device cannot serve
 	Device,          // hardware (or its stand-in) failed
 	Internal,        // a broken invariant of our own
+	// Faults of a live device, which a caller handles differently from the rest:
+	Timeout,    // a blocked read reached its deadline or was interrupted; try again
+	Transient,  // a passing fault (a corrupt buffer, an audio overrun); carry on
+	DeviceLost, // the device is gone (unplugged, ENODEV); reopen it or give up
 };
 
 const char *errorCodeName(ErrorCode code);
+
+// A fault after which the same source can simply be read again.
+inline bool isPassingFault(ErrorCode code)
+{
+	return code == ErrorCode::Timeout || code == ErrorCode::Transient;
+}
 
 class Error
 {

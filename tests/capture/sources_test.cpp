@@ -66,6 +66,50 @@ TEST(SourceUri, Parsing)
 	EXPECT_EQ(p->scheme, "file");
 }
 
+TEST(SourceUri, QueryParameters)
+{
+	auto p = parseSourceUri("v4l2:/dev/video0?width=640&height=480&fps=29.97&format=MJPG");
+	ASSERT_TRUE(p) << p.error().message();
+	EXPECT_EQ(p->path, "/dev/video0");
+	ASSERT_EQ(p->query.size(), 4u);
+	EXPECT_TRUE(p->checkQueryKeys({ "width", "height", "fps", "format" }));
+	EXPECT_EQ(*p->queryInt("width", 0, 1, 8192), 640);
+	EXPECT_EQ(*p->queryInt("missing", 7, 1, 8192), 7);
+	EXPECT_DOUBLE_EQ(*p->queryNumber("fps", 0, 1, 240), 29.97);
+	EXPECT_EQ(p->queryString("format", "YUYV"), "MJPG");
+
+	// Out of range, not a number, trailing junk: refused, naming the parameter.
+	EXPECT_FALSE(p->queryInt("width", 0, 1, 320));
+	EXPECT_FALSE(p->queryInt("fps", 0, 1, 240)); // 29.97 is not whole
+	auto bad = parseSourceUri("alsa:default?rate=48k");
+	ASSERT_TRUE(bad);
+	auto r = bad->queryInt("rate", 48000, 8000, 192000);
+	ASSERT_FALSE(r);
+	EXPECT_NE(r.error().message().find("rate=48k"), std::string::npos) << r.error().message();
+	auto nan = parseSourceUri("alsa:default?period_ms=nan");
+	ASSERT_TRUE(nan);
+	EXPECT_FALSE(nan->queryNumber("period_ms", 10, 1, 1000));
+
+	// A misspelt key is refused with the known ones listed.
+	auto typo = parseSourceUri("alsa:default?rat=48000");
+	ASSERT_TRUE(typo);
+	Status st = typo->checkQueryKeys({ "rate", "channels" });
+	ASSERT_FALSE(st);
+	EXPECT_NE(st.error().message().find("\"rat\""), std::string::npos);
+	EXPECT_NE(st.error().message().find("rate, channels"), std::string::npos);
+
+	// Malformed and repeated items.
+	EXPECT_FALSE(parseSourceUri("alsa:default?rate"));
+	EXPECT_FALSE(parseSourceUri("alsa:default?=1"));
+	EXPECT_FALSE(parseSourceUri("alsa:default?rate=1&rate=2"));
+	EXPECT_FALSE(parseSourceUri("alsa:?rate=1")); // no device before the query
+	// A file name may hold a "?": file: URIs have no query.
+	auto f = parseSourceUri("file:/tmp/what?.avi");
+	ASSERT_TRUE(f);
+	EXPECT_EQ(f->path, "/tmp/what?.avi");
+	EXPECT_TRUE(f->query.empty());
+}
+
 TEST(SourceFactory, UnsupportedSchemesSaySo)
 {
 	for (const char *uri : { "v4l2:/dev/video0", "libcamera:0", "rtsp://host/x" }) {
@@ -77,7 +121,8 @@ TEST(SourceFactory, UnsupportedSchemesSaySo)
 	auto a = openAudioSource("alsa:hw:0");
 	ASSERT_FALSE(a);
 	EXPECT_EQ(a.error().code(), ErrorCode::Unsupported);
-	EXPECT_NE(a.error().message().find("not available in this build"), std::string::npos);
+	EXPECT_NE(a.error().message().find("this build has no alsa"), std::string::npos)
+	        << a.error().message();
 	auto u = openFrameSource("gopher:x");
 	ASSERT_FALSE(u);
 	EXPECT_NE(u.error().message().find("unknown"), std::string::npos);
