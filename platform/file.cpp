@@ -27,11 +27,76 @@ void syncDirectory(const fs::path &dir)
 	}
 }
 
+const char *fileKind(mode_t mode)
+{
+	if (S_ISDIR(mode))
+		return "a folder";
+	if (S_ISLNK(mode))
+		return "a symbolic link";
+	if (S_ISFIFO(mode))
+		return "a FIFO";
+	if (S_ISCHR(mode) || S_ISBLK(mode))
+		return "a device";
+	if (S_ISSOCK(mode))
+		return "a socket";
+	return "not a regular file";
+}
+
 } // namespace
+
+Status checkInputFile(const fs::path &path)
+{
+	struct stat st {
+	};
+	if (::stat(path.c_str(), &st) != 0) {
+		if (errno == ENOENT)
+			return Error{ ErrorCode::NotFound, path.string() + ": no such file" };
+		return ioError(path, "cannot stat");
+	}
+	if (!S_ISREG(st.st_mode))
+		return Error{ ErrorCode::InvalidArgument, path.string() + ": is " +
+			                                          fileKind(st.st_mode) +
+			                                          ", not a regular file" };
+	return {};
+}
+
+Status checkOutputFile(const fs::path &path)
+{
+	struct stat st {
+	};
+	if (::lstat(path.c_str(), &st) != 0) {
+		if (errno == ENOENT)
+			return {};
+		return ioError(path, "cannot stat");
+	}
+	if (!S_ISREG(st.st_mode))
+		return Error{ ErrorCode::InvalidArgument,
+			      path.string() + ": is " + fileKind(st.st_mode) +
+			              "; an output only ever replaces a regular file" };
+	return {};
+}
+
+Status checkOutputNotInput(const fs::path &output, std::span<const fs::path> inputs)
+{
+	std::error_code ec;
+	const fs::path out = fs::absolute(output, ec).lexically_normal();
+	for (const fs::path &in : inputs) {
+		std::error_code ec2;
+		const bool same = fs::equivalent(output, in, ec2) ||
+		                  out == fs::absolute(in, ec2).lexically_normal();
+		if (same)
+			return Error{ ErrorCode::InvalidArgument,
+				      output.string() + ": is also an input (" + in.string() +
+				              "); choose another output" };
+	}
+	return {};
+}
 
 Result<std::string> readFile(const fs::path &path, uint64_t maxBytes)
 {
-	int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+	// O_NONBLOCK: opening a FIFO must not wait for a writer; a regular file
+	// reads the same with or without it.
+	int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
 	if (fd < 0) {
 		if (errno == ENOENT)
 			return Error{ ErrorCode::NotFound, path.string() + ": no such file" };
@@ -46,7 +111,9 @@ Result<std::string> readFile(const fs::path &path, uint64_t maxBytes)
 	}
 	if (!S_ISREG(st.st_mode)) {
 		::close(fd);
-		return Error{ ErrorCode::InvalidArgument, path.string() + ": not a regular file" };
+		return Error{ ErrorCode::InvalidArgument, path.string() + ": is " +
+			                                          fileKind(st.st_mode) +
+			                                          ", not a regular file" };
 	}
 	if (static_cast<uint64_t>(st.st_size) > maxBytes) {
 		::close(fd);
@@ -85,6 +152,9 @@ fs::path temporarySibling(const fs::path &target)
 
 Status commitRename(const fs::path &from, const fs::path &to)
 {
+	Status target = checkOutputFile(to);
+	if (!target)
+		return target;
 	if (::rename(from.c_str(), to.c_str()) != 0)
 		return ioError(to, "cannot rename temporary file into place");
 	syncDirectory(to.parent_path());

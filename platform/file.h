@@ -28,8 +28,22 @@ Status writeFileAtomic(const fs::path &path, std::string_view data);
 fs::path temporarySibling(const fs::path &target);
 
 // Rename `from` to `to` (same file system) and fsync the parent directory, so the
-// rename itself survives a crash.
+// rename itself survives a crash. Refuses (checkOutputFile) to replace anything
+// but a regular file.
 Status commitRename(const fs::path &from, const fs::path &to);
+
+// An input must be a regular file (a symlink to one is fine): a FIFO would block
+// the reader forever, a device or directory is never meant. Checked without
+// opening, so it cannot block.
+Status checkInputFile(const fs::path &path);
+
+// An output may be created, or replace a regular file; never a symlink (the rename
+// would replace the link and leave its target stale), a FIFO, a device or a folder.
+Status checkOutputFile(const fs::path &path);
+
+// An output must not be one of the command's inputs (the same file under any
+// name, or the same path): writing it would destroy what is being read.
+Status checkOutputNotInput(const fs::path &output, std::span<const fs::path> inputs);
 
 Status createDirectories(const fs::path &path);
 

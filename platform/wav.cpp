@@ -109,11 +109,8 @@ struct OpenedWav {
 
 Result<OpenedWav> openForRead(const fs::path &path)
 {
-	std::error_code ec;
-	if (!fs::exists(path, ec))
-		return Error{ ErrorCode::NotFound, path.string() + ": no such file" };
-	if (!fs::is_regular_file(path, ec))
-		return Error{ ErrorCode::InvalidArgument, path.string() + ": not a regular file" };
+	if (Status s = checkInputFile(path); !s)
+		return s.error();
 	if (Status s = checkRiffSizes(path); !s)
 		return s.error();
 
