@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "platform/json_limits.h"
 #include "platform/log.h"
 
 namespace th {
@@ -121,6 +122,8 @@ Result<nlohmann::json> readJsonObject(const fs::path &file)
 	Result<std::string> text = readFile(file, kMaxJsonBytes);
 	if (!text)
 		return text.error();
+	if (Status s = checkJsonDepth(*text, file.string()); !s)
+		return s.error();
 	nlohmann::json j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
 	if (j.is_discarded())
 		return Error{ ErrorCode::Corrupt, file.string() + ": not valid JSON" };

@@ -4,6 +4,7 @@ th_module(platform
 		clock.cpp
 		error.cpp
 		file.cpp
+		json_limits.cpp
 		log.cpp
 		parallel.cpp
 		text_fields.cpp

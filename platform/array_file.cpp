@@ -2,6 +2,8 @@
 
 #include <cstring>
 
+#include "platform/json_limits.h"
+
 namespace th {
 
 namespace {
@@ -141,6 +143,9 @@ Result<ArrayFileReader> ArrayFileReader::parse(std::string data, const std::stri
 	if (headerBytes > kMaxHeader || 16 + headerBytes > data.size() - 4)
 		return r.fault("header size " + std::to_string(headerBytes) +
 		               " does not fit the file");
+	const std::string_view headerText(data.data() + 16, headerBytes);
+	if (Status s = checkJsonDepth(headerText, "header"); !s)
+		return r.fault(s.error().message());
 	nlohmann::json header = nlohmann::json::parse(
 	        data.begin() + 16, data.begin() + 16 + static_cast<long>(headerBytes), nullptr,
 	        false);

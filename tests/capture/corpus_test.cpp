@@ -97,6 +97,10 @@ TEST(Corpus, OpenValidates)
 	expectOpenFails(with("\"takes\":[]", "\"takes\":[\"../x\"]"), ErrorCode::Corrupt,
 	                "take id");
 	expectOpenFails(with("\"takes\":[]", "\"takes\":{}"), ErrorCode::Corrupt, "takes");
+	// Nesting that would overflow the stack once the document is copied.
+	expectOpenFails(with("\"speaker\":\"s\"",
+	                     "\"speaker\":" + std::string(100000, '[') + std::string(100000, ']')),
+	                ErrorCode::Corrupt, "nested deeper");
 	TempDir dir;
 	auto missing = Corpus::open(dir / "nothing");
 	ASSERT_FALSE(missing);

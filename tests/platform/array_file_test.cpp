@@ -220,7 +220,21 @@ TEST(ArrayFile, RefusesHeadersThatDoNotFitTheFile)
 		         "\"bytes\":0}"),
 		  "too large" },
 	};
-	for (const auto &[h, fault] : cases) {
+	// Nesting that would overflow the stack when the metadata is copied.
+	const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+	const std::string deepObjects = [] {
+		std::string out;
+		for (int i = 0; i < 5000; i++)
+			out += "{\"a\":";
+		out += "1";
+		for (int i = 0; i < 5000; i++)
+			out += "}";
+		return out;
+	}();
+	std::vector<std::pair<std::string, std::string>> all = cases;
+	all.emplace_back("{\"meta\":" + deep + ",\"arrays\":[]}", "nested deeper than 64");
+	all.emplace_back("{\"meta\":" + deepObjects + ",\"arrays\":[]}", "nested deeper than 64");
+	for (const auto &[h, fault] : all) {
 		Result<ArrayFileReader> r = ArrayFileReader::parse(assemble(kMagic, 1, h, blob),
 		                                                   "crafted.bin", kMagic, 1);
 		ASSERT_FALSE(r) << h;
