@@ -12,6 +12,7 @@
 #include <tiny_gltf.h>
 
 #include "platform/file.h"
+#include "platform/json_limits.h"
 #include "platform/log.h"
 #include "platform/text_fields.h"
 
@@ -138,6 +139,8 @@ Status readSidecar(const fs::path &meshPath, AvatarMesh &mesh)
 	Result<std::string> text = readFile(sidecar, kMaxSidecarBytes);
 	if (!text)
 		return text.error();
+	if (Status st = checkJsonDepth(*text, sidecar.string()); !st)
+		return st.error();
 	nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
 	if (j.is_discarded())
 		return corrupt(sidecar.string(), "not valid JSON");
@@ -219,15 +222,17 @@ Result<AccessorView> accessorView(const tinygltf::Model &model, int index,
 	const size_t stride = bv.byteStride ? bv.byteStride : elem;
 	if (stride < elem)
 		return corrupt(source, what + "'s byte stride is smaller than its element");
-	const size_t begin = bv.byteOffset + acc.byteOffset;
-	if (acc.count > 0) {
-		const size_t viewEnd = bv.byteOffset + bv.byteLength;
-		const size_t end = begin + stride * (acc.count - 1) + elem;
-		if (end > viewEnd || viewEnd > buf.data.size() || end < begin)
-			return corrupt(source, what + " runs past the end of its buffer");
-	}
+	// Every sum and product below is bounded first: the counts and offsets come
+	// from the file, and a count near 2^62 would wrap an unchecked end offset.
+	if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
+		return corrupt(source, what + "'s buffer view runs past the end of its buffer");
+	if (acc.byteOffset > bv.byteLength)
+		return corrupt(source, what + " starts past the end of its buffer view");
+	const size_t room = bv.byteLength - acc.byteOffset;
+	if (acc.count > 0 && (room < elem || (acc.count - 1) > (room - elem) / stride))
+		return corrupt(source, what + " runs past the end of its buffer");
 	AccessorView v;
-	v.data = buf.data.data() + begin;
+	v.data = buf.data.data() + bv.byteOffset + acc.byteOffset;
 	v.count = acc.count;
 	v.stride = stride;
 	v.componentType = acc.componentType;
@@ -330,6 +335,20 @@ Status readIndices(const tinygltf::Model &model, int index, const std::string &s
 	return Status::success();
 }
 
+// The JSON of a glTF file: all of a .gltf, the first chunk of a .glb (header of
+// 12 bytes, then chunk length and type). A malformed container yields what
+// there is, and tinygltf reports the fault.
+std::string_view gltfJson(std::string_view bytes, bool binary)
+{
+	if (!binary)
+		return bytes;
+	if (bytes.size() < 20)
+		return {};
+	uint32_t length = 0;
+	std::memcpy(&length, bytes.data() + 12, 4);
+	return bytes.substr(20, std::min<size_t>(length, bytes.size() - 20));
+}
+
 Result<AvatarMesh> loadGltf(const fs::path &path)
 {
 	const std::string source = path.string();
@@ -339,12 +358,15 @@ Result<AvatarMesh> loadGltf(const fs::path &path)
 	if (bytes->size() > std::numeric_limits<unsigned int>::max())
 		return corrupt(source, "too large for a glTF file");
 
+	const bool binary = bytes->size() >= 4 && bytes->compare(0, 4, "glTF") == 0;
+	if (Status st = checkJsonDepth(gltfJson(*bytes, binary), source); !st)
+		return st.error();
+
 	tinygltf::TinyGLTF loader;
 	loader.SetImageLoader(skipImage, nullptr);
 	loader.SetStoreOriginalJSONForExtrasAndExtensions(true);
 	tinygltf::Model model;
 	std::string err, warn;
-	const bool binary = bytes->size() >= 4 && bytes->compare(0, 4, "glTF") == 0;
 	const std::string baseDir = path.parent_path().string();
 	const auto length = static_cast<unsigned int>(bytes->size());
 	const bool ok = binary ? loader.LoadBinaryFromMemory(

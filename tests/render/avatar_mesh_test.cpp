@@ -399,6 +399,88 @@ TEST(AvatarMesh, RejectsAnAccessorPastItsBuffer)
 	EXPECT_FALSE(m.empty());
 }
 
+TEST(AvatarMesh, RejectsCountsThatWouldWrapTheBoundsCheck)
+{
+	// 36 bytes of positions (3 VEC3) and 12 of u32 indices. A count of 2^62 + 1
+	// makes stride x (count - 1) a multiple of 2^64: an unchecked product wraps
+	// to an end offset inside the buffer and the reader walks off its end.
+	const std::string head = R"({
+  "asset": {"version": "2.0"},
+  "buffers": [{"byteLength": 48, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAEAAAACAAAA"}],
+  "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36},
+                  {"buffer": 0, "byteOffset": 36, "byteLength": 12}],
+  "accessors": [)";
+	const std::string tail = R"(],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}]
+})";
+	const std::string positions =
+	        R"({"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"})";
+	const std::string indices =
+	        R"({"bufferView": 1, "componentType": 5125, "count": 3, "type": "SCALAR"})";
+	const std::string huge = "4611686018427387905";
+	const std::vector<std::pair<std::string, std::string>> cases = {
+		{ "positions", R"({"bufferView": 0, "componentType": 5126, "count": )" + huge +
+		                       R"(, "type": "VEC3"},)" + indices },
+		{ "indices", positions + R"(, {"bufferView": 1, "componentType": 5125, "count": )" +
+		                     huge + R"(, "type": "SCALAR"})" },
+		{ "offset", positions +
+		                    R"(, {"bufferView": 1, "byteOffset": 18446744073709551612, )"
+		                    R"("componentType": 5125, "count": 1, "type": "SCALAR"})" },
+	};
+	TempDir dir;
+	for (const auto &[name, accessors] : cases) {
+		const fs::path file = dir / (name + ".gltf");
+		writeText(file, head + accessors + tail);
+		const std::string m = errorOf(loadAvatarMesh(file));
+		EXPECT_NE(m.find(file.string()), std::string::npos) << name << ": " << m;
+		EXPECT_NE(m.find("past the end"), std::string::npos) << name << ": " << m;
+	}
+	// The honest file reads, so the faults above are the counts and nothing else.
+	writeText(dir / "honest.gltf", head + positions + "," + indices + tail);
+	writeText(dir / "honest.gltf.avatar.json",
+	          R"({"version": 1, "face_vertices": [0, 1, 2], "landmark_vertices": [0]})");
+	const Result<AvatarMesh> ok = loadAvatarMesh(dir / "honest.gltf");
+	ASSERT_TRUE(ok) << ok.error().message();
+	EXPECT_EQ(ok->positions.size(), 3u);
+}
+
+TEST(AvatarMesh, RejectsNestingThatWouldOverflowTheStack)
+{
+	const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+	TempDir dir;
+	// In the glTF's own JSON (its extras), in a .glb's JSON chunk, and in a sidecar.
+	ASSERT_TRUE(saveAvatarGlb(test::tinyMesh(), dir / "whole.glb"));
+	std::string glb = test::readText(dir / "whole.glb");
+	uint32_t jsonLength = 0;
+	std::memcpy(&jsonLength, glb.data() + 12, 4);
+	std::string json = glb.substr(20, jsonLength);
+	const size_t brace = json.rfind('}');
+	ASSERT_NE(brace, std::string::npos);
+	writeText(dir / "deep.gltf",
+	          "{\"asset\": {\"version\": \"2.0\", \"extras\": " + deep + "}}");
+	std::string m = errorOf(loadAvatarMesh(dir / "deep.gltf"));
+	EXPECT_NE(m.find("deep.gltf: JSON nested deeper than 64 levels"), std::string::npos) << m;
+
+	std::string deepJson = json.substr(0, brace) + ", \"extras\": " + deep + "}";
+	while (deepJson.size() % 4)
+		deepJson += ' ';
+	std::string deepGlb = glb.substr(0, 12);
+	const uint32_t newLength = static_cast<uint32_t>(deepJson.size());
+	deepGlb.append(reinterpret_cast<const char *>(&newLength), 4);
+	deepGlb += glb.substr(16, 4) + deepJson + glb.substr(20 + jsonLength);
+	const uint32_t total = static_cast<uint32_t>(deepGlb.size());
+	std::memcpy(deepGlb.data() + 8, &total, 4);
+	writeText(dir / "deep.glb", deepGlb);
+	m = errorOf(loadAvatarMesh(dir / "deep.glb"));
+	EXPECT_NE(m.find("deep.glb: JSON nested deeper than 64 levels"), std::string::npos) << m;
+
+	writeText(dir / "s.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+	writeText(dir / "s.obj.avatar.json", "{\"version\": 1, \"x\": " + deep + "}");
+	m = errorOf(loadAvatarMesh(dir / "s.obj"));
+	EXPECT_NE(m.find("s.obj.avatar.json: JSON nested deeper than 64 levels"), std::string::npos)
+	        << m;
+}
+
 TEST(AvatarMesh, ValidateNamesTheFault)
 {
 	const auto fault = [](AvatarMesh m) {
