@@ -3,6 +3,9 @@
 # MJPEG with proper error reports (see mjpeg_decoder.h). FFmpeg is already
 # OpenCV's video backend, so this adds no new package.
 pkg_check_modules(AVFORMAT REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+# libjpeg-turbo's TurboJPEG API decodes a camera's MJPEG on the consumer's thread
+# straight into BGR (capture/frame_decoder.h).
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 
 th_module(capture
 	SOURCES
@@ -23,5 +26,8 @@ th_module(capture
 		corpus.cpp
 		take_writer.cpp
 		corpus_check.cpp
+		frame_decoder.cpp
+		v4l2_device.cpp
+		v4l2_frame_source.cpp
 	PUBLIC_DEPS th::platform opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
-	PRIVATE_DEPS PkgConfig::AVFORMAT nlohmann_json::nlohmann_json)
+	PRIVATE_DEPS PkgConfig::AVFORMAT PkgConfig::TURBOJPEG nlohmann_json::nlohmann_json)

@@ -1,11 +1,18 @@
 #pragma once
 
-// Where frames come from: a camera (V4L2, libcamera: a later issue), a video
-// file or image folder, or a recorded take. Every source delivers BGR images;
+// Where frames come from: a camera (V4L2, libcamera), a video file or image
+// folder, or a recorded take. Every source delivers BGR images through read();
 // sources whose device or file holds compressed frames also hand over the bytes
 // as delivered, so that a recorder can store them without re-encoding.
+//
+// Live sources also offer grab(): the frame as the device delivered it, in a
+// device buffer that can pass to another thread without a copy and goes back to
+// the driver when its last holder lets go. Decoding (capture/frame_decoder.h)
+// then happens on the consumer's thread.
 
 #include <cstdint>
+#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -19,14 +26,55 @@ struct FrameFormat {
 	int width = 0;
 	int height = 0;
 	double fps = 0;          // nominal rate (the container's, or the device's)
-	std::string pixelFormat; // "BGR3", "MJPG": the form in which the source gets its frames
+	std::string pixelFormat; // "BGR3", "MJPG", "YUYV", "NV12": as the source gets its frames
 };
+
+// The clock a timestamp is on. Device times (V4L2 buffer time, libcamera's
+// sensor timestamp, ALSA's hardware time) are all CLOCK_MONOTONIC; a file's
+// frames carry the container's own time base, which starts at its first frame.
+enum class FrameClock { Monotonic, Media };
+
+const char *frameClockName(FrameClock clock);
 
 struct Frame {
 	cv::Mat image; // CV_8UC3 BGR, reused between reads when the size is unchanged
 	std::vector<uint8_t> encoded; // the bytes as the device delivered them (MJPEG), else empty
 	int64_t timestampNs = 0; // capture clock (CLOCK_MONOTONIC ns), or the take's recorded times
 	int64_t index = 0;       // 0-based sequence number from the source
+	FrameClock clock = FrameClock::Media;
+	// The device's own frame counter (V4L2 buffer sequence): a dropped frame
+	// shows as a gap. -1 when the source has none.
+	int64_t sequence = -1;
+};
+
+// Bytes of one captured frame, owned by whoever holds the last reference. A
+// device buffer's release (its destructor) hands it back to the driver, on
+// whichever thread that happens and even after its source has closed.
+class FrameBuffer
+{
+public:
+	virtual ~FrameBuffer();
+	virtual std::span<const uint8_t> bytes() const = 0;
+};
+
+// One frame before decoding: cheap to copy (a reference to the buffer).
+struct CapturedFrame {
+	std::shared_ptr<const FrameBuffer> buffer;
+	int width = 0;
+	int height = 0;
+	std::string pixelFormat; // "MJPG", "YUYV", "NV12"
+	int bytesPerLine = 0;    // row stride of raw formats (of the Y plane for NV12)
+	int64_t timestampNs = 0;
+	FrameClock clock = FrameClock::Monotonic;
+	int64_t sequence = -1;
+	int64_t index = 0; // 0-based count of frames delivered by the source
+	// The first frame after the device was lost and reopened: the take has a hole here.
+	bool discontinuity = false;
+
+	std::span<const uint8_t> bytes() const
+	{
+		return buffer ? buffer->bytes() : std::span<const uint8_t>{};
+	}
 };
 
 class FrameSource

@@ -12,6 +12,7 @@
 #include "capture/paced_frame_source.h"
 #include "capture/take_audio_source.h"
 #include "capture/take_frame_source.h"
+#include "capture/v4l2_frame_source.h"
 
 namespace th {
 
@@ -59,6 +60,11 @@ Result<std::unique_ptr<FrameSource>> openTakeFrames(const SourceUri &uri, const 
 	return std::unique_ptr<FrameSource>(std::move(*s));
 }
 
+Result<std::unique_ptr<FrameSource>> openV4l2Frames(const SourceUri &uri, const SourceOptions &)
+{
+	return V4l2FrameSource::openUri(uri);
+}
+
 Result<std::unique_ptr<AudioSource>> openFileAudio(const SourceUri &uri, const SourceOptions &)
 {
 	auto s = FileAudioSource::open(uri.path, 0, uri.text);
@@ -99,7 +105,7 @@ struct AudioBackend {
 constexpr FrameBackend kFrameBackends[] = {
 	{ "file", openFileFrames, true },
 	{ "take", openTakeFrames, true },
-	{ "v4l2", nullptr, false },
+	{ "v4l2", openV4l2Frames, false },
 	{ "libcamera", nullptr, false },
 };
 

@@ -1,0 +1,125 @@
+#pragma once
+
+// An in-process V4L2 camera for tests, on the kernel's own videodev2.h
+// structures: QUERYCAP, ENUM_FMT, ENUM_FRAMESIZES, ENUM_FRAMEINTERVALS,
+// G/S/TRY_FMT, G/S_PARM, REQBUFS, QUERYBUF, QBUF, DQBUF (EAGAIN when empty),
+// STREAMON/OFF and G/S_CTRL for exposure, gain and white balance. Buffers are
+// page-aligned slices of a memfd, so mmap is the real one; each open handle is
+// an eventfd, so poll is the real one too.
+//
+// It serves frames handed to it (JPEG bytes for MJPG, raw bytes for YUYV and
+// NV12) or a generated pattern, and on request drops frames (a sequence gap),
+// stalls, flags a buffer V4L2_BUF_FLAG_ERROR, vanishes (ENODEV from ioctl,
+// POLLERR from poll, ENOENT from open) and comes back. Thread-safe.
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <set>
+#include <vector>
+
+#include <linux/videodev2.h>
+
+#include "capture/v4l2_device.h"
+
+namespace th::test {
+
+class FakeV4l2Device : public V4l2Device
+{
+public:
+	struct Mode {
+		uint32_t fourcc;
+		std::vector<std::pair<int, int>> sizes;
+		std::vector<double> fps;
+	};
+
+	// MJPG, YUYV and NV12 at 320x240, 640x480 and 1280x720; 15, 30 and 60 fps.
+	FakeV4l2Device();
+	~FakeV4l2Device() override;
+
+	// Configuration (before streaming).
+	void setModes(std::vector<Mode> modes);
+	void setCapabilities(uint32_t deviceCaps);
+	// Frames served in turn (cycled) for `fourcc` instead of the pattern.
+	void setFrames(uint32_t fourcc, std::vector<std::vector<uint8_t>> frames);
+	// Frames become ready at the negotiated rate in real time; otherwise at once.
+	void setPaced(bool paced);
+
+	// Faults.
+	void dropFrames(int count); // the next frame's sequence jumps by `count`
+	void corruptNext(int count = 1);
+	void setStalled(bool stalled);
+	void vanish();
+	void comeBack();
+
+	// Inspection.
+	int32_t control(uint32_t id) const;
+	int queuedBuffers() const;
+	int opens() const;
+	int openHandles() const;
+
+	// V4l2Device
+	int open(const char *path, int flags) override;
+	int close(int fd) override;
+	int ioctl(int fd, unsigned long request, void *arg) override;
+	void *mmap(void *addr, size_t length, int prot, int flags, int fd, off_t offset) override;
+	int munmap(void *addr, size_t length) override;
+	int poll(struct pollfd *fds, unsigned long nfds, int timeoutMs) override;
+
+private:
+	struct Buffer {
+		size_t offset = 0;
+		bool queued = false;
+	};
+
+	int ioctlLocked(unsigned long request, void *arg);
+	bool frameReadyLocked(int64_t nowNs, int64_t &waitNs) const;
+	void fillLocked(uint32_t index, v4l2_buffer &b);
+	void adjustFormatLocked(v4l2_pix_format &pix) const;
+	const std::vector<uint8_t> &frameBytesLocked();
+	void resetStreamLocked();
+	void wake();
+
+	mutable std::mutex mutex_;
+	std::vector<Mode> modes_;
+	uint32_t deviceCaps_ = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING;
+	std::map<uint32_t, std::vector<std::vector<uint8_t>>> frames_;
+	std::map<uint64_t, std::vector<std::vector<uint8_t>>> patterns_; // by fourcc and size
+	bool paced_ = false;
+
+	std::map<int, int> handles_; // fd -> generation
+	int generation_ = 0;
+	bool vanished_ = false;
+	int opens_ = 0;
+	int wakeFd_ = -1;
+
+	v4l2_pix_format pix_{};
+	double fps_ = 30;
+	std::map<uint32_t, int32_t> controls_;
+	int memfd_ = -1;
+	size_t bufferSize_ = 0;
+	std::vector<Buffer> buffers_;
+	std::deque<uint32_t> queue_;
+	bool streaming_ = false;
+	int64_t streamStartNs_ = 0;
+	uint32_t sequence_ = 0;
+	uint64_t served_ = 0;
+	int dropNext_ = 0;
+	int corruptNext_ = 0;
+	bool stalled_ = false;
+};
+
+} // namespace th::test
+
+#include <opencv2/core.hpp>
+
+namespace th::test {
+
+// Raw frames in the device formats, with BT.601 limited-range YCbCr (what
+// cameras deliver and what OpenCV's YUV conversions expect).
+std::vector<uint8_t> toYuyv(const cv::Mat &bgr);
+std::vector<uint8_t> toNv12(const cv::Mat &bgr);
+std::vector<uint8_t> toJpeg(const cv::Mat &bgr, int quality = 90);
+
+} // namespace th::test
