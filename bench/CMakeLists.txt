@@ -43,3 +43,12 @@ add_executable(deform_bench deform_bench.cpp)
 target_link_libraries(deform_bench PRIVATE th::render th::fixture_face th::platform opencv_core
 		      benchmark::benchmark)
 th_warnings(deform_bench)
+
+# capture_bench: the V4L2 capture thread's CPU per frame (640x480 MJPEG at 30 fps)
+# through the fake device, which the capture tests build.
+if(TARGET th_fake_v4l2)
+	add_executable(capture_bench capture_bench.cpp)
+	target_link_libraries(capture_bench PRIVATE th_fake_v4l2 th::capture th::platform
+			      opencv_core opencv_imgproc)
+	th_warnings(capture_bench)
+endif()

@@ -111,9 +111,20 @@ FakeV4l2Device::~FakeV4l2Device()
 {
 	for (auto &[fd, generation] : handles_)
 		::close(fd);
+	releaseMemoryLocked();
+	::close(wakeFd_);
+}
+
+void FakeV4l2Device::releaseMemoryLocked()
+{
+	// Mappings made by the backend keep the memory alive after this.
+	if (mapping_)
+		::munmap(mapping_, mappingSize_);
+	mapping_ = nullptr;
+	mappingSize_ = 0;
 	if (memfd_ >= 0)
 		::close(memfd_);
-	::close(wakeFd_);
+	memfd_ = -1;
 }
 
 void FakeV4l2Device::setModes(std::vector<Mode> modes)
@@ -225,9 +236,8 @@ void FakeV4l2Device::resetStreamLocked()
 		      { V4L2_CID_GAIN, 64 },
 		      { V4L2_CID_AUTO_WHITE_BALANCE, 1 },
 		      { V4L2_CID_WHITE_BALANCE_TEMPERATURE, 4600 } };
-	if (memfd_ >= 0)
-		::close(memfd_);
-	memfd_ = -1;
+	releaseMemoryLocked();
+	ownerFd_ = -1;
 	buffers_.clear();
 	queue_.clear();
 	streaming_ = false;
@@ -255,10 +265,12 @@ int FakeV4l2Device::close(int fd)
 	if (it == handles_.end())
 		return fail(EBADF);
 	// Closing the handle that owns the buffers frees them, as the kernel does.
-	if (it->second == generation_ && !buffers_.empty()) {
+	if (fd == ownerFd_) {
 		streaming_ = false;
 		queue_.clear();
 		buffers_.clear();
+		releaseMemoryLocked();
+		ownerFd_ = -1;
 	}
 	handles_.erase(it);
 	return ::close(fd);
@@ -310,6 +322,7 @@ int FakeV4l2Device::ioctl(int fd, unsigned long request, void *arg)
 		return fail(EBADF);
 	if (vanished_ || it->second != generation_)
 		return fail(ENODEV);
+	callerFd_ = fd;
 	return ioctlLocked(request, arg);
 }
 
@@ -424,9 +437,7 @@ int FakeV4l2Device::ioctlLocked(unsigned long request, void *arg)
 			return fail(EINVAL);
 		if (streaming_)
 			return fail(EBUSY);
-		if (memfd_ >= 0)
-			::close(memfd_);
-		memfd_ = -1;
+		releaseMemoryLocked();
 		buffers_.clear();
 		queue_.clear();
 		r->count = std::min<uint32_t>(r->count, 8);
@@ -438,6 +449,14 @@ int FakeV4l2Device::ioctlLocked(unsigned long request, void *arg)
 		if (memfd_ < 0 ||
 		    ftruncate(memfd_, static_cast<off_t>(bufferSize_ * r->count)) != 0)
 			return fail(ENOMEM);
+		// The device's own view of its buffers, where it writes each frame.
+		void *p = ::mmap(nullptr, bufferSize_ * r->count, PROT_READ | PROT_WRITE,
+		                 MAP_SHARED, memfd_, 0);
+		if (p == MAP_FAILED)
+			return fail(ENOMEM);
+		mapping_ = static_cast<uint8_t *>(p);
+		mappingSize_ = bufferSize_ * r->count;
+		ownerFd_ = callerFd_;
 		buffers_.resize(r->count);
 		for (uint32_t i = 0; i < r->count; i++)
 			buffers_[i].offset = bufferSize_ * i;
@@ -549,12 +568,8 @@ void FakeV4l2Device::fillLocked(uint32_t index, v4l2_buffer &b)
 {
 	const std::vector<uint8_t> &bytes = frameBytesLocked();
 	const size_t n = std::min(bytes.size(), bufferSize_);
-	void *p = ::mmap(nullptr, bufferSize_, PROT_READ | PROT_WRITE, MAP_SHARED, memfd_,
-	                 static_cast<off_t>(buffers_[index].offset));
-	if (p != MAP_FAILED) {
-		std::memcpy(p, bytes.data(), n);
-		::munmap(p, bufferSize_);
-	}
+	if (mapping_)
+		std::memcpy(mapping_ + buffers_[index].offset, bytes.data(), n);
 	sequence_ += static_cast<uint32_t>(dropNext_);
 	dropNext_ = 0;
 	const int64_t t =

@@ -79,6 +79,7 @@ private:
 	void adjustFormatLocked(v4l2_pix_format &pix) const;
 	const std::vector<uint8_t> &frameBytesLocked();
 	void resetStreamLocked();
+	void releaseMemoryLocked();
 	void wake();
 
 	mutable std::mutex mutex_;
@@ -98,6 +99,10 @@ private:
 	double fps_ = 30;
 	std::map<uint32_t, int32_t> controls_;
 	int memfd_ = -1;
+	int ownerFd_ = -1;  // the handle that allocated the buffers
+	int callerFd_ = -1; // the handle of the ioctl in progress
+	uint8_t *mapping_ = nullptr;
+	size_t mappingSize_ = 0;
 	size_t bufferSize_ = 0;
 	std::vector<Buffer> buffers_;
 	std::deque<uint32_t> queue_;
