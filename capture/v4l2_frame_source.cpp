@@ -139,7 +139,10 @@ std::pair<int, int> nearestSize(const SizeRange &sizes, int w, int h)
 		auto snap = [](int v, uint32_t lo, uint32_t hi, uint32_t step) {
 			const int64_t c = std::clamp<int64_t>(v, lo, hi);
 			const int64_t s = std::max<uint32_t>(step, 1);
-			return static_cast<int>(lo + (c - lo + s / 2) / s * s);
+			const int64_t top =
+			        hi - (int64_t{ hi } - lo) % s; // the largest size on the grid
+			return static_cast<int>(
+			        std::min<int64_t>(lo + (c - lo + s / 2) / s * s, top));
 		};
 		return { snap(w, sizes.range.min_width, sizes.range.max_width,
 			      sizes.range.step_width),
@@ -692,6 +695,8 @@ Status V4l2FrameSource::restoreLockedControls()
 
 Status V4l2FrameSource::reopen(int timeoutMs)
 {
+	if (!lost_)
+		return {};
 	const int64_t deadline = monotonicNs() + int64_t{ timeoutMs } * 1000000;
 	int backoffMs = 10;
 	for (;;) {

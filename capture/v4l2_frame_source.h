@@ -78,7 +78,8 @@ public:
 	// Ends a blocked (or the next) grab with a Timeout; safe from any thread.
 	void interrupt();
 	// After DeviceLost: reopens and reconfigures the device, retrying with a
-	// back-off (10 ms doubling to 500 ms) until `timeoutMs` has passed.
+	// back-off (10 ms doubling to 500 ms) until `timeoutMs` has passed. Does
+	// nothing while the device is not lost.
 	Status reopen(int timeoutMs);
 
 	V4l2Stats stats() const;

@@ -4,6 +4,7 @@
 
 #include "capture/frame_decoder.h"
 #include "fake_v4l2_device.h"
+#include "synthetic_take.h"
 
 namespace th {
 namespace {
@@ -63,6 +64,30 @@ TEST(FrameDecoder, MjpegMatchesOpenCvsDecode)
 	const uint8_t *storage = bgr.data;
 	ASSERT_TRUE(d.decodeJpeg(jpeg, bgr));
 	EXPECT_EQ(bgr.data, storage);
+}
+
+TEST(FrameDecoder, CameraJpegWithoutHuffmanTables)
+{
+	// UVC cameras send MJPEG without DHT segments (the standard tables are implied).
+	std::vector<uint8_t> jpeg = test::toJpeg(test::syntheticImage(3), 95);
+	auto dht = [&] {
+		for (size_t i = 2; i + 3 < jpeg.size(); i++)
+			if (jpeg[i] == 0xFF && jpeg[i + 1] == 0xC4)
+				return i;
+		return std::string::npos;
+	};
+	int removed = 0;
+	for (size_t at = dht(); at != std::string::npos; at = dht(), removed++) {
+		const size_t len = size_t{ jpeg[at + 2] } << 8 | jpeg[at + 3];
+		jpeg.erase(jpeg.begin() + static_cast<long>(at),
+		           jpeg.begin() + static_cast<long>(at + 2 + len));
+	}
+	ASSERT_GT(removed, 0);
+	FrameDecoder d;
+	cv::Mat bgr;
+	Status s = d.decodeJpeg(jpeg, bgr);
+	ASSERT_TRUE(s) << s.error().message();
+	EXPECT_NEAR(test::squarePosition(bgr), test::squarePosition(test::syntheticImage(3)), 1);
 }
 
 TEST(FrameDecoder, TruncatedOrForeignJpegIsCorrupt)
