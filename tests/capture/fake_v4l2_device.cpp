@@ -287,15 +287,25 @@ void FakeV4l2Device::adjustFormatLocked(v4l2_pix_format &pix) const
 	if (!mode)
 		return;
 	pix.pixelformat = mode->fourcc;
-	auto best = *std::min_element(mode->sizes.begin(), mode->sizes.end(), [&](auto a, auto b) {
-		auto d = [&](std::pair<int, int> s) {
-			return std::abs(s.first - static_cast<int>(pix.width)) +
-			       std::abs(s.second - static_cast<int>(pix.height));
+	if (mode->step > 0) {
+		auto snap = [&](uint32_t v, int lo, int hi) {
+			const int c = std::clamp(static_cast<int>(v), lo, hi);
+			return static_cast<uint32_t>(lo + (c - lo) / mode->step * mode->step);
 		};
-		return d(a) < d(b);
-	});
-	pix.width = static_cast<uint32_t>(best.first);
-	pix.height = static_cast<uint32_t>(best.second);
+		pix.width = snap(pix.width, mode->sizes[0].first, mode->sizes[1].first);
+		pix.height = snap(pix.height, mode->sizes[0].second, mode->sizes[1].second);
+	} else {
+		auto best = *std::min_element(
+		        mode->sizes.begin(), mode->sizes.end(), [&](auto a, auto b) {
+			        auto d = [&](std::pair<int, int> s) {
+				        return std::abs(s.first - static_cast<int>(pix.width)) +
+				               std::abs(s.second - static_cast<int>(pix.height));
+			        };
+			        return d(a) < d(b);
+		        });
+		pix.width = static_cast<uint32_t>(best.first);
+		pix.height = static_cast<uint32_t>(best.second);
+	}
 	pix.field = V4L2_FIELD_NONE;
 	pix.colorspace = V4L2_COLORSPACE_SRGB;
 	switch (pix.pixelformat) {
@@ -361,14 +371,26 @@ int FakeV4l2Device::ioctlLocked(unsigned long request, void *arg)
 	}
 	case VIDIOC_ENUM_FRAMESIZES: {
 		auto *e = static_cast<v4l2_frmsizeenum *>(arg);
-		for (const Mode &m : modes_)
-			if (m.fourcc == e->pixel_format && e->index < m.sizes.size()) {
+		for (const Mode &m : modes_) {
+			if (m.fourcc == e->pixel_format && m.step > 0 && e->index == 0) {
+				e->type = V4L2_FRMSIZE_TYPE_STEPWISE;
+				e->stepwise = { static_cast<uint32_t>(m.sizes[0].first),
+					        static_cast<uint32_t>(m.sizes[1].first),
+					        static_cast<uint32_t>(m.step),
+					        static_cast<uint32_t>(m.sizes[0].second),
+					        static_cast<uint32_t>(m.sizes[1].second),
+					        static_cast<uint32_t>(m.step) };
+				return 0;
+			}
+			if (m.fourcc == e->pixel_format && m.step == 0 &&
+			    e->index < m.sizes.size()) {
 				e->type = V4L2_FRMSIZE_TYPE_DISCRETE;
 				e->discrete.width = static_cast<uint32_t>(m.sizes[e->index].first);
 				e->discrete.height =
 				        static_cast<uint32_t>(m.sizes[e->index].second);
 				return 0;
 			}
+		}
 		return fail(EINVAL);
 	}
 	case VIDIOC_ENUM_FRAMEINTERVALS: {
@@ -376,10 +398,11 @@ int FakeV4l2Device::ioctlLocked(unsigned long request, void *arg)
 		for (const Mode &m : modes_) {
 			if (m.fourcc != e->pixel_format)
 				continue;
-			const bool sized = std::any_of(m.sizes.begin(), m.sizes.end(), [&](auto s) {
-				return s.first == static_cast<int>(e->width) &&
-				       s.second == static_cast<int>(e->height);
-			});
+			const bool sized = m.step > 0 ||
+			                   std::any_of(m.sizes.begin(), m.sizes.end(), [&](auto s) {
+				                   return s.first == static_cast<int>(e->width) &&
+				                          s.second == static_cast<int>(e->height);
+			                   });
 			if (!sized || e->index >= m.fps.size())
 				return fail(EINVAL);
 			e->type = V4L2_FRMIVAL_TYPE_DISCRETE;

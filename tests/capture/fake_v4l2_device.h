@@ -32,6 +32,9 @@ public:
 		uint32_t fourcc;
 		std::vector<std::pair<int, int>> sizes;
 		std::vector<double> fps;
+		// A stepwise range instead of discrete sizes: sizes[0] to sizes[1] in steps of
+		// `step`.
+		int step = 0;
 	};
 
 	// MJPG, YUYV and NV12 at 320x240, 640x480 and 1280x720; 15, 30 and 60 fps.

@@ -88,6 +88,25 @@ TEST(V4l2FrameSource, RefusesADeviceThatCannotStreamOrLacksTheFormat)
 	        << s.error().message();
 }
 
+TEST(V4l2FrameSource, NegotiatesWithinAStepwiseSizeRange)
+{
+	FakeV4l2Device fake;
+	// 160x120 to 1288x970 in steps of 16 (1288 and 970 themselves are off the grid).
+	fake.setModes({ { V4L2_PIX_FMT_YUYV, { { 160, 120 }, { 1288, 970 } }, { 30 }, 16 } });
+	V4l2Options o;
+	o.pixelFormat = "YUYV";
+	o.width = 650;
+	o.height = 2000;
+	auto s = openFake(fake, o);
+	ASSERT_TRUE(s) << s.error().message();
+	EXPECT_EQ((*s)->format().width, 656);  // 650 snapped to the nearest step
+	EXPECT_EQ((*s)->format().height, 968); // clamped to the largest size on the grid
+	Result<CapturedFrame> f = (*s)->grab();
+	ASSERT_TRUE(f) << f.error().message();
+	EXPECT_EQ(f->width, 656);
+	EXPECT_EQ(f->bytesPerLine, 656 * 2);
+}
+
 TEST(V4l2FrameSource, ReadDeliversTheDevicesJpegBytesAndTheDecodedImage)
 {
 	FakeV4l2Device fake;
