@@ -4,6 +4,9 @@
 # OpenCV's video backend, so this adds no new package.
 pkg_check_modules(AVFORMAT REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 
+# alsa-lib for sound-card capture (libasound2-dev); global, for the tests' test card.
+pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET GLOBAL alsa)
+
 th_module(capture
 	SOURCES
 		frame_source.cpp
@@ -23,5 +26,6 @@ th_module(capture
 		corpus.cpp
 		take_writer.cpp
 		corpus_check.cpp
+		alsa_audio_source.cpp
 	PUBLIC_DEPS th::platform opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
-	PRIVATE_DEPS PkgConfig::AVFORMAT nlohmann_json::nlohmann_json)
+	PRIVATE_DEPS PkgConfig::AVFORMAT PkgConfig::ALSA nlohmann_json::nlohmann_json)

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 
+#include "capture/alsa_audio_source.h"
 #include "capture/corpus.h"
 #include "capture/file_audio_source.h"
 #include "capture/file_frame_source.h"
@@ -81,6 +82,17 @@ Result<std::unique_ptr<AudioSource>> openTakeAudio(const SourceUri &uri, const S
 	return std::unique_ptr<AudioSource>(std::move(*s));
 }
 
+Result<std::unique_ptr<AudioSource>> openAlsaAudio(const SourceUri &uri, const SourceOptions &)
+{
+	Result<AlsaCaptureConfig> config = alsaConfigFromUri(uri);
+	if (!config)
+		return config.error();
+	auto s = AlsaAudioSource::open(*config, uri.text);
+	if (!s)
+		return s.error();
+	return std::unique_ptr<AudioSource>(std::move(*s));
+}
+
 // The one table from URI scheme to backend. A backend that a build lacks
 // stays listed with a null opener, so that its URIs get a clear message.
 struct FrameBackend {
@@ -106,7 +118,7 @@ constexpr FrameBackend kFrameBackends[] = {
 constexpr AudioBackend kAudioBackends[] = {
 	{ "file", openFileAudio, true },
 	{ "take", openTakeAudio, true },
-	{ "alsa", nullptr, false },
+	{ "alsa", openAlsaAudio, false },
 };
 
 template <typename Backend, size_t N>

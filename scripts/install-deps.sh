@@ -11,6 +11,8 @@ packages=(
 	libsndfile1-dev zlib1g-dev
 	# FFmpeg's libraries: MJPEG takes, replay, 16 kHz resampling, MP4 (H.264 + AAC)
 	libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libswresample-dev
+	# alsa-lib: microphone capture (alsa: URIs)
+	libasound2-dev
 	# face detection and the generic 68-point predictor (label proposals, baselines)
 	libdlib-dev libdlib-data
 	# OpenCV contrib's FacemarkAAM: the tracker's baseline in bench/

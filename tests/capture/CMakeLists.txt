@@ -7,3 +7,14 @@ th_test(capture_test
 		mjpeg_decoder_test.cpp
 	LIBS th::capture th::platform)
 target_include_directories(capture_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
+
+# A sound card inside alsa-lib for the ALSA tests: alsa-lib loads it by path
+# from the test's configuration and the test links it, so both share its clock.
+add_library(alsa_test_card SHARED alsa_test_card.cpp)
+target_compile_definitions(alsa_test_card PRIVATE PIC TH_ALSA_TEST_CARD="$<TARGET_FILE:alsa_test_card>")
+target_link_libraries(alsa_test_card PRIVATE PkgConfig::ALSA)
+th_warnings(alsa_test_card)
+th_test(alsa_audio_source_test
+	SOURCES alsa_audio_source_test.cpp
+	LIBS th::capture th::platform alsa_test_card)
+target_include_directories(alsa_audio_source_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)

@@ -118,10 +118,10 @@ TEST(SourceFactory, UnsupportedSchemesSaySo)
 		EXPECT_EQ(s.error().code(), ErrorCode::Unsupported);
 		EXPECT_NE(s.error().message().find(uri), std::string::npos) << s.error().message();
 	}
-	auto a = openAudioSource("alsa:hw:0");
+	// alsa: is built in; a card that no machine has is refused by name.
+	auto a = openAudioSource("alsa:hw:99");
 	ASSERT_FALSE(a);
-	EXPECT_EQ(a.error().code(), ErrorCode::Unsupported);
-	EXPECT_NE(a.error().message().find("this build has no alsa"), std::string::npos)
+	EXPECT_NE(a.error().message().find("alsa:hw:99"), std::string::npos)
 	        << a.error().message();
 	auto u = openFrameSource("gopher:x");
 	ASSERT_FALSE(u);
