@@ -6,6 +6,9 @@ pkg_check_modules(AVFORMAT REQUIRED IMPORTED_TARGET libavformat libavcodec libsw
 
 # alsa-lib for sound-card capture (libasound2-dev); global, for the tests' test card.
 pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET GLOBAL alsa)
+# libcamera for cameras behind an ISP or the libcamera stack (libcamera-dev);
+# its headers come in as system headers through the imported target.
+pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET GLOBAL libcamera)
 
 th_module(capture
 	SOURCES
@@ -27,5 +30,6 @@ th_module(capture
 		take_writer.cpp
 		corpus_check.cpp
 		alsa_audio_source.cpp
+		libcamera_frame_source.cpp
 	PUBLIC_DEPS th::platform opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
-	PRIVATE_DEPS PkgConfig::AVFORMAT PkgConfig::ALSA nlohmann_json::nlohmann_json)
+	PRIVATE_DEPS PkgConfig::AVFORMAT PkgConfig::ALSA PkgConfig::LIBCAMERA nlohmann_json::nlohmann_json)

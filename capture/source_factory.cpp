@@ -9,6 +9,7 @@
 #include "capture/corpus.h"
 #include "capture/file_audio_source.h"
 #include "capture/file_frame_source.h"
+#include "capture/libcamera_frame_source.h"
 #include "capture/paced_audio_source.h"
 #include "capture/paced_frame_source.h"
 #include "capture/take_audio_source.h"
@@ -82,6 +83,18 @@ Result<std::unique_ptr<AudioSource>> openTakeAudio(const SourceUri &uri, const S
 	return std::unique_ptr<AudioSource>(std::move(*s));
 }
 
+Result<std::unique_ptr<FrameSource>> openLibcameraFrames(const SourceUri &uri,
+                                                         const SourceOptions &)
+{
+	Result<LibcameraConfig> config = libcameraConfigFromUri(uri);
+	if (!config)
+		return config.error();
+	auto s = LibcameraFrameSource::open(*config, uri.text);
+	if (!s)
+		return s.error();
+	return std::unique_ptr<FrameSource>(std::move(*s));
+}
+
 Result<std::unique_ptr<AudioSource>> openAlsaAudio(const SourceUri &uri, const SourceOptions &)
 {
 	Result<AlsaCaptureConfig> config = alsaConfigFromUri(uri);
@@ -112,7 +125,7 @@ constexpr FrameBackend kFrameBackends[] = {
 	{ "file", openFileFrames, true },
 	{ "take", openTakeFrames, true },
 	{ "v4l2", nullptr, false },
-	{ "libcamera", nullptr, false },
+	{ "libcamera", openLibcameraFrames, false },
 };
 
 constexpr AudioBackend kAudioBackends[] = {

@@ -13,6 +13,8 @@ packages=(
 	libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libswresample-dev
 	# alsa-lib: microphone capture (alsa: URIs)
 	libasound2-dev
+	# libcamera: cameras through the libcamera stack (libcamera: URIs)
+	libcamera-dev
 	# face detection and the generic 68-point predictor (label proposals, baselines)
 	libdlib-dev libdlib-data
 	# OpenCV contrib's FacemarkAAM: the tracker's baseline in bench/

@@ -18,3 +18,6 @@ th_test(alsa_audio_source_test
 	SOURCES alsa_audio_source_test.cpp
 	LIBS th::capture th::platform alsa_test_card)
 target_include_directories(alsa_audio_source_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
+th_test(libcamera_frame_source_test
+	SOURCES libcamera_frame_source_test.cpp
+	LIBS th::capture th::platform PkgConfig::LIBCAMERA)

@@ -112,7 +112,7 @@ TEST(SourceUri, QueryParameters)
 
 TEST(SourceFactory, UnsupportedSchemesSaySo)
 {
-	for (const char *uri : { "v4l2:/dev/video0", "libcamera:0", "rtsp://host/x" }) {
+	for (const char *uri : { "v4l2:/dev/video0", "rtsp://host/x" }) {
 		auto s = openFrameSource(uri);
 		ASSERT_FALSE(s) << uri;
 		EXPECT_EQ(s.error().code(), ErrorCode::Unsupported);
