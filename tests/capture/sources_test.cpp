@@ -121,8 +121,7 @@ TEST(SourceFactory, UnsupportedSchemesSaySo)
 	// alsa: is built in; a card that no machine has is refused by name.
 	auto a = openAudioSource("alsa:hw:99");
 	ASSERT_FALSE(a);
-	EXPECT_NE(a.error().message().find("alsa:hw:99"), std::string::npos)
-	        << a.error().message();
+	EXPECT_NE(a.error().message().find("alsa:hw:99"), std::string::npos) << a.error().message();
 	auto u = openFrameSource("gopher:x");
 	ASSERT_FALSE(u);
 	EXPECT_NE(u.error().message().find("unknown"), std::string::npos);
