@@ -7,6 +7,12 @@ pkg_check_modules(AVFORMAT REQUIRED IMPORTED_TARGET libavformat libavcodec libsw
 # straight into BGR (capture/frame_decoder.h).
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 
+# alsa-lib for sound-card capture (libasound2-dev); global, for the tests' test card.
+pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET GLOBAL alsa)
+# libcamera for cameras behind an ISP or the libcamera stack (libcamera-dev);
+# its headers come in as system headers through the imported target.
+pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET GLOBAL libcamera)
+
 th_module(capture
 	SOURCES
 		frame_source.cpp
@@ -29,5 +35,8 @@ th_module(capture
 		frame_decoder.cpp
 		v4l2_device.cpp
 		v4l2_frame_source.cpp
+		alsa_audio_source.cpp
+		libcamera_frame_source.cpp
 	PUBLIC_DEPS th::platform opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
-	PRIVATE_DEPS PkgConfig::AVFORMAT PkgConfig::TURBOJPEG nlohmann_json::nlohmann_json)
+	PRIVATE_DEPS PkgConfig::AVFORMAT PkgConfig::TURBOJPEG PkgConfig::ALSA PkgConfig::LIBCAMERA
+		nlohmann_json::nlohmann_json)

@@ -5,9 +5,11 @@
 #include <charconv>
 #include <cmath>
 
+#include "capture/alsa_audio_source.h"
 #include "capture/corpus.h"
 #include "capture/file_audio_source.h"
 #include "capture/file_frame_source.h"
+#include "capture/libcamera_frame_source.h"
 #include "capture/paced_audio_source.h"
 #include "capture/paced_frame_source.h"
 #include "capture/take_audio_source.h"
@@ -87,6 +89,29 @@ Result<std::unique_ptr<AudioSource>> openTakeAudio(const SourceUri &uri, const S
 	return std::unique_ptr<AudioSource>(std::move(*s));
 }
 
+Result<std::unique_ptr<FrameSource>> openLibcameraFrames(const SourceUri &uri,
+                                                         const SourceOptions &)
+{
+	Result<LibcameraConfig> config = libcameraConfigFromUri(uri);
+	if (!config)
+		return config.error();
+	auto s = LibcameraFrameSource::open(*config, uri.text);
+	if (!s)
+		return s.error();
+	return std::unique_ptr<FrameSource>(std::move(*s));
+}
+
+Result<std::unique_ptr<AudioSource>> openAlsaAudio(const SourceUri &uri, const SourceOptions &)
+{
+	Result<AlsaCaptureConfig> config = alsaConfigFromUri(uri);
+	if (!config)
+		return config.error();
+	auto s = AlsaAudioSource::open(*config, uri.text);
+	if (!s)
+		return s.error();
+	return std::unique_ptr<AudioSource>(std::move(*s));
+}
+
 // The one table from URI scheme to backend. A backend that a build lacks
 // stays listed with a null opener, so that its URIs get a clear message.
 struct FrameBackend {
@@ -106,13 +131,13 @@ constexpr FrameBackend kFrameBackends[] = {
 	{ "file", openFileFrames, true },
 	{ "take", openTakeFrames, true },
 	{ "v4l2", openV4l2Frames, false },
-	{ "libcamera", nullptr, false },
+	{ "libcamera", openLibcameraFrames, false },
 };
 
 constexpr AudioBackend kAudioBackends[] = {
 	{ "file", openFileAudio, true },
 	{ "take", openTakeAudio, true },
-	{ "alsa", nullptr, false },
+	{ "alsa", openAlsaAudio, false },
 };
 
 template <typename Backend, size_t N>
