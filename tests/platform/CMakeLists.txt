@@ -12,3 +12,8 @@ th_test(platform_array_file_test
 	SOURCES
 		array_file_test.cpp
 	LIBS th::platform)
+
+th_test(platform_bounded_queue_test
+	SOURCES
+		bounded_queue_test.cpp
+	LIBS th::platform)

@@ -1,0 +1,137 @@
+#include <chrono>
+#include <cstdint>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "platform/bounded_queue.h"
+
+namespace th {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(BoundedQueue, NewestWinsDropsTheOldestAndCountsIt)
+{
+	BoundedQueue<int> q(3, QueuePolicy::NewestWins);
+	for (int i = 0; i < 5; ++i)
+		EXPECT_EQ(q.push(int(i)), QueueStatus::Ok);
+	EXPECT_EQ(q.size(), 3u);
+	EXPECT_EQ(q.dropped(), 2u);
+	EXPECT_EQ(q.pushed(), 5u);
+	int v = -1;
+	for (int want = 2; want < 5; ++want) {
+		ASSERT_EQ(q.tryPop(v), QueueStatus::Ok);
+		EXPECT_EQ(v, want);
+	}
+	EXPECT_EQ(q.tryPop(v), QueueStatus::Timeout);
+	EXPECT_EQ(q.popped(), 3u);
+}
+
+TEST(BoundedQueue, PopTimesOutWhenEmpty)
+{
+	BoundedQueue<int> q(2, QueuePolicy::Lossless);
+	int v = 0;
+	EXPECT_EQ(q.popFor(v, 1ms), QueueStatus::Timeout);
+	EXPECT_EQ(q.popUntil(v, BoundedQueue<int>::Clock::now() - 1s), QueueStatus::Timeout);
+}
+
+TEST(BoundedQueue, CloseDrainsThenReportsClosed)
+{
+	BoundedQueue<int> q(4, QueuePolicy::Lossless);
+	ASSERT_EQ(q.push(7), QueueStatus::Ok);
+	q.close();
+	EXPECT_EQ(q.push(8), QueueStatus::Closed);
+	int v = 0;
+	EXPECT_EQ(q.popFor(v, 1s), QueueStatus::Ok);
+	EXPECT_EQ(v, 7);
+	EXPECT_EQ(q.popFor(v, 1s), QueueStatus::Closed);
+	EXPECT_EQ(q.tryPop(v), QueueStatus::Closed);
+}
+
+TEST(BoundedQueue, CloseWakesABlockedPushAndABlockedPop)
+{
+	BoundedQueue<int> full(1, QueuePolicy::Lossless);
+	ASSERT_EQ(full.push(1), QueueStatus::Ok);
+	BoundedQueue<int> empty(1, QueuePolicy::NewestWins);
+	QueueStatus pushed = QueueStatus::Ok;
+	QueueStatus popped = QueueStatus::Ok;
+	// Without close() both threads would wait for ever (the pop's deadline is
+	// an hour away), so the join below only returns if close() woke them.
+	std::thread producer([&] { pushed = full.push(2); });
+	std::thread consumer([&] {
+		int v = 0;
+		popped = empty.popFor(v, 1h);
+	});
+	full.close();
+	empty.close();
+	producer.join();
+	consumer.join();
+	EXPECT_EQ(pushed, QueueStatus::Closed);
+	EXPECT_EQ(popped, QueueStatus::Closed);
+	EXPECT_EQ(full.size(), 1u);
+}
+
+TEST(BoundedQueue, ZeroCapacityMeansOne)
+{
+	BoundedQueue<int> q(0, QueuePolicy::NewestWins);
+	EXPECT_EQ(q.capacity(), 1u);
+}
+
+// The lossless queue hands over every value, in order, whatever the threads'
+// interleaving.
+TEST(BoundedQueue, LosslessStressDeliversEverythingInOrder)
+{
+	constexpr int kCount = 200'000;
+	BoundedQueue<int> q(8, QueuePolicy::Lossless);
+	std::thread producer([&] {
+		for (int i = 0; i < kCount; ++i)
+			ASSERT_EQ(q.push(int(i)), QueueStatus::Ok);
+		q.close();
+	});
+	int expected = 0;
+	bool inOrder = true;
+	int v = 0;
+	while (q.popFor(v, 10s) == QueueStatus::Ok) {
+		inOrder = inOrder && v == expected;
+		++expected;
+	}
+	producer.join();
+	EXPECT_TRUE(inOrder);
+	EXPECT_EQ(expected, kCount);
+	EXPECT_EQ(q.dropped(), 0u);
+	EXPECT_EQ(q.pushed(), uint64_t(kCount));
+	EXPECT_EQ(q.popped(), uint64_t(kCount));
+}
+
+// Newest-wins under contention: whatever was dropped, every value is either
+// delivered or counted as dropped, delivered values only increase, and the
+// last value pushed is always delivered (nothing newer can displace it).
+TEST(BoundedQueue, NewestWinsStressAccountsForEveryValue)
+{
+	constexpr int kCount = 200'000;
+	BoundedQueue<int> q(2, QueuePolicy::NewestWins);
+	std::thread producer([&] {
+		for (int i = 0; i < kCount; ++i)
+			ASSERT_EQ(q.push(int(i)), QueueStatus::Ok);
+		q.close();
+	});
+	uint64_t delivered = 0;
+	int last = -1;
+	bool increasing = true;
+	int v = 0;
+	while (q.popFor(v, 10s) == QueueStatus::Ok) {
+		increasing = increasing && v > last;
+		last = v;
+		++delivered;
+	}
+	producer.join();
+	EXPECT_TRUE(increasing);
+	EXPECT_EQ(last, kCount - 1);
+	EXPECT_EQ(delivered + q.dropped(), uint64_t(kCount));
+	EXPECT_EQ(q.popped(), delivered);
+}
+
+} // namespace
+} // namespace th
