@@ -29,6 +29,7 @@ add_subdirectory(capture)
 add_subdirectory(tracking)
 add_subdirectory(synth)
 add_subdirectory(render)
+add_subdirectory(live)
 add_subdirectory(fixtures)
 add_subdirectory(app)
 

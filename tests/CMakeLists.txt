@@ -14,7 +14,7 @@ function(th_test name)
 			     PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(dir platform capture tracking synth render fixtures app)
+foreach(dir platform capture tracking synth render live fixtures app)
 	if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
 		add_subdirectory(${dir})
 	endif()

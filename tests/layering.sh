@@ -1,6 +1,7 @@
 #!/bin/sh
 # Fails when a module includes a header of a module above it. The order, lowest
-# first: platform capture tracking synth render (render does not know synth).
+# first: platform capture tracking synth render live (render does not know synth;
+# live knows every library module, none knows live, and app knows live).
 top=${1:-.}
 status=0
 check() { # module, forbidden include prefixes...
@@ -12,10 +13,11 @@ check() { # module, forbidden include prefixes...
 		fi
 	done
 }
-check platform capture tracking synth render app fixtures
-check capture tracking synth render app fixtures
-check tracking synth render app fixtures
-check synth render app fixtures
-check render synth app fixtures
+check platform capture tracking synth render live app fixtures
+check capture tracking synth render live app fixtures
+check tracking synth render live app fixtures
+check synth render live app fixtures
+check render synth live app fixtures
+check live app fixtures
 [ $status -eq 0 ] && echo "layering: ok"
 exit $status

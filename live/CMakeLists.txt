@@ -1,0 +1,5 @@
+# The live process's building blocks: filters, blendshapes, sinks, statistics.
+th_module(live
+	SOURCES
+		one_euro_filter.cpp
+	PUBLIC_DEPS th::platform)
