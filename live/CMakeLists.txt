@@ -1,5 +1,6 @@
 # The live process's building blocks: filters, blendshapes, sinks, statistics.
 th_module(live
 	SOURCES
+		blendshapes.cpp
 		one_euro_filter.cpp
-	PUBLIC_DEPS th::platform)
+	PUBLIC_DEPS th::tracking th::platform)

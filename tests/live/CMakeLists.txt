@@ -1,4 +1,5 @@
 th_test(live_test
 	SOURCES
+		blendshapes_test.cpp
 		one_euro_filter_test.cpp
-	LIBS th::live th::platform)
+	LIBS th::live th::fixture_face th::tracking th::platform ${OpenCV_LIBS})
