@@ -22,3 +22,7 @@ endif()
 if(TH_BUILD_BENCH)
 	find_package(benchmark REQUIRED)
 endif()
+
+# liblo: an OSC implementation, the VMC tests' receiver (live/vmc_sender writes
+# its bundles itself, allocation-free).
+pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)

@@ -3,4 +3,5 @@ th_module(live
 	SOURCES
 		blendshapes.cpp
 		one_euro_filter.cpp
+		vmc_sender.cpp
 	PUBLIC_DEPS th::tracking th::platform)

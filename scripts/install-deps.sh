@@ -21,6 +21,8 @@ packages=(
 	# the avatar (Section 5.1): glTF meshes, vector maths, offscreen OpenGL ES 3
 	# through EGL on Mesa (surfaceless platform, llvmpipe where there is no GPU)
 	libtinygltf-dev libglm-dev libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
+	# OSC (liblo): the receiver that checks the VMC sender's bundles in tests
+	liblo-dev
 	# tests and benchmarks
 	libgtest-dev libgmock-dev libbenchmark-dev
 )
