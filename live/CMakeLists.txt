@@ -2,6 +2,7 @@
 th_module(live
 	SOURCES
 		blendshapes.cpp
+		json_lines_sink.cpp
 		one_euro_filter.cpp
 		vmc_sender.cpp
 	PUBLIC_DEPS th::tracking th::platform)

@@ -1,0 +1,66 @@
+#pragma once
+
+// The JSON lines sink (`--json -|SOCKET`): one JSON object per frame, one line
+// each, for other programs: timestamps, pose, b_s, b_a, landmarks, blendshapes and
+// the tracking confidence. The line is built in a string reserved when the sink
+// opens, so a frame allocates nothing once the first has set its size. The sink
+// runs on its own thread, so a write may wait for a slow reader; a reader that
+// went away is an error, never a signal.
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "live/blendshapes.h"
+#include "platform/error.h"
+
+namespace th {
+
+struct JsonFrame {
+	int64_t sequence = 0;
+	int64_t captureNs = 0; // the capture timestamp (monotonic clock)
+	int64_t sinkNs = 0;    // when the sink received the frame (monotonic clock)
+	// The pose: scale (pixels per model unit), angle (radians, image y down),
+	// translation (pixels).
+	double scale = 1, angle = 0, tx = 0, ty = 0;
+	std::span<const double> bs;
+	std::span<const double> ba;
+	std::span<const double> landmarks; // x0, y0, ... image pixels
+	BlendshapeWeights blendshapes;
+	double confidence = 0;
+};
+
+class JsonLinesSink
+{
+public:
+	// "-" for standard output, otherwise the path of a listening Unix stream
+	// socket (socat UNIX-LISTEN:PATH - reads one). NotFound when nothing listens.
+	static Result<std::unique_ptr<JsonLinesSink>> open(const std::string &target);
+	~JsonLinesSink();
+	JsonLinesSink(const JsonLinesSink &) = delete;
+	JsonLinesSink &operator=(const JsonLinesSink &) = delete;
+
+	// The frame's line, newline included (valid until the next call).
+	const std::string &format(const JsonFrame &frame);
+	// Formats and writes the whole line. Io (naming the target) when the reader
+	// has gone or the write fails; the sink stays usable.
+	Status write(const JsonFrame &frame);
+
+	uint64_t written() const { return written_; }
+	uint64_t failed() const { return failed_; }
+	const std::string &target() const { return target_; }
+
+private:
+	JsonLinesSink(int fd, bool ownsFd, std::string target);
+
+	int fd_;
+	bool ownsFd_;
+	bool socket_;
+	std::string target_;
+	std::string line_;
+	uint64_t written_ = 0;
+	uint64_t failed_ = 0;
+};
+
+} // namespace th

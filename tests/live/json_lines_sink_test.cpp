@@ -1,0 +1,176 @@
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include "live/json_lines_sink.h"
+#include "temp_dir.h"
+
+namespace th {
+namespace {
+
+// A listening Unix socket, the other program's end.
+class Listener
+{
+public:
+	explicit Listener(const std::string &path)
+	{
+		fd_ = ::socket(AF_UNIX, SOCK_STREAM, 0);
+		sockaddr_un a{};
+		a.sun_family = AF_UNIX;
+		path.copy(a.sun_path, sizeof(a.sun_path) - 1);
+		ok_ = fd_ >= 0 && ::bind(fd_, reinterpret_cast<sockaddr *>(&a), sizeof(a)) == 0 &&
+		      ::listen(fd_, 1) == 0;
+	}
+	~Listener()
+	{
+		if (peer_ >= 0)
+			::close(peer_);
+		if (fd_ >= 0)
+			::close(fd_);
+	}
+	bool ok() const { return ok_; }
+	bool accept()
+	{
+		peer_ = ::accept(fd_, nullptr, nullptr);
+		return peer_ >= 0;
+	}
+	void hangUp()
+	{
+		::close(peer_);
+		peer_ = -1;
+	}
+	// Everything the sink wrote, once it has closed its end.
+	std::string readAll()
+	{
+		std::string all;
+		char buf[4096];
+		ssize_t n;
+		while ((n = ::read(peer_, buf, sizeof(buf))) > 0)
+			all.append(buf, static_cast<size_t>(n));
+		return all;
+	}
+
+private:
+	int fd_ = -1;
+	int peer_ = -1;
+	bool ok_ = false;
+};
+
+JsonFrame frame(int64_t seq, const std::vector<double> &bs, const std::vector<double> &ba,
+                const std::vector<double> &landmarks)
+{
+	JsonFrame f;
+	f.sequence = seq;
+	f.captureNs = 1'000'000'000 + seq * 40'000'000;
+	f.sinkNs = f.captureNs + 12'345'678;
+	f.scale = 61.5;
+	f.angle = -0.03;
+	f.tx = 180.25;
+	f.ty = 144.0;
+	f.bs = bs;
+	f.ba = ba;
+	f.landmarks = landmarks;
+	f.blendshapes[Blendshape::JawOpen] = 0.5f;
+	f.blendshapes[Blendshape::EyeBlinkRight] = 1.0f;
+	f.confidence = 0.875;
+	return f;
+}
+
+TEST(JsonLinesSink, EveryFrameIsOneParsableLine)
+{
+	test::TempDir dir;
+	const std::string path = (dir / "th.sock").string();
+	Listener listener(path);
+	ASSERT_TRUE(listener.ok());
+	auto sink = JsonLinesSink::open(path);
+	ASSERT_TRUE(sink.ok()) << sink.error().message();
+	ASSERT_TRUE(listener.accept());
+
+	const std::vector<double> bs{ 0.5, -1.25, 3.0 };
+	const std::vector<double> ba{ 0.1, 0.2 };
+	std::vector<double> landmarks(136);
+	for (size_t i = 0; i < landmarks.size(); ++i)
+		landmarks[i] = 0.5 * static_cast<double>(i);
+	for (int64_t seq = 0; seq < 3; ++seq)
+		ASSERT_TRUE((*sink)->write(frame(seq, bs, ba, landmarks)).ok());
+	EXPECT_EQ((*sink)->written(), 3u);
+	sink->reset();
+
+	std::istringstream lines(listener.readAll());
+	std::string line;
+	int64_t seq = 0;
+	while (std::getline(lines, line)) {
+		const nlohmann::json j = nlohmann::json::parse(line);
+		EXPECT_EQ(j["seq"].get<int64_t>(), seq);
+		EXPECT_EQ(j["t_capture_ns"].get<int64_t>(), 1'000'000'000 + seq * 40'000'000);
+		EXPECT_EQ(j["t_sink_ns"].get<int64_t>() - j["t_capture_ns"].get<int64_t>(),
+		          12'345'678);
+		EXPECT_EQ(j["pose"]["scale"].get<double>(), 61.5);
+		EXPECT_EQ(j["pose"]["angle"].get<double>(), -0.03);
+		EXPECT_EQ(j["pose"]["tx"].get<double>(), 180.25);
+		EXPECT_EQ(j["pose"]["ty"].get<double>(), 144.0);
+		EXPECT_EQ(j["b_s"].get<std::vector<double>>(), bs);
+		EXPECT_EQ(j["b_a"].get<std::vector<double>>(), ba);
+		EXPECT_EQ(j["landmarks"].get<std::vector<double>>(), landmarks);
+		EXPECT_EQ(j["blendshapes"].size(), size_t(kNumBlendshapes));
+		EXPECT_EQ(j["blendshapes"]["jawOpen"].get<double>(), 0.5);
+		EXPECT_EQ(j["blendshapes"]["eyeBlinkRight"].get<double>(), 1.0);
+		EXPECT_EQ(j["blendshapes"]["mouthPucker"].get<double>(), 0.0);
+		EXPECT_EQ(j["confidence"].get<double>(), 0.875);
+		++seq;
+	}
+	EXPECT_EQ(seq, 3);
+}
+
+TEST(JsonLinesSink, NonFiniteNumbersAreNull)
+{
+	auto sink = JsonLinesSink::open("-");
+	ASSERT_TRUE(sink.ok());
+	const std::vector<double> bs{ std::numeric_limits<double>::quiet_NaN(),
+		                      std::numeric_limits<double>::infinity() };
+	JsonFrame f = frame(7, bs, {}, {});
+	const std::string &line = (*sink)->format(f);
+	ASSERT_FALSE(line.empty());
+	EXPECT_EQ(line.back(), '\n');
+	const nlohmann::json j = nlohmann::json::parse(line);
+	EXPECT_TRUE(j["b_s"][0].is_null());
+	EXPECT_TRUE(j["b_s"][1].is_null());
+	EXPECT_TRUE(j["b_a"].empty());
+}
+
+TEST(JsonLinesSink, NoListenerAndAGoneReaderAreErrors)
+{
+	test::TempDir dir;
+	auto none = JsonLinesSink::open((dir / "nobody.sock").string());
+	ASSERT_FALSE(none.ok());
+	EXPECT_EQ(none.error().code(), ErrorCode::NotFound);
+	EXPECT_NE(none.error().message().find("nobody.sock"), std::string::npos);
+	EXPECT_FALSE(JsonLinesSink::open(std::string(200, 'x')).ok());
+
+	const std::string path = (dir / "th.sock").string();
+	Listener listener(path);
+	ASSERT_TRUE(listener.ok());
+	auto sink = JsonLinesSink::open(path);
+	ASSERT_TRUE(sink.ok());
+	ASSERT_TRUE(listener.accept());
+	listener.hangUp();
+	// The first write after the hang-up may still be buffered; a later one fails.
+	Status last = Status::success();
+	for (int i = 0; i < 10 && last.ok(); ++i)
+		last = (*sink)->write(frame(i, {}, {}, {}));
+	ASSERT_FALSE(last.ok());
+	EXPECT_EQ(last.error().code(), ErrorCode::Io);
+	EXPECT_NE(last.error().message().find("th.sock"), std::string::npos);
+	EXPECT_EQ((*sink)->failed(), 1u);
+}
+
+} // namespace
+} // namespace th
