@@ -3,6 +3,7 @@ th_module(live
 	SOURCES
 		blendshapes.cpp
 		json_lines_sink.cpp
+		live_stats.cpp
 		one_euro_filter.cpp
 		vmc_sender.cpp
 	PUBLIC_DEPS th::tracking th::platform)

@@ -2,6 +2,7 @@ th_test(live_test
 	SOURCES
 		blendshapes_test.cpp
 		json_lines_sink_test.cpp
+		live_stats_test.cpp
 		one_euro_filter_test.cpp
 		vmc_sender_test.cpp
 	LIBS th::live th::fixture_face th::tracking th::platform ${OpenCV_LIBS}
