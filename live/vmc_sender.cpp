@@ -220,11 +220,15 @@ bool VmcSender::send(const VmcFrame &frame)
 	const ssize_t n = ::send(fd_, buffer_.data(), size_, MSG_DONTWAIT | MSG_NOSIGNAL);
 	if (n != static_cast<ssize_t>(size_)) {
 		const int err = n < 0 ? errno : EMSGSIZE;
-		// Say so once per change of fault, not once per frame.
-		if (err != lastErrno_)
+		// Say so once per kind of fault (a refused receiver fails every other
+		// send, the kernel reporting its refusal on the next one), and then
+		// every thousandth failure, not once a frame.
+		if (err != loggedErrno_ || failed_ % 1000 == 0) {
 			TH_LOG(VmcSender, Warning)
-			        << destination_
-			        << ": a bundle was not sent: " << std::strerror(err);
+			        << destination_ << ": a bundle was not sent: " << std::strerror(err)
+			        << " (" << failed_ + 1 << " so far)";
+			loggedErrno_ = err;
+		}
 		lastErrno_ = err;
 		++failed_;
 		return false;

@@ -76,6 +76,7 @@ private:
 	uint64_t sent_ = 0;
 	uint64_t failed_ = 0;
 	int lastErrno_ = 0;
+	int loggedErrno_ = 0;
 };
 
 } // namespace th

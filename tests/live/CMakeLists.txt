@@ -9,3 +9,9 @@ th_test(live_test
 		PkgConfig::LIBLO nlohmann_json::nlohmann_json)
 # temp_dir.h is shared with the platform tests.
 target_include_directories(live_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
+
+# Its own executable: it replaces the global operator new to count allocations.
+th_test(live_allocation_test
+	SOURCES
+		allocation_test.cpp
+	LIBS th::live th::platform)

@@ -1,0 +1,141 @@
+// The hot path allocates nothing per frame: a counting global operator new
+// (this executable only) around one steady-state frame through every live
+// component, after a first frame has let them size their buffers.
+
+#include <cstdlib>
+#include <new>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include "live/blendshapes.h"
+#include "live/json_lines_sink.h"
+#include "live/live_stats.h"
+#include "live/one_euro_filter.h"
+#include "live/vmc_sender.h"
+#include "platform/bounded_queue.h"
+
+namespace {
+
+thread_local bool counting = false;
+thread_local long allocations = 0;
+
+void *allocate(std::size_t size)
+{
+	if (counting)
+		++allocations;
+	if (void *p = std::malloc(size == 0 ? 1 : size))
+		return p;
+	throw std::bad_alloc();
+}
+
+} // namespace
+
+void *operator new(std::size_t size)
+{
+	return allocate(size);
+}
+void *operator new[](std::size_t size)
+{
+	return allocate(size);
+}
+void operator delete(void *p) noexcept
+{
+	std::free(p);
+}
+void operator delete[](void *p) noexcept
+{
+	std::free(p);
+}
+void operator delete(void *p, std::size_t) noexcept
+{
+	std::free(p);
+}
+void operator delete[](void *p, std::size_t) noexcept
+{
+	std::free(p);
+}
+
+namespace th {
+namespace {
+
+// A frame as the capture stage hands it on: its buffer travels with it.
+struct Frame {
+	int64_t sequence = 0;
+	std::vector<unsigned char> bytes;
+};
+
+TEST(Allocation, NonePerFrameInSteadyState)
+{
+	BoundedQueue<Frame> queue(4, QueuePolicy::NewestWins);
+	OneEuroFilter filter(8, { .minCutoff = 1.0, .beta = 0.1, .dCutoff = 1.0 });
+	BlendshapeEstimator::Measures neutral{}, scale{};
+	neutral.fill(0.2);
+	scale.fill(0.05);
+	const BlendshapeEstimator estimator(neutral, scale);
+	// A receiver that never reads: 100 bundles fit in its socket buffer.
+	const int receiver = ::socket(AF_INET, SOCK_DGRAM, 0);
+	ASSERT_GE(receiver, 0);
+	sockaddr_in a{};
+	a.sin_family = AF_INET;
+	a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+	socklen_t len = sizeof(a);
+	ASSERT_EQ(::bind(receiver, reinterpret_cast<sockaddr *>(&a), sizeof(a)), 0);
+	ASSERT_EQ(::getsockname(receiver, reinterpret_cast<sockaddr *>(&a), &len), 0);
+	auto vmc = VmcSender::open("127.0.0.1:" + std::to_string(ntohs(a.sin_port)));
+	ASSERT_TRUE(vmc.ok()) << vmc.error().message();
+	auto json = JsonLinesSink::open("-");
+	ASSERT_TRUE(json.ok());
+	LiveStats stats;
+	std::string status, record;
+	status.reserve(256);
+	record.reserve(1024);
+
+	std::vector<double> landmarks(136);
+	for (size_t i = 0; i < landmarks.size(); ++i)
+		landmarks[i] = static_cast<double>((i * 7919) % 200);
+	std::vector<double> params(8, 0.5);
+	Frame producer{ 0, std::vector<unsigned char>(65536) };
+	Frame consumer{ 0, std::vector<unsigned char>(65536) };
+
+	auto oneFrame = [&](int64_t seq) {
+		producer.sequence = seq;
+		ASSERT_EQ(queue.push(std::move(producer)), QueueStatus::Ok);
+		ASSERT_EQ(queue.tryPop(consumer), QueueStatus::Ok);
+		// The consumer's old buffer comes back to the producer for the next frame.
+		std::swap(producer, consumer);
+		stats.frameIn();
+		filter.filter(params, static_cast<double>(seq) / 30.0);
+		BlendshapeWeights w;
+		ASSERT_TRUE(estimator.estimate(landmarks, w).ok());
+		VmcFrame v;
+		v.seconds = static_cast<double>(seq) / 30.0;
+		v.blendshapes = w;
+		(*vmc)->send(v);
+		JsonFrame j;
+		j.sequence = seq;
+		j.bs = params;
+		j.landmarks = landmarks;
+		j.blendshapes = w;
+		(*json)->format(j);
+		stats.frameOut(20'000'000 + seq, 0.9);
+		stats.setDropped(queue.dropped());
+		stats.statusLine(status);
+		stats.jsonRecord(seq, record);
+	};
+	oneFrame(0);
+	counting = true;
+	for (int64_t seq = 1; seq <= 100; ++seq)
+		oneFrame(seq);
+	counting = false;
+	EXPECT_EQ(allocations, 0);
+	EXPECT_EQ((*vmc)->sent(), 101u);
+	::close(receiver);
+}
+
+} // namespace
+} // namespace th
