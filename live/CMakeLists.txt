@@ -2,6 +2,7 @@
 th_module(live
 	SOURCES
 		blendshapes.cpp
+		face_easing.cpp
 		json_lines_sink.cpp
 		live_stats.cpp
 		one_euro_filter.cpp

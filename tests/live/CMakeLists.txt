@@ -1,6 +1,7 @@
 th_test(live_test
 	SOURCES
 		blendshapes_test.cpp
+		face_easing_test.cpp
 		json_lines_sink_test.cpp
 		live_stats_test.cpp
 		one_euro_filter_test.cpp

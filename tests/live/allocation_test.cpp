@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "live/blendshapes.h"
+#include "live/face_easing.h"
 #include "live/json_lines_sink.h"
 #include "live/live_stats.h"
 #include "live/one_euro_filter.h"
@@ -99,6 +100,8 @@ TEST(Allocation, NonePerFrameInSteadyState)
 	for (size_t i = 0; i < landmarks.size(); ++i)
 		landmarks[i] = static_cast<double>((i * 7919) % 200);
 	std::vector<double> params(8, 0.5);
+	const std::vector<double> neutralParams(8, 0.0);
+	FaceEasing easing(neutralParams);
 	Frame producer{ 0, std::vector<unsigned char>(65536) };
 	Frame consumer{ 0, std::vector<unsigned char>(65536) };
 
@@ -110,6 +113,7 @@ TEST(Allocation, NonePerFrameInSteadyState)
 		std::swap(producer, consumer);
 		stats.frameIn();
 		filter.filter(params, static_cast<double>(seq) / 30.0);
+		easing.update(params, seq % 20 < 10, static_cast<double>(seq) / 30.0);
 		BlendshapeWeights w;
 		ASSERT_TRUE(estimator.estimate(landmarks, w).ok());
 		VmcFrame v;
