@@ -63,28 +63,16 @@ const std::string &JsonLinesSink::format(const JsonFrame &f)
 	std::string &o = line_;
 	o.clear();
 	o += '{';
-	key(o, "seq");
-	integer(o, f.sequence);
-	o += ',';
-	key(o, "t_capture_ns");
-	integer(o, f.captureNs);
-	o += ',';
-	key(o, "t_sink_ns");
-	integer(o, f.sinkNs);
+	intField(o, "seq", f.sequence, true);
+	intField(o, "t_capture_ns", f.captureNs);
+	intField(o, "t_sink_ns", f.sinkNs);
 	o += ',';
 	key(o, "pose");
 	o += '{';
-	key(o, "scale");
-	number(o, f.scale);
-	o += ',';
-	key(o, "angle");
-	number(o, f.angle);
-	o += ',';
-	key(o, "tx");
-	number(o, f.tx);
-	o += ',';
-	key(o, "ty");
-	number(o, f.ty);
+	field(o, "scale", f.scale, true);
+	field(o, "angle", f.angle);
+	field(o, "tx", f.tx);
+	field(o, "ty", f.ty);
 	o += "},";
 	key(o, "b_s");
 	array(o, f.bs);
@@ -99,14 +87,10 @@ const std::string &JsonLinesSink::format(const JsonFrame &f)
 	o += '{';
 	for (int i = 0; i < kNumBlendshapes; ++i) {
 		const auto s = static_cast<Blendshape>(i);
-		if (i)
-			o += ',';
-		key(o, blendshapeName(s));
-		number(o, static_cast<double>(f.blendshapes[s]));
+		field(o, blendshapeName(s), static_cast<double>(f.blendshapes[s]), i == 0);
 	}
-	o += "},";
-	key(o, "confidence");
-	number(o, f.confidence);
+	o += '}';
+	field(o, "confidence", f.confidence);
 	o += "}\n";
 	return o;
 }

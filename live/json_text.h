@@ -40,6 +40,23 @@ inline void key(std::string &out, std::string_view name)
 	out += "\":";
 }
 
+// `"name":value` for a number; `,` before it unless it opens an object.
+inline void field(std::string &out, std::string_view name, double v, bool first = false)
+{
+	if (!first)
+		out += ',';
+	key(out, name);
+	number(out, v);
+}
+
+inline void intField(std::string &out, std::string_view name, int64_t v, bool first = false)
+{
+	if (!first)
+		out += ',';
+	key(out, name);
+	integer(out, v);
+}
+
 inline void array(std::string &out, std::span<const double> values)
 {
 	out += '[';

@@ -120,38 +120,24 @@ void LiveStats::jsonRecord(int64_t nowNs, std::string &out)
 	using namespace json_text;
 	out.clear();
 	out += '{';
-	key(out, "t_ns");
-	integer(out, nowNs);
+	intField(out, "t_ns", nowNs, true);
 	auto count = [&](const char *name, uint64_t v) {
-		out += ',';
-		key(out, name);
-		integer(out, static_cast<int64_t>(v));
+		intField(out, name, static_cast<int64_t>(v));
 	};
 	count("frames_in", c.framesIn);
 	count("frames_out", c.framesOut);
 	count("dropped", c.dropped);
 	count("lost", c.lost);
 	count("sink_errors", c.sinkErrors);
-	out += ',';
-	key(out, "confidence");
-	number(out, c.confidence);
+	field(out, "confidence", c.confidence);
 	out += ',';
 	key(out, "latency_ms");
 	out += '{';
-	key(out, "p50");
-	number(out, p.p50Ms);
-	out += ',';
-	key(out, "p95");
-	number(out, p.p95Ms);
-	out += ',';
-	key(out, "p99");
-	number(out, p.p99Ms);
-	out += ',';
-	key(out, "max");
-	number(out, p.maxMs);
-	out += ',';
-	key(out, "samples");
-	integer(out, p.samples);
+	field(out, "p50", p.p50Ms, true);
+	field(out, "p95", p.p95Ms);
+	field(out, "p99", p.p99Ms);
+	field(out, "max", p.maxMs);
+	intField(out, "samples", p.samples);
 	out += "}}";
 }
 

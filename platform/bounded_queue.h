@@ -27,6 +27,12 @@ enum class QueueStatus {
 	Timeout, // the deadline passed with nothing to pop
 };
 
+struct QueueCounts {
+	uint64_t pushed = 0;
+	uint64_t popped = 0;
+	uint64_t dropped = 0;
+};
+
 template <typename T>
 class BoundedQueue
 {
@@ -55,11 +61,11 @@ public:
 		if (size_ == slots_.size()) {
 			head_ = (head_ + 1) % slots_.size();
 			--size_;
-			++dropped_;
+			++counts_.dropped;
 		}
 		slots_[(head_ + size_) % slots_.size()] = std::move(value);
 		++size_;
-		++pushed_;
+		++counts_.pushed;
 		lock.unlock();
 		notEmpty_.notify_one();
 		return QueueStatus::Ok;
@@ -116,21 +122,12 @@ public:
 		return size_;
 	}
 	// Values accepted, delivered, and dropped (newest-wins only) so far.
-	uint64_t pushed() const
+	QueueCounts counts() const
 	{
 		std::lock_guard lock(mutex_);
-		return pushed_;
+		return counts_;
 	}
-	uint64_t popped() const
-	{
-		std::lock_guard lock(mutex_);
-		return popped_;
-	}
-	uint64_t dropped() const
-	{
-		std::lock_guard lock(mutex_);
-		return dropped_;
-	}
+	uint64_t dropped() const { return counts().dropped; }
 
 private:
 	void takeLocked(T &out, std::unique_lock<std::mutex> &lock)
@@ -138,7 +135,7 @@ private:
 		out = std::move(slots_[head_]);
 		head_ = (head_ + 1) % slots_.size();
 		--size_;
-		++popped_;
+		++counts_.popped;
 		lock.unlock();
 		notFull_.notify_one();
 	}
@@ -151,9 +148,7 @@ private:
 	size_t head_ = 0;
 	size_t size_ = 0;
 	bool closed_ = false;
-	uint64_t pushed_ = 0;
-	uint64_t popped_ = 0;
-	uint64_t dropped_ = 0;
+	QueueCounts counts_;
 };
 
 } // namespace th

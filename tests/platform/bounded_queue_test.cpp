@@ -19,14 +19,14 @@ TEST(BoundedQueue, NewestWinsDropsTheOldestAndCountsIt)
 		EXPECT_EQ(q.push(int(i)), QueueStatus::Ok);
 	EXPECT_EQ(q.size(), 3u);
 	EXPECT_EQ(q.dropped(), 2u);
-	EXPECT_EQ(q.pushed(), 5u);
+	EXPECT_EQ(q.counts().pushed, 5u);
 	int v = -1;
 	for (int want = 2; want < 5; ++want) {
 		ASSERT_EQ(q.tryPop(v), QueueStatus::Ok);
 		EXPECT_EQ(v, want);
 	}
 	EXPECT_EQ(q.tryPop(v), QueueStatus::Timeout);
-	EXPECT_EQ(q.popped(), 3u);
+	EXPECT_EQ(q.counts().popped, 3u);
 }
 
 TEST(BoundedQueue, PopTimesOutWhenEmpty)
@@ -101,8 +101,8 @@ TEST(BoundedQueue, LosslessStressDeliversEverythingInOrder)
 	EXPECT_TRUE(inOrder);
 	EXPECT_EQ(expected, kCount);
 	EXPECT_EQ(q.dropped(), 0u);
-	EXPECT_EQ(q.pushed(), uint64_t(kCount));
-	EXPECT_EQ(q.popped(), uint64_t(kCount));
+	EXPECT_EQ(q.counts().pushed, uint64_t(kCount));
+	EXPECT_EQ(q.counts().popped, uint64_t(kCount));
 }
 
 // Newest-wins under contention: whatever was dropped, every value is either
@@ -130,7 +130,7 @@ TEST(BoundedQueue, NewestWinsStressAccountsForEveryValue)
 	EXPECT_TRUE(increasing);
 	EXPECT_EQ(last, kCount - 1);
 	EXPECT_EQ(delivered + q.dropped(), uint64_t(kCount));
-	EXPECT_EQ(q.popped(), delivered);
+	EXPECT_EQ(q.counts().popped, delivered);
 }
 
 } // namespace
