@@ -1,6 +1,8 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdint>
+#include <cstring>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -73,17 +75,26 @@ private:
 	{
 		auto *r = static_cast<Receiver *>(self);
 		Received m{ path, types, {}, {} };
+		// liblo's arguments sit at 4-byte offsets in the packet, below the union's
+		// alignment: read them by bytes.
 		for (int i = 0; i < argc; ++i) {
+			const auto *bytes = reinterpret_cast<const char *>(argv[i]);
 			switch (types[i]) {
 			case 's':
-				m.strings.emplace_back(&argv[i]->s);
+				m.strings.emplace_back(bytes);
 				break;
-			case 'f':
-				m.numbers.push_back(static_cast<double>(argv[i]->f));
+			case 'f': {
+				float f = 0;
+				std::memcpy(&f, bytes, sizeof(f));
+				m.numbers.push_back(static_cast<double>(f));
 				break;
-			case 'i':
-				m.numbers.push_back(argv[i]->i);
+			}
+			case 'i': {
+				int32_t v = 0;
+				std::memcpy(&v, bytes, sizeof(v));
+				m.numbers.push_back(v);
 				break;
+			}
 			default:
 				break;
 			}
