@@ -17,3 +17,8 @@ th_test(platform_file_test
 	SOURCES
 		file_test.cpp
 	LIBS th::platform)
+
+th_test(platform_bounded_queue_test
+	SOURCES
+		bounded_queue_test.cpp
+	LIBS th::platform)
