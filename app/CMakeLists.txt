@@ -19,7 +19,8 @@ add_executable(talkinghead
 	parameter_track.cpp
 	avatar_video.cpp
 	cmd_avatar.cpp
-	cmd_render.cpp)
+	cmd_render.cpp
+	cmd_devices.cpp)
 target_link_libraries(talkinghead PRIVATE th::fixtures th::render th::synth th::tracking th::capture
 		      th::platform CLI11::CLI11 ${OpenCV_LIBS})
 target_include_directories(talkinghead PRIVATE ${PROJECT_SOURCE_DIR})

@@ -33,6 +33,8 @@ void addSynthesisOptions(CLI::App &cmd, SynthesisOptions &options);
 void addModelOptions(CLI::App &cmd, FaceModelOptions &options);
 
 void addFixtureCommand(CLI::App &app, int &exitCode);
+// `devices` (app/cmd_devices.cpp): what can be captured from.
+void addDevicesCommand(CLI::App &app, int &exitCode);
 void addCorpusCommand(CLI::App &app, int &exitCode);
 void addLabelCommand(CLI::App &app, int &exitCode);
 void addTrainCommand(CLI::App &app, int &exitCode);

@@ -17,4 +17,14 @@ done
 "$th" fixture --out /tmp/never --takes 0 >/dev/null 2>&1; [ $? -eq 2 ] || fail "--takes 0 should exit 2"
 msg=$("$th" corpus info /nonexistent/corpus 2>&1); [ $? -ne 0 ] || fail "info on a missing corpus succeeded"
 echo "$msg" | grep -q "/nonexistent/corpus" || fail "the message does not name the corpus: $msg"
+# devices: every kind is listed; on a machine without cameras or sound cards
+# (as here) each says so, and the command still succeeds.
+devs=$("$th" devices 2>&1) || fail "devices exited non-zero: $devs"
+for kind in "V4L2 cameras" "libcamera cameras" "ALSA capture devices"; do
+	echo "$devs" | grep -q "$kind" || fail "devices does not list $kind: $devs"
+done
+if ! ls /dev/video* >/dev/null 2>&1; then
+	echo "$devs" | grep -A1 "V4L2 cameras" | grep -q "none: " ||
+		fail "devices with no /dev/video* does not say none: $devs"
+fi
 echo "cli: ok"
