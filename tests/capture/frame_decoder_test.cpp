@@ -105,22 +105,18 @@ TEST(FrameDecoder, TruncatedOrForeignJpegIsCorrupt)
 	EXPECT_EQ(s.error().code(), ErrorCode::Corrupt);
 }
 
-TEST(FrameDecoder, YuyvGivesKnownColours)
+TEST(FrameDecoder, YuyvAndNv12GiveKnownColours)
 {
 	const cv::Mat bars = colourBars();
 	FrameDecoder d;
-	cv::Mat bgr;
-	ASSERT_TRUE(d.decode(rawFrame(test::toYuyv(bars), "YUYV", 96, 32), bgr));
-	expectBars(bgr, bars, 3);
-}
-
-TEST(FrameDecoder, Nv12GivesKnownColours)
-{
-	const cv::Mat bars = colourBars();
-	FrameDecoder d;
-	cv::Mat bgr;
-	ASSERT_TRUE(d.decode(rawFrame(test::toNv12(bars), "NV12", 96, 32), bgr));
-	expectBars(bgr, bars, 3);
+	for (const char *format : { "YUYV", "NV12" }) {
+		SCOPED_TRACE(format);
+		const std::vector<uint8_t> raw =
+		        std::string(format) == "YUYV" ? test::toYuyv(bars) : test::toNv12(bars);
+		cv::Mat bgr;
+		ASSERT_TRUE(d.decode(rawFrame(raw, format, 96, 32), bgr));
+		expectBars(bgr, bars, 3);
+	}
 }
 
 TEST(FrameDecoder, ShortRawFramesAndUnknownFormatsAreRefused)
