@@ -7,17 +7,11 @@ add_executable(talkinghead
 	cmd_label.cpp
 	cmd_track.cpp
 	cmd_train.cpp
-	tracking_pipeline.cpp
-	training.cpp
 	cmd_fixture.cpp
-	contact_sheet.cpp
 	cmd_align.cpp
 	cmd_eval_align.cpp
-	take_alignment.cpp
 	cmd_synth.cpp
 	cmd_eval_synth.cpp
-	parameter_track.cpp
-	avatar_video.cpp
 	cmd_avatar.cpp
 	cmd_render.cpp)
 target_link_libraries(talkinghead PRIVATE th::fixtures th::render th::synth th::tracking th::capture

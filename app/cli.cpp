@@ -29,4 +29,67 @@ void addSynthesisOptions(CLI::App &cmd, SynthesisOptions &options)
 	        ->capture_default_str();
 }
 
+void addAlignerOptions(CLI::App &cmd, ForcedAlignerOptions &options)
+{
+	cmd.add_option("--shift-ms", options.boundaryShiftMs,
+	               "Move every aligned boundary by this much (the bias correction)")
+	        ->capture_default_str()
+	        ->check(CLI::Range(-100.0, 100.0));
+	cmd.add_option("--pause-penalty", options.pausePenaltyNats,
+	               "What a pause between two words costs, in nats of acoustic "
+	               "log-likelihood (0: pauses are free)")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.0, 100.0));
+	cmd.add_flag("--espeak-alternatives", options.espeakAlternatives,
+	             "Also offer espeak-ng's pronunciation of words the dictionary has");
+}
+
+void addAvatarOptions(CLI::App &cmd, AvatarVideoOptions &o)
+{
+	cmd.add_option("--avatar", o.avatar,
+	               "The avatar: \"default\" (generated for the model, as `talkinghead "
+	               "avatar` makes it) or a .glb/.gltf/.obj file with its correspondence")
+	        ->capture_default_str();
+	cmd.add_option("--avatar-width", o.render.width, "Avatar frame width")
+	        ->capture_default_str()
+	        ->check(CLI::Range(16, 4096));
+	cmd.add_option("--avatar-height", o.render.height, "Avatar frame height")
+	        ->capture_default_str()
+	        ->check(CLI::Range(16, 4096));
+	cmd.add_option("--framing", o.framing,
+	               "bust (the whole avatar in the picture) or face (a close-up of the face)")
+	        ->capture_default_str()
+	        ->check(CLI::IsMember({ "bust", "face" }));
+	cmd.add_option("--msaa", o.render.samples, "Multisampling: 1 (off) or 4 (about 2x slower)")
+	        ->capture_default_str()
+	        ->check(CLI::IsMember({ 1, 4 }));
+	cmd.add_option("--yaw", o.yawDeg,
+	               "Head yaw, degrees: the amplitude of a slow sweep (+/-), or a fixed "
+	               "turn with --yaw-period 0")
+	        ->capture_default_str()
+	        ->check(CLI::Range(-89.0, 89.0));
+	cmd.add_option("--yaw-period", o.yawPeriod, "Period of the yaw sweep, seconds (0: fixed)")
+	        ->capture_default_str()
+	        ->check(CLI::NonNegativeNumber);
+	cmd.add_option("--rbf-sigma", o.rbf.sigma,
+	               "phi(r) = exp(-r / sigma) of Eq. (5), mesh units (0: 64 reference pixels)")
+	        ->capture_default_str()
+	        ->check(CLI::NonNegativeNumber);
+	cmd.add_option("--egl", o.eglPlatform,
+	               "EGL platform: auto (a GPU device, then Mesa surfaceless), device, "
+	               "surfaceless")
+	        ->capture_default_str()
+	        ->check(CLI::IsMember({ "auto", "device", "surfaceless" }));
+}
+
+TakeProgress takeProgress(const std::string &command, bool quiet)
+{
+	if (quiet)
+		return {};
+	return [command](int done, int all, const std::string &id) {
+		std::fprintf(stderr, "\r%s: %d/%d takes (%s)   %s", command.c_str(), done, all,
+		             id.c_str(), done == all ? "\n" : "");
+	};
+}
+
 } // namespace th::cli

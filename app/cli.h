@@ -8,6 +8,9 @@
 #include <CLI/CLI.hpp>
 
 #include "platform/error.h"
+#include "render/avatar_video.h"
+#include "synth/speech/corpus_alignment.h"
+#include "synth/speech/forced_aligner.h"
 #include "synth/synthesiser.h"
 #include "tracking/face_model.h"
 
@@ -26,6 +29,18 @@ int fail(const std::string &message, int code = kExitFailure);
 
 // -n/--units, --context and --smooth-hz of the synthesiser (synth, eval synth).
 void addSynthesisOptions(CLI::App &cmd, SynthesisOptions &options);
+
+// The aligner's tuning options, declared alike on `align` and `eval align`:
+// --shift-ms, --pause-penalty, --espeak-alternatives.
+void addAlignerOptions(CLI::App &cmd, ForcedAlignerOptions &options);
+
+// --avatar, --avatar-width/height, --framing, --msaa, --yaw, --yaw-period,
+// --rbf-sigma, --egl: shared by the commands that render the avatar.
+void addAvatarOptions(CLI::App &cmd, AvatarVideoOptions &options);
+
+// Prints "<command>: done/all takes (id)" on stderr as takes finish; nothing
+// when `quiet`.
+TakeProgress takeProgress(const std::string &command, bool quiet);
 
 // Each command file adds its subcommand(s) to the application; the callback
 // stores the command's exit code in `exitCode`.

@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "app/cli.h"
-#include "app/take_alignment.h"
+#include "synth/speech/corpus_alignment.h"
 
 namespace th::cli {
 
@@ -54,7 +54,7 @@ int runAlign(const AlignArgs &args)
 	}
 
 	Result<std::vector<Result<std::vector<Label>>>> aligned =
-	        alignCorpus(args.aligner, *corpus, args.threads, "align", args.quiet);
+	        alignCorpus(args.aligner, *corpus, args.threads, takeProgress("align", args.quiet));
 	if (!aligned)
 		return fail(aligned.error());
 	const std::vector<Result<std::vector<Label>>> &results = *aligned;

@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <memory>
 
-#include "app/avatar_video.h"
 #include "app/cli.h"
 #include "render/avatar_mesh.h"
+#include "render/avatar_video.h"
 #include "render/face_avatar.h"
 #include "tracking/face_model.h"
 

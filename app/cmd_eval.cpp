@@ -9,13 +9,13 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli.h"
-#include "app/tracking_pipeline.h"
-#include "app/training.h"
 #include "capture/corpus.h"
 #include "capture/source_factory.h"
 #include "platform/landmarks_csv.h"
 #include "platform/pts.h"
+#include "tracking/corpus_tracking.h"
 #include "tracking/frame_selection.h"
+#include "tracking/training_set.h"
 
 namespace th::cli {
 

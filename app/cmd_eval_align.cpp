@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli.h"
-#include "app/take_alignment.h"
 #include "synth/speech/alignment_error.h"
+#include "synth/speech/corpus_alignment.h"
 
 namespace th::cli {
 
@@ -55,8 +55,8 @@ int runEvalAlign(const EvalAlignArgs &args)
 		truth.push_back(std::move(*t));
 	}
 
-	Result<std::vector<Result<std::vector<Label>>>> run =
-	        alignCorpus(args.aligner, *corpus, args.threads, "eval align", args.quiet);
+	Result<std::vector<Result<std::vector<Label>>>> run = alignCorpus(
+	        args.aligner, *corpus, args.threads, takeProgress("eval align", args.quiet));
 	if (!run)
 		return fail(run.error());
 	const std::vector<Result<std::vector<Label>>> &results = *run;

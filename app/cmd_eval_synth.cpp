@@ -1,392 +1,110 @@
-// talkinghead eval synth: visual speech synthesis (Section 5) against the
-// original trajectories of takes the codebook has not seen, with two baselines.
+// talkinghead eval synth: prints what synth/evaluation measures, as JSON and a
+// table.
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <limits>
 #include <memory>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "app/cli.h"
-#include "app/contact_sheet.h"
 #include "capture/corpus.h"
-#include "platform/frames_csv.h"
-#include "platform/htk_label.h"
-#include "synth/codebook.h"
-#include "synth/hermite_trajectory.h"
-#include "synth/synthesis_baselines.h"
-#include "synth/synthesis_renderer.h"
-#include "synth/synthesiser.h"
-#include "synth/trajectory_metrics.h"
-#include "tracking/face_trajectory.h"
-#include "tracking/ibug68.h"
+#include "synth/evaluation.h"
+#include "tracking/contact_sheet.h"
 
 namespace th::cli {
 
 namespace {
 
-// Parameters the averages are taken over: "the first three shape parameters
-// where a parameter is meant" (issue 4), and the same for appearance.
-constexpr int kLeadingParams = 3;
-
 struct EvalSynthArgs {
-	std::string corpus, model, json, plot, plotTake;
-	int holdout = 20;
-	int holdoutShift = 0;
-	SynthesisOptions synthesis;
-	CodebookOptions codebook;
+	std::string corpus, model, json, plot;
+	SynthesisEvaluationOptions options;
 };
 
-// The held-out takes: K spread evenly over the corpus's N, the middle of each
-// of K equal runs (deterministic, and not all from one end of the recording),
-// moved on by `shift` takes (another held-out set, e.g. for tuning options).
-std::vector<size_t> heldOutIndices(size_t n, size_t k, size_t shift)
+nlohmann::json takeJson(const TakeFigures &f)
 {
-	std::vector<size_t> out;
-	for (size_t i = 0; i < k; ++i)
-		out.push_back((std::min(n - 1, (2 * i + 1) * n / (2 * k)) + shift) % n);
-	return out;
+	return { { "shape_rmse", f.shapeRmse },
+		 { "shape_r", f.shapeR },
+		 { "appearance_rmse", f.appearanceRmse },
+		 { "appearance_r", f.appearanceR },
+		 { "landmark_rmse_px", f.landmarkRmsePx } };
 }
 
-// A take's tracked trajectory at the synthesis frame times (frame f at f / fps on
-// the take's audio clock), through the same Hermite curve the codebook fits.
-Result<Eigen::MatrixXd> originalAt(const Corpus &corpus, const std::string &id,
-                                   const CodebookOptions &options, const FaceModel &model,
-                                   const std::vector<double> &times)
+nlohmann::json systemJson(const SystemFigures &f, bool mouth)
 {
-	const fs::path dir = corpus.takeDir(id);
-	Result<FaceTrajectory> traj = readFaceTrajectory(dir / options.paramsName);
-	if (!traj)
-		return traj.error();
-	if (Status s = checkTrajectoryModel(*traj, model, dir / options.paramsName); !s)
-		return s.error();
-	Result<TakeInfo> info = corpus.readTake(id);
-	if (!info)
-		return info.error();
-	Result<std::vector<int64_t>> stamps = readFramesCsv(dir / "frames.csv");
-	if (!stamps)
-		return stamps.error();
-	std::vector<double> t;
-	std::vector<Eigen::Index> rows;
-	for (size_t r = 0; r < traj->frames(); ++r) {
-		const int64_t f = traj->frame[r];
-		if (f < 0 || static_cast<size_t>(f) >= stamps->size())
-			return Error{ ErrorCode::Corrupt, (dir / options.paramsName).string() +
-				                                  ": frame " + std::to_string(f) +
-				                                  " is not in frames.csv" };
-		const double s = static_cast<double>((*stamps)[static_cast<size_t>(f)] -
-		                                     info->audioStartNs) *
-		                 1e-9;
-		if (!t.empty() && !(s > t.back()))
-			continue;
-		t.push_back(s);
-		rows.push_back(static_cast<Eigen::Index>(r));
+	nlohmann::json j;
+	j["shape_rmse"] = f.shapeRmse;
+	j["shape_r"] = f.shapeR;
+	j["shape_gv_ratio"] = f.shapeGvRatio;
+	j["shape_dtw"] = f.shapeDtw;
+	j["appearance_rmse"] = f.appearanceRmse;
+	j["appearance_r"] = f.appearanceR;
+	j["appearance_gv_ratio"] = f.appearanceGvRatio;
+	j["appearance_dtw"] = f.appearanceDtw;
+	j["landmark_rmse_px"] = f.landmarkRmsePx;
+	j["all_shape_rmse"] = f.allShapeRmse;
+	j["all_shape_r"] = f.allShapeR;
+	if (mouth) {
+		j["mouth_shape_rmse"] = f.mouthShapeRmse;
+		j["mouth_shape_r"] = f.mouthShapeR;
 	}
-	Eigen::MatrixXd values(static_cast<Eigen::Index>(rows.size()),
-	                       traj->bs.cols() + traj->ba.cols());
-	for (size_t i = 0; i < rows.size(); ++i)
-		values.row(static_cast<Eigen::Index>(i)) << traj->bs.row(rows[i]),
-		        traj->ba.row(rows[i]);
-	Result<HermiteTrajectory> curve = HermiteTrajectory::fit(std::move(t), values);
-	if (!curve)
-		return curve.error().withContext(id);
-	Eigen::MatrixXd out(static_cast<Eigen::Index>(times.size()), values.cols());
-	std::vector<double> row(static_cast<size_t>(values.cols()));
-	for (size_t f = 0; f < times.size(); ++f) {
-		curve->evaluate(times[f], row);
-		out.row(static_cast<Eigen::Index>(f)) =
-		        Eigen::Map<const Eigen::RowVectorXd>(row.data(), values.cols());
-	}
-	return out;
+	j["per_parameter"] = { { "shape_rmse", f.shapeRmsePer },
+		               { "shape_r", f.shapeRPer },
+		               { "shape_gv_ratio", f.shapeGvRatioPer },
+		               { "appearance_rmse", f.appearanceRmsePer },
+		               { "appearance_r", f.appearanceRPer },
+		               { "appearance_gv_ratio", f.appearanceGvRatioPer } };
+	return j;
 }
 
-// Figures of one system on one take, or averaged over takes.
-struct Scores {
-	Eigen::VectorXd shapeRmse, shapeR, shapeGv; // the leading shape parameters
-	Eigen::VectorXd appRmse, appR, appGv;       // the leading appearance parameters
-	double shapeDtw = 0, appDtw = 0;            // in standard deviations
-	double landmarkRmsePx = 0;
-	double allShapeRmse = 0, allShapeR = 0; // over every shape parameter
-	Eigen::VectorXd allRmse, allR;          // every shape parameter
-};
-
-double nanMean(const Eigen::VectorXd &v)
+nlohmann::json evaluationJson(const EvalSynthArgs &args, const SynthesisEvaluation &e)
 {
-	double s = 0;
-	int n = 0;
-	for (double x : v)
-		if (std::isfinite(x)) {
-			s += x;
-			++n;
-		}
-	return n ? s / n : std::numeric_limits<double>::quiet_NaN();
+	nlohmann::json j;
+	j["corpus"] = args.corpus;
+	j["model"] = args.model;
+	j["held_out"] = e.heldOut;
+	j["codebook_takes"] = e.codebookTakes;
+	j["codebook_segments"] = e.codebookSegments;
+	j["codebook_build_seconds"] = e.codebookBuildSeconds;
+	j["options"] = { { "units", args.options.synthesis.units },
+		         { "context", args.options.synthesis.context },
+		         { "smoothing_hz", args.options.synthesis.smoothingHz },
+		         { "fps", e.fps },
+		         { "labels", args.options.codebook.labelsName } };
+	j["parameters_averaged"] = { { "shape", e.shapeParamsAveraged },
+		                     { "appearance", e.appearanceParamsAveraged } };
+	j["shape_modes"] = nlohmann::json::array();
+	for (const ShapeModeRegion &r : e.shapeModes)
+		j["shape_modes"].push_back({ { "mode", r.mode },
+		                             { "jaw_mouth", r.jawMouth },
+		                             { "eyes", r.eyes },
+		                             { "brows_nose", r.browsNose } });
+	j["mouth_shape_modes"] = e.mouthShapeModes;
+	const bool mouth = !e.mouthShapeModes.empty();
+	j["synth"] = systemJson(e.synth, mouth);
+	j["phone_mean"] = systemJson(e.phoneMean, mouth);
+	j["single_unit"] = systemJson(e.singleUnit, mouth);
+	nlohmann::json perTake = nlohmann::json::object();
+	for (const HeldOutTake &t : e.perTake)
+		perTake[t.id] = { { "frames", t.frames },
+			          { "synth", takeJson(t.synth) },
+			          { "phone_mean", takeJson(t.phoneMean) },
+			          { "single_unit", takeJson(t.singleUnit) } };
+	j["per_take"] = perTake;
+	j["synthesis_seconds"] = e.synthesisSeconds;
+	j["realtime_factor"] = e.realtimeFactor;
+	return j;
 }
 
-struct Evaluator {
-	const Codebook &codebook;
-	SynthesisRenderer &renderer;
-	Eigen::VectorXd sd; // per dimension over the codebook's frames
-	int ts = 0, ta = 0, ks = 0, ka = 0;
-
-	double landmarkRmse(const Synthesis &s, const Synthesis &original)
-	{
-		double sum = 0;
-		size_t n = 0;
-		ShapeVector a, b;
-		for (size_t f = 0; f < s.frames(); ++f) {
-			renderer.landmarks(s, f, a);
-			renderer.landmarks(original, f, b);
-			sum += (a - b).squaredNorm();
-			n += static_cast<size_t>(a.size() / 2);
-		}
-		return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
-	}
-
-	Scores score(const Synthesis &s, const Synthesis &original)
-	{
-		Scores out;
-		const Eigen::MatrixXd &x = original.params;
-		const Eigen::MatrixXd &y = s.params;
-		ParameterScores shape =
-		        compareParameters(x.leftCols(ks), y.leftCols(ks), sd.head(ks));
-		ParameterScores app = compareParameters(x.middleCols(ts, ka), y.middleCols(ts, ka),
-		                                        sd.segment(ts, ka));
-		ParameterScores all =
-		        compareParameters(x.leftCols(ts), y.leftCols(ts), sd.head(ts));
-		out.shapeRmse = shape.rmse;
-		out.shapeR = shape.r;
-		out.shapeGv = shape.gvRatio;
-		out.appRmse = app.rmse;
-		out.appR = app.r;
-		out.appGv = app.gvRatio;
-		out.allShapeRmse = all.rmse.mean();
-		out.allShapeR = all.r.mean();
-		out.allRmse = all.rmse;
-		out.allR = all.r;
-		// DTW in standard deviations, so the parameters weigh alike.
-		const Eigen::MatrixXd xs = x.leftCols(ks) * sd.head(ks).cwiseInverse().asDiagonal();
-		const Eigen::MatrixXd ys = y.leftCols(ks) * sd.head(ks).cwiseInverse().asDiagonal();
-		const Eigen::MatrixXd xa =
-		        x.middleCols(ts, ka) * sd.segment(ts, ka).cwiseInverse().asDiagonal();
-		const Eigen::MatrixXd ya =
-		        y.middleCols(ts, ka) * sd.segment(ts, ka).cwiseInverse().asDiagonal();
-		out.shapeDtw = dtwCost(xs, ys);
-		out.appDtw = ka > 0 ? dtwCost(xa, ya) : 0.0;
-		out.landmarkRmsePx = landmarkRmse(s, original);
-		return out;
-	}
-};
-
-struct Average {
-	std::vector<Scores> takes;
-
-	// `mouth`: the shape parameters that move mostly the mouth and jaw (empty when
-	// the markup is not known).
-	nlohmann::json json(const std::vector<int> &mouth) const
-	{
-		auto mean = [&](auto get) {
-			Eigen::VectorXd sum;
-			std::vector<int> count;
-			for (const Scores &s : takes) {
-				const Eigen::VectorXd v = get(s);
-				if (sum.size() == 0) {
-					sum = Eigen::VectorXd::Zero(v.size());
-					count.assign(static_cast<size_t>(v.size()), 0);
-				}
-				for (Eigen::Index i = 0; i < v.size(); ++i)
-					if (std::isfinite(v[i])) {
-						sum[i] += v[i];
-						++count[static_cast<size_t>(i)];
-					}
-			}
-			std::vector<double> out;
-			for (Eigen::Index i = 0; i < sum.size(); ++i)
-				out.push_back(count[static_cast<size_t>(i)]
-				                      ? sum[i] / count[static_cast<size_t>(i)]
-				                      : std::numeric_limits<double>::quiet_NaN());
-			return out;
-		};
-		auto scalar = [&](auto get) {
-			Eigen::VectorXd v(static_cast<Eigen::Index>(takes.size()));
-			for (size_t i = 0; i < takes.size(); ++i)
-				v[static_cast<Eigen::Index>(i)] = get(takes[i]);
-			return nanMean(v);
-		};
-		auto avg = [](const std::vector<double> &v) {
-			Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(
-			        v.data(), static_cast<Eigen::Index>(v.size()));
-			return nanMean(e);
-		};
-		nlohmann::json j;
-		const auto sr = mean([](const Scores &s) { return s.shapeRmse; });
-		const auto sc = mean([](const Scores &s) { return s.shapeR; });
-		const auto sg = mean([](const Scores &s) { return s.shapeGv; });
-		const auto ar = mean([](const Scores &s) { return s.appRmse; });
-		const auto ac = mean([](const Scores &s) { return s.appR; });
-		const auto ag = mean([](const Scores &s) { return s.appGv; });
-		j["shape_rmse"] = avg(sr);
-		j["shape_r"] = avg(sc);
-		j["shape_gv_ratio"] = avg(sg);
-		j["shape_dtw"] = scalar([](const Scores &s) { return s.shapeDtw; });
-		j["appearance_rmse"] = avg(ar);
-		j["appearance_r"] = avg(ac);
-		j["appearance_gv_ratio"] = avg(ag);
-		j["appearance_dtw"] = scalar([](const Scores &s) { return s.appDtw; });
-		j["landmark_rmse_px"] = scalar([](const Scores &s) { return s.landmarkRmsePx; });
-		j["all_shape_rmse"] = scalar([](const Scores &s) { return s.allShapeRmse; });
-		j["all_shape_r"] = scalar([](const Scores &s) { return s.allShapeR; });
-		if (!mouth.empty()) {
-			auto pick = [&](auto get) {
-				return scalar([&](const Scores &s) {
-					double sum = 0;
-					for (int k : mouth)
-						sum += get(s)[k];
-					return sum / static_cast<double>(mouth.size());
-				});
-			};
-			j["mouth_shape_rmse"] = pick([](const Scores &s) { return s.allRmse; });
-			j["mouth_shape_r"] = pick([](const Scores &s) { return s.allR; });
-		}
-		j["per_parameter"] = { { "shape_rmse", sr },     { "shape_r", sc },
-			               { "shape_gv_ratio", sg }, { "appearance_rmse", ar },
-			               { "appearance_r", ac },   { "appearance_gv_ratio", ag } };
-		return j;
-	}
-};
-
-// Where each shape mode moves the face, for the iBUG 68-point markup: the share
-// of its (unit) eigenvector on the jaw line and mouth, the eyes, and the rest
-// (brows, nose). Tells articulation from blinks in the figures; empty for another
-// markup.
-nlohmann::json shapeModeRegions(const FaceModel &model, std::vector<int> &mouth)
+void printLine(const char *name, const SystemFigures &s)
 {
-	nlohmann::json out = nlohmann::json::array();
-	mouth.clear();
-	const ShapeModel &shape = model.shape();
-	if (model.pointScheme() != "ibug68" || shape.numPoints() != ibug68::kNumPoints)
-		return out;
-	for (int k = 0; k < shape.numParams(); ++k) {
-		double jawMouth = 0, eyes = 0, rest = 0;
-		for (int i = 0; i < 68; ++i) {
-			const double e = std::pow(shape.components()(2 * i, k), 2) +
-			                 std::pow(shape.components()(2 * i + 1, k), 2);
-			if (ibug68::isJawOrMouth(i))
-				jawMouth += e;
-			else if (ibug68::isEye(i))
-				eyes += e;
-			else
-				rest += e;
-		}
-		out.push_back({ { "mode", k },
-		                { "jaw_mouth", jawMouth },
-		                { "eyes", eyes },
-		                { "brows_nose", rest } });
-		if (jawMouth >= 0.5)
-			mouth.push_back(k);
-	}
-	return out;
+	std::fprintf(stderr,
+	             "  %-12s shape RMSE %.3f sd  r %.3f  GV %.2f  DTW %.3f | appearance RMSE "
+	             "%.3f sd  r %.3f | landmarks %.2f px\n",
+	             name, s.shapeRmse, s.shapeR, s.shapeGvRatio, s.shapeDtw, s.appearanceRmse,
+	             s.appearanceR, s.landmarkRmsePx);
 }
 
-nlohmann::json takeJson(const Scores &s)
-{
-	return { { "shape_rmse", nanMean(s.shapeRmse) },
-		 { "shape_r", nanMean(s.shapeR) },
-		 { "appearance_rmse", nanMean(s.appRmse) },
-		 { "appearance_r", nanMean(s.appR) },
-		 { "landmark_rmse_px", s.landmarkRmsePx } };
-}
-
-// Figure 1 of the paper: the first shape and the first appearance parameter of an
-// original sequence (solid) and its synthetic equivalent (dashed).
-cv::Mat figureOne(const Synthesis &original, const Synthesis &synthetic,
-                  const std::vector<SynthesisedPhone> &phones, int shapeParams,
-                  const std::string &title)
-{
-	const int width = 1000, panel = 260, margin = 50, top = 40;
-	cv::Mat img(top + 2 * panel + 2 * margin + 20, width, CV_8UC3, cv::Scalar(255, 255, 255));
-	const double duration =
-	        original.times.empty() ? 1 : original.times.back() + 1 / original.fps;
-	const int x0 = 70, x1 = width - 20;
-	auto px = [&](double t) { return x0 + static_cast<int>((x1 - x0) * t / duration); };
-	cv::putText(img, title, { x0, 28 }, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
-	            cv::LINE_AA);
-	const char *names[2] = { "first shape parameter", "first appearance parameter" };
-	for (int p = 0; p < 2; ++p) {
-		const Eigen::Index col = p == 0 ? 0 : shapeParams;
-		if (col >= original.params.cols())
-			continue;
-		const int y0 = top + p * (panel + margin) + 10, y1 = y0 + panel;
-		const Eigen::VectorXd a = original.params.col(col), b = synthetic.params.col(col);
-		double lo = std::min(a.minCoeff(), b.minCoeff()),
-		       hi = std::max(a.maxCoeff(), b.maxCoeff());
-		if (!(hi > lo))
-			hi = lo + 1;
-		const double pad = 0.05 * (hi - lo);
-		lo -= pad;
-		hi += pad;
-		auto py = [&](double v) {
-			return y1 - static_cast<int>((y1 - y0) * (v - lo) / (hi - lo));
-		};
-		cv::rectangle(img, { x0, y0 }, { x1, y1 }, cv::Scalar(0, 0, 0), 1);
-		if (lo < 0 && hi > 0)
-			cv::line(img, { x0, py(0) }, { x1, py(0) }, cv::Scalar(200, 200, 200), 1);
-		// Phone boundaries and names along the top of the panel.
-		for (size_t k = 0; k < phones.size(); ++k) {
-			const int x = px(phones[k].target.start);
-			cv::line(img, { x, y0 }, { x, y0 + 6 }, cv::Scalar(150, 150, 150), 1);
-			// Two rows of names, so that short phones do not overprint.
-			if (p == 0)
-				cv::putText(img, std::string(phoneName(phones[k].target.phone)),
-				            { x + 1, y0 + 16 + 12 * static_cast<int>(k % 2) },
-				            cv::FONT_HERSHEY_PLAIN, 0.8, cv::Scalar(120, 120, 120),
-				            1);
-		}
-		cv::putText(img, names[p], { x0, y1 + 18 }, cv::FONT_HERSHEY_SIMPLEX, 0.5,
-		            cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-		char range[64];
-		std::snprintf(range, sizeof(range), "%.3g", hi);
-		cv::putText(img, range, { 4, y0 + 12 }, cv::FONT_HERSHEY_PLAIN, 0.9,
-		            cv::Scalar(0, 0, 0));
-		std::snprintf(range, sizeof(range), "%.3g", lo);
-		cv::putText(img, range, { 4, y1 }, cv::FONT_HERSHEY_PLAIN, 0.9,
-		            cv::Scalar(0, 0, 0));
-		for (size_t f = 1; f < original.frames(); ++f) {
-			const cv::Point pa{ px(original.times[f - 1]),
-				            py(a[static_cast<Eigen::Index>(f - 1)]) };
-			const cv::Point pb{ px(original.times[f]),
-				            py(a[static_cast<Eigen::Index>(f)]) };
-			cv::line(img, pa, pb, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
-		}
-		// Dashed: the synthetic curve drawn in 6 px dashes with 4 px gaps.
-		double run = 0;
-		for (size_t f = 1; f < synthetic.frames(); ++f) {
-			const cv::Point2d pa(px(synthetic.times[f - 1]),
-			                     py(b[static_cast<Eigen::Index>(f - 1)]));
-			const cv::Point2d pb(px(synthetic.times[f]),
-			                     py(b[static_cast<Eigen::Index>(f)]));
-			const double len = std::hypot(pb.x - pa.x, pb.y - pa.y);
-			for (double d = 0; d < len; d += 1) {
-				const double e = std::min(d + 1, len);
-				if (std::fmod(run + d, 10.0) < 6.0)
-					cv::line(img, pa + (pb - pa) * (d / len),
-					         pa + (pb - pa) * (e / len), cv::Scalar(0, 0, 220),
-					         2, cv::LINE_AA);
-			}
-			run += len;
-		}
-	}
-	cv::putText(img, "original: solid black   synthetic: dashed red   time (s) left to right",
-	            { x0, img.rows - 12 }, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(60, 60, 60),
-	            1, cv::LINE_AA);
-	return img;
-}
-
-int runEvalSynth(const EvalSynthArgs &args)
+int runEvalSynth(EvalSynthArgs args)
 {
 	Result<Corpus> corpus = Corpus::open(args.corpus);
 	if (!corpus)
@@ -394,168 +112,36 @@ int runEvalSynth(const EvalSynthArgs &args)
 	Result<FaceModel> model = FaceModel::load(args.model);
 	if (!model)
 		return fail(model.error());
-	const std::vector<std::string> &all = corpus->info().takes;
-	if (args.holdout < 1 || static_cast<size_t>(args.holdout) >= all.size())
-		return fail("--holdout must be at least 1 and leave takes for the codebook (the "
-		            "corpus has " +
-		                    std::to_string(all.size()) + ")",
-		            kExitUsage);
-	std::vector<bool> isHeld(all.size(), false);
-	for (size_t i : heldOutIndices(all.size(), static_cast<size_t>(args.holdout),
-	                               static_cast<size_t>(args.holdoutShift)))
-		isHeld[i] = true;
-	std::vector<std::string> held, training;
-	for (size_t i = 0; i < all.size(); ++i)
-		(isHeld[i] ? held : training).push_back(all[i]);
-
-	// The codebook without the held-out takes.
-	const auto t0 = std::chrono::steady_clock::now();
-	Result<Codebook> codebook = Codebook::build(*corpus, *model, training, args.codebook);
-	if (!codebook)
-		return fail(codebook.error());
-	const double buildSeconds =
-	        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+	args.options.plot = !args.plot.empty();
+	Result<SynthesisEvaluation> e = evaluateSynthesis(*corpus, *model, args.options);
+	if (!e)
+		return fail(e.error());
 	std::fprintf(stderr, "eval synth: codebook of %zu takes (%zu segments) in %.1f s\n",
-	             codebook->takes().size(), codebook->segments().size(), buildSeconds);
+	             e->codebookTakes, e->codebookSegments, e->codebookBuildSeconds);
+	if (args.options.plot)
+		if (Status w = writePng(args.plot, e->figure); !w)
+			return fail(w.error());
 
-	Result<Synthesiser> synth = Synthesiser::create(*codebook, args.synthesis);
-	if (!synth)
-		return fail(synth.error());
-	Result<PhoneMeanBaseline> phoneMean =
-	        PhoneMeanBaseline::create(*codebook, args.synthesis.fps);
-	if (!phoneMean)
-		return fail(phoneMean.error());
-	Result<SingleUnitBaseline> single =
-	        SingleUnitBaseline::create(*codebook, args.synthesis.context, args.synthesis.fps);
-	if (!single)
-		return fail(single.error());
-	Result<SynthesisRenderer> renderer = SynthesisRenderer::create(*model, *codebook);
-	if (!renderer)
-		return fail(renderer.error().withContext(args.model));
-
-	Evaluator ev{ *codebook,
-		      *renderer,
-		      codebook->stdDev(),
-		      codebook->shapeParams(),
-		      codebook->appearanceParams(),
-		      0,
-		      0 };
-	ev.ks = std::min(kLeadingParams, ev.ts);
-	ev.ka = std::min(kLeadingParams, ev.ta);
-	for (Eigen::Index i = 0; i < ev.sd.size(); ++i)
-		if (!(ev.sd[i] > 0))
-			ev.sd[i] = 1;
-
-	Average synthAvg, meanAvg, singleAvg;
-	nlohmann::json perTake = nlohmann::json::object();
-	double synthSeconds = 0, spokenSeconds = 0;
-	const std::string plotTake = args.plotTake.empty() ? held.front() : args.plotTake;
-	bool plotted = false;
-	for (const std::string &id : held) {
-		Result<std::vector<Label>> labels =
-		        readHtkLabels(corpus->takeDir(id) / args.codebook.labelsName);
-		if (!labels)
-			return fail(labels.error());
-		Result<TakeInfo> info = corpus->readTake(id);
-		if (!info)
-			return fail(info.error());
-		Synthesis s, m, u;
-		const auto ts0 = std::chrono::steady_clock::now();
-		Status st = synth->synthesise(*labels, s, info->frameCount);
-		synthSeconds +=
-		        std::chrono::duration<double>(std::chrono::steady_clock::now() - ts0)
-		                .count();
-		spokenSeconds += s.duration();
-		if (st)
-			st = phoneMean->synthesise(*labels, m, info->frameCount);
-		if (st)
-			st = single->synthesise(*labels, u, info->frameCount);
-		if (!st)
-			return fail(st.error().withContext("take " + id));
-		Result<Eigen::MatrixXd> orig =
-		        originalAt(*corpus, id, args.codebook, *model, s.times);
-		if (!orig)
-			return fail(orig.error());
-		Synthesis original = s;
-		original.params = std::move(*orig);
-
-		const Scores a = ev.score(s, original), b = ev.score(m, original),
-		             c = ev.score(u, original);
-		synthAvg.takes.push_back(a);
-		meanAvg.takes.push_back(b);
-		singleAvg.takes.push_back(c);
-		perTake[id] = { { "frames", s.frames() },
-			        { "synth", takeJson(a) },
-			        { "phone_mean", takeJson(b) },
-			        { "single_unit", takeJson(c) } };
-		if (!args.plot.empty() && id == plotTake) {
-			const cv::Mat fig =
-			        figureOne(original, s, s.phones, s.shapeParams,
-			                  "take " + id + ": \"" + info->transcript + "\"");
-			if (Status w = writePng(args.plot, fig); !w)
-				return fail(w.error());
-			plotted = true;
-		}
-	}
-	if (!args.plot.empty() && !plotted)
-		return fail("--plot-take " + plotTake + " is not a held-out take", kExitUsage);
-
-	nlohmann::json j;
-	j["corpus"] = args.corpus;
-	j["model"] = args.model;
-	j["held_out"] = held;
-	j["codebook_takes"] = codebook->takes().size();
-	j["codebook_segments"] = codebook->segments().size();
-	j["codebook_build_seconds"] = buildSeconds;
-	j["options"] = { { "units", args.synthesis.units },
-		         { "context", args.synthesis.context },
-		         { "smoothing_hz", args.synthesis.smoothingHz },
-		         { "fps", synth->fps() },
-		         { "labels", args.codebook.labelsName } };
-	j["parameters_averaged"] = { { "shape", ev.ks }, { "appearance", ev.ka } };
-	std::vector<int> mouth;
-	j["shape_modes"] = shapeModeRegions(*model, mouth);
-	j["mouth_shape_modes"] = mouth;
-	j["synth"] = synthAvg.json(mouth);
-	j["phone_mean"] = meanAvg.json(mouth);
-	j["single_unit"] = singleAvg.json(mouth);
-	j["per_take"] = perTake;
-	j["synthesis_seconds"] = synthSeconds;
-	j["realtime_factor"] = synthSeconds > 0 ? spokenSeconds / synthSeconds : 0.0;
-	const std::string text = j.dump(2) + "\n";
+	const std::string text = evaluationJson(args, *e).dump(2) + "\n";
 	if (args.json.empty())
 		std::printf("%s", text.c_str());
 	else if (Status w = writeFileAtomic(args.json, text); !w)
 		return fail(w.error());
 
-	auto line = [&](const char *name, const nlohmann::json &s) {
-		std::fprintf(
-		        stderr,
-		        "  %-12s shape RMSE %.3f sd  r %.3f  GV %.2f  DTW %.3f | appearance RMSE "
-		        "%.3f sd  r %.3f | landmarks %.2f px\n",
-		        name, s["shape_rmse"].get<double>(), s["shape_r"].get<double>(),
-		        s["shape_gv_ratio"].get<double>(), s["shape_dtw"].get<double>(),
-		        s["appearance_rmse"].get<double>(), s["appearance_r"].get<double>(),
-		        s["landmark_rmse_px"].get<double>());
-	};
 	std::fprintf(stderr,
 	             "eval synth: %zu held-out takes, first %d shape / %d appearance "
 	             "parameters\n",
-	             held.size(), ev.ks, ev.ka);
-	line("synth", j["synth"]);
-	line("phone_mean", j["phone_mean"]);
-	line("single_unit", j["single_unit"]);
-	if (!mouth.empty())
-		std::fprintf(
-		        stderr,
-		        "  mouth and jaw shape modes only: RMSE %.3f / %.3f / %.3f sd, r %.3f / "
-		        "%.3f / %.3f (synth / phone_mean / single_unit)\n",
-		        j["synth"]["mouth_shape_rmse"].get<double>(),
-		        j["phone_mean"]["mouth_shape_rmse"].get<double>(),
-		        j["single_unit"]["mouth_shape_rmse"].get<double>(),
-		        j["synth"]["mouth_shape_r"].get<double>(),
-		        j["phone_mean"]["mouth_shape_r"].get<double>(),
-		        j["single_unit"]["mouth_shape_r"].get<double>());
+	             e->heldOut.size(), e->shapeParamsAveraged, e->appearanceParamsAveraged);
+	printLine("synth", e->synth);
+	printLine("phone_mean", e->phoneMean);
+	printLine("single_unit", e->singleUnit);
+	if (!e->mouthShapeModes.empty())
+		std::fprintf(stderr,
+		             "  mouth and jaw shape modes only: RMSE %.3f / %.3f / %.3f sd, r %.3f "
+		             "/ %.3f / %.3f (synth / phone_mean / single_unit)\n",
+		             e->synth.mouthShapeRmse, e->phoneMean.mouthShapeRmse,
+		             e->singleUnit.mouthShapeRmse, e->synth.mouthShapeR,
+		             e->phoneMean.mouthShapeR, e->singleUnit.mouthShapeR);
 	return kExitOk;
 }
 
@@ -579,21 +165,22 @@ void addEvalSynthCommand(CLI::App &eval, int &exitCode)
 	cmd->add_option("--corpus", args->corpus, "Tracked, labelled corpus")->required();
 	cmd->add_option("--model", args->model, "Face model the corpus was tracked with")
 	        ->required();
-	cmd->add_option("--holdout", args->holdout, "Takes held out of the codebook")
+	cmd->add_option("--holdout", args->options.holdout, "Takes held out of the codebook")
 	        ->capture_default_str();
-	cmd->add_option("--holdout-shift", args->holdoutShift,
+	cmd->add_option("--holdout-shift", args->options.holdoutShift,
 	                "Move the held-out takes on by this many (another test set, e.g. for "
 	                "tuning)")
 	        ->capture_default_str()
 	        ->check(CLI::NonNegativeNumber);
 	cmd->add_option("--json", args->json, "Write the figures here (default: stdout)");
 	cmd->add_option("--plot", args->plot, "Figure 1 style PNG of one held-out take");
-	cmd->add_option("--plot-take", args->plotTake,
+	cmd->add_option("--plot-take", args->options.plotTake,
 	                "The take to plot (default: the first held out)");
-	addSynthesisOptions(*cmd, args->synthesis);
-	cmd->add_option("--labels", args->codebook.labelsName, "Label file of each take")
+	addSynthesisOptions(*cmd, args->options.synthesis);
+	cmd->add_option("--labels", args->options.codebook.labelsName, "Label file of each take")
 	        ->capture_default_str();
-	cmd->add_option("--params", args->codebook.paramsName, "Trajectory file of each take")
+	cmd->add_option("--params", args->options.codebook.paramsName,
+	                "Trajectory file of each take")
 	        ->capture_default_str();
 	cmd->callback([args, &exitCode] { exitCode = runEvalSynth(*args); });
 }

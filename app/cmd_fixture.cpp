@@ -3,8 +3,8 @@
 #include <cstdio>
 
 #include "app/cli.h"
-#include "app/contact_sheet.h"
 #include "fixtures/fixture_generator.h"
+#include "tracking/contact_sheet.h"
 
 namespace th::cli {
 

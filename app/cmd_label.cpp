@@ -6,9 +6,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/cli.h"
-#include "app/contact_sheet.h"
 #include "capture/source_factory.h"
 #include "platform/pts.h"
+#include "tracking/contact_sheet.h"
 #include "tracking/face_detector.h"
 #include "tracking/frame_selection.h"
 #include "tracking/landmark_predictor.h"

@@ -7,13 +7,13 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "app/avatar_video.h"
 #include "app/cli.h"
-#include "app/contact_sheet.h"
-#include "app/parameter_track.h"
 #include "platform/wav.h"
+#include "render/avatar_video.h"
 #include "render/video_writer.h"
+#include "tracking/contact_sheet.h"
 #include "tracking/face_model.h"
+#include "tracking/parameter_track.h"
 
 namespace th::cli {
 

@@ -12,20 +12,20 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "app/avatar_video.h"
 #include "app/cli.h"
-#include "app/contact_sheet.h"
-#include "app/parameter_track.h"
 #include "platform/htk_label.h"
 #include "platform/landmarks_csv.h"
 #include "platform/log.h"
 #include "platform/wav.h"
+#include "render/avatar_video.h"
 #include "render/video_writer.h"
 #include "synth/codebook.h"
 #include "synth/speech/cmu_dict.h"
 #include "synth/speech/espeak_tts.h"
 #include "synth/synthesis_renderer.h"
 #include "synth/synthesiser.h"
+#include "tracking/contact_sheet.h"
+#include "tracking/parameter_track.h"
 
 namespace th::cli {
 

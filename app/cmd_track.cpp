@@ -4,9 +4,9 @@
 #include <cstdio>
 
 #include "app/cli.h"
-#include "app/contact_sheet.h"
-#include "app/tracking_pipeline.h"
 #include "capture/source_factory.h"
+#include "tracking/contact_sheet.h"
+#include "tracking/corpus_tracking.h"
 
 namespace th::cli {
 
@@ -69,12 +69,8 @@ int runTrack(const TrackArgs &args)
 	if (!model)
 		return fail(model.error());
 	if (!args.corpus.empty()) {
-		auto progress = [&](int done, int all, const std::string &id) {
-			if (!args.quiet)
-				std::fprintf(stderr, "\rtrack: %d/%d takes (%s)   %s", done, all,
-				             id.c_str(), done == all ? "\n" : "");
-		};
-		Result<TrackStats> s = trackCorpus(*model, args.corpus, args.threads, progress);
+		Result<TrackStats> s = trackCorpus(*model, args.corpus, args.threads,
+		                                   takeProgress("track", args.quiet));
 		if (!s)
 			return fail(s.error());
 		report(*s);

@@ -3,8 +3,8 @@
 #include <cstdio>
 
 #include "app/cli.h"
-#include "app/training.h"
 #include "capture/corpus.h"
+#include "tracking/training_set.h"
 
 namespace th::cli {
 

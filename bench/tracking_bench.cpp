@@ -38,6 +38,7 @@
 #include "tracking/face_tracker.h"
 #include "tracking/frame_selection.h"
 #include "tracking/landmark_predictor.h"
+#include "tracking/training_set.h"
 
 namespace th {
 namespace {
@@ -327,23 +328,16 @@ int run(const Args &args)
 	}
 	images.clear();
 
-	// Ours, as trainFaceModel (app/training.cpp) trains it for the eval.
+	// Ours, trained as `eval track` trains it (the detector's box prior included).
 	const auto trainOurs0 = Clock::now();
 	FaceModelOptions options;
 	options.pointScheme = "fgnet68";
-	Result<FaceModel> model = FaceModel::train(trainImages, trainShapes, options);
+	TrainingSet set;
+	set.images = trainImages; // cv::Mat headers: the pixels are shared
+	set.shapes = trainShapes;
+	Result<FaceModel> model = trainFaceModel(set, options, true);
 	if (!model)
 		return fail(model.error().message());
-	{
-		std::unique_ptr<DlibFaceDetector> detector = DlibFaceDetector::create(1);
-		Result<BoxPrior> prior = learnBoxPrior(*detector, *model, trainImages, trainShapes);
-		if (prior)
-			model->setBoxPrior(*prior);
-		else
-			std::fprintf(stderr,
-			             "tracking_bench: %s: initialising from the mean pose\n",
-			             prior.error().message().c_str());
-	}
 	const double trainOursS = std::chrono::duration<double>(Clock::now() - trainOurs0).count();
 
 	// FacemarkAAM on the same frames and landmarks, from memory: addTrainingSample

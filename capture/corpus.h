@@ -18,6 +18,7 @@
 // complete, and never deletes what was captured.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -57,6 +58,9 @@ struct TakeInfo {
 	int64_t audioStartNs = 0; // capture-clock time of the first audio sample
 	std::string videoCodec = "MJPG";
 };
+
+// Progress of a job over many takes: (takes done, all takes, the take just done).
+using TakeProgress = std::function<void(int, int, const std::string &)>;
 
 // The end of `count` samples (or frames) at `rate` per second in HTK units
 // (100 ns), rounded up: a label may end up to 100 ns after the last sample,

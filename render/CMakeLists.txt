@@ -21,6 +21,7 @@ th_module(render
 		face_texture.cpp
 		avatar_renderer.cpp
 		face_avatar.cpp
+		avatar_video.cpp
 	PUBLIC_DEPS th::platform th::tracking opencv_core glm::glm
 	PRIVATE_DEPS PkgConfig::RENDER_AV PkgConfig::RENDER_GL TinyGLTF::TinyGLTF
 		nlohmann_json::nlohmann_json opencv_imgproc)

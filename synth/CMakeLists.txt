@@ -18,11 +18,13 @@ pkg_check_modules(SWRESAMPLE REQUIRED IMPORTED_TARGET libswresample libavutil)
 th_module(synth
 	SOURCES
 		codebook.cpp
+		evaluation.cpp
 		hermite_trajectory.cpp
 		similarity_matrix.cpp
 		smoothing_spline.cpp
 		speech/alignment_error.cpp
 		speech/cmu_dict.cpp
+		speech/corpus_alignment.cpp
 		speech/espeak_tts.cpp
 		speech/forced_aligner.cpp
 		speech/phone_set.cpp

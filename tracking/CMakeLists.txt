@@ -4,17 +4,21 @@ th_module(tracking
 	SOURCES
 		aam_fitter.cpp
 		appearance_model.cpp
+		contact_sheet.cpp
+		corpus_tracking.cpp
 		face_detector.cpp
 		face_model.cpp
 		face_tracker.cpp
 		face_trajectory.cpp
 		frame_selection.cpp
 		landmark_predictor.cpp
+		parameter_track.cpp
 		pca.cpp
 		piecewise_affine_warp.cpp
 		project_out_ic.cpp
 		shape_model.cpp
 		similarity.cpp
+		training_set.cpp
 		triangulation.cpp
 	PUBLIC_DEPS th::capture th::platform Eigen3::Eigen ${OpenCV_LIBS}
 	PRIVATE_DEPS dlib::dlib)

@@ -23,6 +23,7 @@ th_test(render_gl_test
 		face_texture_test.cpp
 		avatar_renderer_test.cpp
 		face_avatar_test.cpp
+		avatar_video_test.cpp
 		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
 	LIBS th::render th::tracking th::fixture_face th::platform opencv_core opencv_imgproc
 		opencv_imgcodecs)

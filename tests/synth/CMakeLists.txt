@@ -14,6 +14,7 @@ th_test(synthesis_test
 		trajectory_metrics_test.cpp
 		unit_selection_test.cpp
 		synthesiser_test.cpp
+		evaluation_test.cpp
 		synthesis_fixture.cpp
 		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
 	LIBS th::synth th::tracking th::capture th::platform ${OpenCV_LIBS})
@@ -37,4 +38,6 @@ th_test(forced_aligner_test
 	SOURCES
 		forced_aligner_test.cpp
 		alignment_error_test.cpp
-	LIBS th::synth th::platform)
+		corpus_alignment_test.cpp
+	LIBS th::synth th::capture th::platform)
+target_include_directories(forced_aligner_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)

@@ -15,6 +15,10 @@ th_test(tracking_test
 		face_detector_test.cpp
 		face_trajectory_test.cpp
 		frame_selection_test.cpp
-	LIBS th::tracking th::platform ${OpenCV_LIBS})
+		corpus_tracking_test.cpp
+		training_set_test.cpp
+		parameter_track_test.cpp
+		contact_sheet_test.cpp
+	LIBS th::tracking th::capture th::platform ${OpenCV_LIBS})
 # temp_dir.h is shared with the platform tests.
 target_include_directories(tracking_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)

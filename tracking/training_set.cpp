@@ -1,4 +1,4 @@
-#include "app/training.h"
+#include "tracking/training_set.h"
 
 #include <algorithm>
 #include <map>

@@ -1,20 +1,18 @@
 #pragma once
 
-// What `align` and `eval align` share: aligning one take of a corpus, and
-// aligning many on every core.
+// Aligning the takes of a corpus to their transcripts: one take, or many on
+// every core (what `align` and `eval align` run).
 
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "capture/corpus.h"
 #include "platform/error.h"
 #include "platform/htk_label.h"
 #include "synth/speech/forced_aligner.h"
 
-namespace th::cli {
+namespace th {
 
 // Aligns takes/<id>/audio.wav to takes/<id>/transcript.txt. Errors name the
 // take and, for a file that cannot be read, the file.
@@ -24,19 +22,14 @@ Result<std::vector<Label>> alignTake(ForcedAligner &aligner, const Corpus &corpu
 // Aligns every take in `ids` on up to `threads` threads (0: every core), one
 // result per id in order. `progress(done, all, id)` is called (serialised)
 // after each take.
-std::vector<Result<std::vector<Label>>>
-alignTakes(ForcedAligner &aligner, const Corpus &corpus, const std::vector<std::string> &ids,
-           int threads, const std::function<void(int, int, const std::string &)> &progress);
+std::vector<Result<std::vector<Label>>> alignTakes(ForcedAligner &aligner, const Corpus &corpus,
+                                                   const std::vector<std::string> &ids, int threads,
+                                                   const TakeProgress &progress);
 
-// The aligner's tuning options, declared alike on `align` and `eval align`:
-// --shift-ms, --pause-penalty, --espeak-alternatives.
-void addAlignerOptions(CLI::App &cmd, ForcedAlignerOptions &options);
-
-// Aligns every take of `corpus` with a new aligner made from `options`,
-// printing "<command>: done/all takes (id)" on stderr unless `quiet`. Fails
+// Aligns every take of `corpus` with a new aligner made from `options`. Fails
 // only when the aligner cannot be made; each take has its own result.
 Result<std::vector<Result<std::vector<Label>>>> alignCorpus(const ForcedAlignerOptions &options,
                                                             const Corpus &corpus, int threads,
-                                                            const std::string &command, bool quiet);
+                                                            const TakeProgress &progress);
 
-} // namespace th::cli
+} // namespace th

@@ -1,4 +1,4 @@
-#include "app/parameter_track.h"
+#include "tracking/parameter_track.h"
 
 #include <cerrno>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include "tracking/face_trajectory.h"
 
-namespace th::cli {
+namespace th {
 
 namespace {
 
@@ -141,4 +141,4 @@ std::string parameterCsv(const std::vector<double> &times, const Eigen::MatrixXd
 	return out;
 }
 
-} // namespace th::cli
+} // namespace th

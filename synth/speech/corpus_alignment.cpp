@@ -1,13 +1,12 @@
-#include "app/take_alignment.h"
+#include "synth/speech/corpus_alignment.h"
 
-#include <cstdio>
 #include <mutex>
 #include <optional>
 
 #include "platform/parallel.h"
 #include "platform/wav.h"
 
-namespace th::cli {
+namespace th {
 
 Result<std::vector<Label>> alignTake(ForcedAligner &aligner, const Corpus &corpus,
                                      const std::string &id)
@@ -26,9 +25,9 @@ Result<std::vector<Label>> alignTake(ForcedAligner &aligner, const Corpus &corpu
 	return labels;
 }
 
-std::vector<Result<std::vector<Label>>>
-alignTakes(ForcedAligner &aligner, const Corpus &corpus, const std::vector<std::string> &ids,
-           int threads, const std::function<void(int, int, const std::string &)> &progress)
+std::vector<Result<std::vector<Label>>> alignTakes(ForcedAligner &aligner, const Corpus &corpus,
+                                                   const std::vector<std::string> &ids, int threads,
+                                                   const TakeProgress &progress)
 {
 	std::vector<std::optional<Result<std::vector<Label>>>> results(ids.size());
 	std::mutex mutex;
@@ -48,34 +47,14 @@ alignTakes(ForcedAligner &aligner, const Corpus &corpus, const std::vector<std::
 	return out;
 }
 
-void addAlignerOptions(CLI::App &cmd, ForcedAlignerOptions &options)
-{
-	cmd.add_option("--shift-ms", options.boundaryShiftMs,
-	               "Move every aligned boundary by this much (the bias correction)")
-	        ->capture_default_str()
-	        ->check(CLI::Range(-100.0, 100.0));
-	cmd.add_option("--pause-penalty", options.pausePenaltyNats,
-	               "What a pause between two words costs, in nats of acoustic "
-	               "log-likelihood (0: pauses are free)")
-	        ->capture_default_str()
-	        ->check(CLI::Range(0.0, 100.0));
-	cmd.add_flag("--espeak-alternatives", options.espeakAlternatives,
-	             "Also offer espeak-ng's pronunciation of words the dictionary has");
-}
-
 Result<std::vector<Result<std::vector<Label>>>> alignCorpus(const ForcedAlignerOptions &options,
                                                             const Corpus &corpus, int threads,
-                                                            const std::string &command, bool quiet)
+                                                            const TakeProgress &progress)
 {
 	Result<std::unique_ptr<ForcedAligner>> aligner = ForcedAligner::create(options);
 	if (!aligner)
 		return aligner.error();
-	auto progress = [&](int done, int all, const std::string &id) {
-		if (!quiet)
-			std::fprintf(stderr, "\r%s: %d/%d takes (%s)   %s", command.c_str(), done,
-			             all, id.c_str(), done == all ? "\n" : "");
-	};
 	return alignTakes(**aligner, corpus, corpus.info().takes, threads, progress);
 }
 
-} // namespace th::cli
+} // namespace th

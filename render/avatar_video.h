@@ -9,7 +9,6 @@
 #include <memory>
 #include <string>
 
-#include <CLI/CLI.hpp>
 #include <Eigen/Core>
 #include <glm/glm.hpp>
 #include <opencv2/core.hpp>
@@ -23,7 +22,7 @@
 #include "render/rbf_deformer.h"
 #include "tracking/face_model.h"
 
-namespace th::cli {
+namespace th {
 
 struct AvatarVideoOptions {
 	// "default" (generated for the model) or a .glb/.gltf/.obj file.
@@ -38,10 +37,6 @@ struct AvatarVideoOptions {
 	double yawPeriod = 6;
 	std::string framing = "bust"; // or "face": RenderOptions::closeUp
 };
-
-// --avatar, --avatar-width/height, --framing, --msaa, --yaw, --yaw-period,
-// --rbf-sigma, --egl: shared by the commands that render the avatar.
-void addAvatarOptions(CLI::App &cmd, AvatarVideoOptions &options);
 
 class AvatarVideo
 {
@@ -80,4 +75,4 @@ private:
 	std::unique_ptr<FaceAvatar> avatar_;
 };
 
-} // namespace th::cli
+} // namespace th

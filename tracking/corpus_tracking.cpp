@@ -1,4 +1,4 @@
-#include "app/tracking_pipeline.h"
+#include "tracking/corpus_tracking.h"
 
 #include <algorithm>
 #include <atomic>
@@ -79,7 +79,7 @@ Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
 }
 
 Result<TrackStats> trackCorpus(const FaceModel &model, const fs::path &corpusDir, int threads,
-                               const std::function<void(int, int, const std::string &)> &progress)
+                               const TakeProgress &progress)
 {
 	Result<Corpus> corpus = Corpus::open(corpusDir);
 	if (!corpus)

@@ -1,4 +1,4 @@
-#include "app/contact_sheet.h"
+#include "tracking/contact_sheet.h"
 
 #include <algorithm>
 #include <cmath>

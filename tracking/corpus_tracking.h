@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "capture/corpus.h"
 #include "platform/error.h"
 #include "platform/file.h"
 #include "platform/landmarks_csv.h"
@@ -37,6 +38,6 @@ Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
 // Track every take of a corpus, `threads` at a time (0: every core), writing
 // track.csv and track.params into each take. Progress: (done, all, take id).
 Result<TrackStats> trackCorpus(const FaceModel &model, const fs::path &corpus, int threads,
-                               const std::function<void(int, int, const std::string &)> &progress);
+                               const TakeProgress &progress);
 
 } // namespace th

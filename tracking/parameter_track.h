@@ -14,7 +14,7 @@
 #include "tracking/face_model.h"
 #include "tracking/similarity.h"
 
-namespace th::cli {
+namespace th {
 
 struct ParameterTrack {
 	double fps = 0;
@@ -35,4 +35,4 @@ Result<ParameterTrack> readParameterTrack(const fs::path &path, const FaceModel 
 std::string parameterCsv(const std::vector<double> &times, const Eigen::MatrixXd &params,
                          int shapeParams);
 
-} // namespace th::cli
+} // namespace th

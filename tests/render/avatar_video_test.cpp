@@ -1,0 +1,70 @@
+// AvatarVideo: the default avatar for a model made, drawn at the asked size, an
+// avatar file that cannot be read named in the error, and the synthesis pose.
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "render/avatar_video.h"
+#include "render/egl_context.h"
+#include "synthetic_face.h"
+
+namespace th {
+namespace {
+
+TEST(AvatarVideoTest, DrawsTheDefaultAvatarAtTheAskedSize)
+{
+	if (Result<std::unique_ptr<EglContext>> ctx = EglContext::create(); !ctx)
+		GTEST_SKIP() << ctx.error().message();
+	const FaceModel &model = test::syntheticModel();
+	AvatarVideoOptions o;
+	o.render.width = 96;
+	o.render.height = 64;
+	Result<std::unique_ptr<AvatarVideo>> video = AvatarVideo::create(model, o);
+	ASSERT_TRUE(video) << video.error().message();
+	EXPECT_EQ((*video)->size(), cv::Size(96, 64));
+	EXPECT_FALSE((*video)->renderer().empty());
+	const Eigen::VectorXd bs = Eigen::VectorXd::Zero(model.shape().numParams());
+	cv::Mat texture;
+	std::vector<float> scratch;
+	model.shapeNormalisedImage(Eigen::VectorXd::Zero(model.appearance().numParams()), texture,
+	                           scratch);
+	cv::Mat out;
+	ASSERT_TRUE((*video)->render(bs, texture, (*video)->sweepPose(0), out));
+	EXPECT_EQ(out.size(), cv::Size(96, 64));
+	// Something is drawn on the background.
+	cv::Scalar mean, dev;
+	cv::meanStdDev(out, mean, dev);
+	EXPECT_GT(dev[0] + dev[1] + dev[2], 1.0);
+}
+
+TEST(AvatarVideoTest, NamesAnAvatarFileItCannotRead)
+{
+	AvatarVideoOptions o;
+	o.avatar = "/nonexistent/head.glb";
+	Result<std::unique_ptr<AvatarVideo>> video = AvatarVideo::create(test::syntheticModel(), o);
+	ASSERT_FALSE(video);
+	EXPECT_NE(video.error().message().find("/nonexistent/head.glb"), std::string::npos)
+	        << video.error().message();
+}
+
+TEST(AvatarVideoTest, SweepPoseSwingsTheYawAndHoldsItWithoutAPeriod)
+{
+	// Period 0: the same fixed yaw at every time.
+	const glm::mat4 a = AvatarVideo::sweepPose(0.0, 20, 0),
+	                b = AvatarVideo::sweepPose(5.0, 20, 0);
+	EXPECT_EQ(a, b);
+	EXPECT_NE(a, glm::mat4(1.0f));
+	// A sweep starts facing forward and is at its amplitude a quarter period on.
+	const glm::mat4 start = AvatarVideo::sweepPose(0.0, 20, 4);
+	const glm::mat4 quarter = AvatarVideo::sweepPose(1.0, 20, 4);
+	EXPECT_NEAR(start[0][0], 1.0f, 1e-6f);
+	for (int c = 0; c < 4; ++c)
+		for (int r = 0; r < 4; ++r)
+			EXPECT_NEAR(quarter[c][r], a[c][r], 1e-5f);
+}
+
+} // namespace
+} // namespace th
