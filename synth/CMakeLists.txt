@@ -31,6 +31,7 @@ th_module(synth
 		synthesis_baselines.cpp
 		synthesis_renderer.cpp
 		synthesiser.cpp
+		take_curve.cpp
 		time_warp.cpp
 		trajectory_metrics.cpp
 		unit_selection.cpp

@@ -6,10 +6,10 @@
 #include <set>
 
 #include "platform/array_file.h"
-#include "platform/frames_csv.h"
 #include "platform/htk_label.h"
 #include "platform/log.h"
 #include "platform/parallel.h"
+#include "synth/take_curve.h"
 #include "tracking/face_trajectory.h"
 
 namespace th {
@@ -64,69 +64,19 @@ Result<LoadedTake> loadTake(const Corpus &corpus, const FaceModel &model, const 
 		return out;
 	}
 
-	Result<FaceTrajectory> traj = readFaceTrajectory(paramsPath);
-	if (!traj)
-		return traj.error();
-	if (Status s = checkTrajectoryModel(*traj, model, paramsPath); !s)
-		return s.error();
-	if (traj->frames() == 0)
-		return Error{ ErrorCode::Corrupt, paramsPath.string() + ": no frames" };
-	Result<TakeInfo> info = corpus.readTake(id);
-	if (!info)
-		return info.error();
-	const fs::path framesPath = dir / "frames.csv";
-	Result<std::vector<int64_t>> stamps = readFramesCsv(framesPath);
-	if (!stamps)
-		return stamps.error();
-
-	// Frame times on the take's audio clock, the clock of its labels.
-	const Eigen::Index dims = traj->bs.cols() + traj->ba.cols();
-	std::vector<double> times;
-	std::vector<Eigen::Index> rows;
-	times.reserve(traj->frames());
-	rows.reserve(traj->frames());
-	for (size_t r = 0; r < traj->frames(); ++r) {
-		const int64_t f = traj->frame[r];
-		if (f < 0 || static_cast<size_t>(f) >= stamps->size())
-			return Error{ ErrorCode::Corrupt,
-				      paramsPath.string() + ": frame " + std::to_string(f) +
-				              " is not in " + framesPath.string() };
-		if (static_cast<double>(traj->confidence[r]) < options.minConfidence) {
-			++out.dropped;
-			continue;
-		}
-		const double t = static_cast<double>((*stamps)[static_cast<size_t>(f)] -
-		                                     info->audioStartNs) *
-		                 1e-9;
-		// Two frames with one timestamp (frames.csv allows it) cannot both be nodes of a
-		// curve in time: the first one stands.
-		if (!times.empty() && !(t > times.back())) {
-			++out.dropped;
-			continue;
-		}
-		times.push_back(t);
-		rows.push_back(static_cast<Eigen::Index>(r));
-	}
-	if (times.empty())
-		return Error{ ErrorCode::InvalidArgument,
-			      paramsPath.string() + ": no frame has a confidence of at least " +
-			              std::to_string(options.minConfidence) };
-	Eigen::MatrixXd values(static_cast<Eigen::Index>(rows.size()), dims);
-	out.sum = Eigen::VectorXd::Zero(dims);
-	out.sumSq = Eigen::VectorXd::Zero(dims);
-	for (size_t i = 0; i < rows.size(); ++i) {
-		const auto row = static_cast<Eigen::Index>(i);
-		values.row(row) << traj->bs.row(rows[i]), traj->ba.row(rows[i]);
-		out.sum += values.row(row).transpose();
-		out.sumSq += values.row(row).transpose().cwiseAbs2();
-		out.poseSum += traj->pose.row(rows[i]).transpose();
-	}
-	out.frames = static_cast<int64_t>(rows.size());
-	const double tStart = times.front();
-	const double tEnd = times.back();
-	Result<HermiteTrajectory> curve = HermiteTrajectory::fit(std::move(times), values);
-	if (!curve)
-		return curve.error().withContext(paramsPath.string());
+	Result<TakeCurve> loaded =
+	        loadTakeCurve(corpus, model, id, options.paramsName, options.minConfidence);
+	if (!loaded)
+		return loaded.error();
+	out.dropped = loaded->dropped;
+	out.sum = loaded->values.colwise().sum().transpose();
+	out.sumSq = loaded->values.cwiseAbs2().colwise().sum().transpose();
+	out.poseSum = loaded->pose.colwise().sum().transpose();
+	out.frames = loaded->values.rows();
+	const Eigen::Index dims = loaded->values.cols();
+	const double tStart = loaded->start;
+	const double tEnd = loaded->end;
+	HermiteTrajectory *curve = &loaded->curve;
 
 	Result<std::vector<Label>> labels = readHtkLabels(labelsPath);
 	if (!labels)
@@ -181,7 +131,7 @@ Result<LoadedTake> loadTake(const Corpus &corpus, const FaceModel &model, const 
 	}
 
 	out.take.id = id;
-	out.take.trajectory = std::move(*curve);
+	out.take.trajectory = std::move(loaded->curve);
 	out.take.segmentCount = static_cast<int32_t>(out.segments.size());
 	out.take.frames = out.frames;
 	return out;

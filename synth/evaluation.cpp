@@ -8,13 +8,11 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "platform/frames_csv.h"
 #include "platform/htk_label.h"
-#include "synth/hermite_trajectory.h"
 #include "synth/synthesis_baselines.h"
 #include "synth/synthesis_renderer.h"
+#include "synth/take_curve.h"
 #include "synth/trajectory_metrics.h"
-#include "tracking/face_trajectory.h"
 #include "tracking/ibug68.h"
 
 namespace th {
@@ -27,53 +25,22 @@ namespace {
 constexpr int kLeadingParams = 3;
 
 // A take's tracked trajectory at the synthesis frame times (frame f at f / fps on
-// the take's audio clock), through the same Hermite curve the codebook fits.
+// the take's audio clock), through the same curve the codebook fits to it.
 Result<Eigen::MatrixXd> originalAt(const Corpus &corpus, const std::string &id,
                                    const CodebookOptions &options, const FaceModel &model,
                                    const std::vector<double> &times)
 {
-	const fs::path dir = corpus.takeDir(id);
-	Result<FaceTrajectory> traj = readFaceTrajectory(dir / options.paramsName);
-	if (!traj)
-		return traj.error();
-	if (Status s = checkTrajectoryModel(*traj, model, dir / options.paramsName); !s)
-		return s.error();
-	Result<TakeInfo> info = corpus.readTake(id);
-	if (!info)
-		return info.error();
-	Result<std::vector<int64_t>> stamps = readFramesCsv(dir / "frames.csv");
-	if (!stamps)
-		return stamps.error();
-	std::vector<double> t;
-	std::vector<Eigen::Index> rows;
-	for (size_t r = 0; r < traj->frames(); ++r) {
-		const int64_t f = traj->frame[r];
-		if (f < 0 || static_cast<size_t>(f) >= stamps->size())
-			return Error{ ErrorCode::Corrupt, (dir / options.paramsName).string() +
-				                                  ": frame " + std::to_string(f) +
-				                                  " is not in frames.csv" };
-		const double s = static_cast<double>((*stamps)[static_cast<size_t>(f)] -
-		                                     info->audioStartNs) *
-		                 1e-9;
-		if (!t.empty() && !(s > t.back()))
-			continue;
-		t.push_back(s);
-		rows.push_back(static_cast<Eigen::Index>(r));
-	}
-	Eigen::MatrixXd values(static_cast<Eigen::Index>(rows.size()),
-	                       traj->bs.cols() + traj->ba.cols());
-	for (size_t i = 0; i < rows.size(); ++i)
-		values.row(static_cast<Eigen::Index>(i)) << traj->bs.row(rows[i]),
-		        traj->ba.row(rows[i]);
-	Result<HermiteTrajectory> curve = HermiteTrajectory::fit(std::move(t), values);
-	if (!curve)
-		return curve.error().withContext(id);
-	Eigen::MatrixXd out(static_cast<Eigen::Index>(times.size()), values.cols());
-	std::vector<double> row(static_cast<size_t>(values.cols()));
+	Result<TakeCurve> take =
+	        loadTakeCurve(corpus, model, id, options.paramsName, options.minConfidence);
+	if (!take)
+		return take.error();
+	const Eigen::Index dims = take->values.cols();
+	Eigen::MatrixXd out(static_cast<Eigen::Index>(times.size()), dims);
+	std::vector<double> row(static_cast<size_t>(dims));
 	for (size_t f = 0; f < times.size(); ++f) {
-		curve->evaluate(times[f], row);
+		take->curve.evaluate(times[f], row);
 		out.row(static_cast<Eigen::Index>(f)) =
-		        Eigen::Map<const Eigen::RowVectorXd>(row.data(), values.cols());
+		        Eigen::Map<const Eigen::RowVectorXd>(row.data(), dims);
 	}
 	return out;
 }

@@ -15,6 +15,7 @@ th_test(synthesis_test
 		unit_selection_test.cpp
 		synthesiser_test.cpp
 		evaluation_test.cpp
+		take_curve_test.cpp
 		synthesis_fixture.cpp
 		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
 	LIBS th::synth th::tracking th::capture th::platform ${OpenCV_LIBS})
