@@ -26,6 +26,7 @@
 #include "synth/similarity_matrix.h"
 #include "synth/speech/phone_set.h"
 #include "tracking/face_model.h"
+#include "tracking/face_tracker.h"
 #include "tracking/similarity.h"
 
 namespace th {
@@ -34,8 +35,10 @@ struct CodebookOptions {
 	std::string labelsName = "phones.lab";   // label file in each take folder
 	std::string paramsName = "track.params"; // trajectory file in each take folder
 	// Frames the tracker fitted with less confidence than this are left out of the
-	// curve (the Hermite curve bridges them); 0 keeps every frame.
-	double minConfidence = 0;
+	// curve (the Hermite curve bridges them): by default the tracker's own threshold
+	// for a lost fit, so lost fits enter neither the codebook nor its references;
+	// 0 keeps every frame.
+	double minConfidence = TrackerOptions{}.minConfidence;
 	SimilarityOptions similarity;
 };
 
