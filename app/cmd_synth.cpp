@@ -22,6 +22,7 @@
 #include "synth/codebook.h"
 #include "synth/speech/cmu_dict.h"
 #include "synth/speech/espeak_tts.h"
+#include "synth/speech/text_words.h"
 #include "synth/synthesis_renderer.h"
 #include "synth/synthesiser.h"
 #include "tracking/contact_sheet.h"
@@ -109,39 +110,13 @@ private:
 	cv::Mat texture_, avatarFrame_, flat_, flatScaled_;
 };
 
-// A word of the text, as the dictionary spells words: lower case, without the
-// punctuation around it.
-std::vector<std::string> words(const std::string &text)
-{
-	std::vector<std::string> out;
-	std::istringstream in(text);
-	std::string w;
-	while (in >> w) {
-		auto keep = [](unsigned char c) {
-			return std::isalnum(c) || c == '\'' || c >= 0x80;
-		};
-		size_t b = 0, e = w.size();
-		while (b < e && !keep(static_cast<unsigned char>(w[b])))
-			++b;
-		while (e > b && !keep(static_cast<unsigned char>(w[e - 1])))
-			--e;
-		if (b == e)
-			continue;
-		std::string word = w.substr(b, e - b);
-		for (char &c : word)
-			c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-		out.push_back(word);
-	}
-	return out;
-}
-
 // espeak-ng pronounces any string, spelling out what it does not know letter by
 // letter; a word that is neither in the CMU dictionary nor written in English
-// letters (digits, hyphens and apostrophes allowed) is refused rather than read
+// letters (digits and apostrophes allowed) is refused rather than read
 // as a list of character names.
 Status checkWords(const std::string &text)
 {
-	const std::vector<std::string> ws = words(text);
+	const std::vector<std::string> ws = textWords(text);
 	if (ws.empty())
 		return Error{ ErrorCode::InvalidArgument,
 			      "--text has no words to speak (\"" + text + "\")" };
@@ -156,7 +131,7 @@ Status checkWords(const std::string &text)
 			continue;
 		bool english = true;
 		for (unsigned char c : w)
-			english = english && (std::isalnum(c) || c == '\'' || c == '-');
+			english = english && (std::isalnum(c) || c == '\'');
 		if (!english)
 			return Error{
 				ErrorCode::InvalidArgument,

@@ -28,6 +28,7 @@ th_module(synth
 		speech/espeak_tts.cpp
 		speech/forced_aligner.cpp
 		speech/phone_set.cpp
+		speech/text_words.cpp
 		synthesis_baselines.cpp
 		synthesis_renderer.cpp
 		synthesiser.cpp

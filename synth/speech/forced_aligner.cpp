@@ -18,6 +18,7 @@ extern "C" {
 
 #include "platform/log.h"
 #include "synth/speech/espeak_tts.h"
+#include "synth/speech/text_words.h"
 
 namespace th {
 
@@ -76,31 +77,6 @@ std::string upper(std::string_view s)
 	for (char &c : out)
 		c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
 	return out;
-}
-
-// Lower-case words of the transcript: letters, digits, inner apostrophes and any
-// non-ASCII byte (left to espeak-ng) make words; everything else separates them.
-std::vector<std::string> transcriptWords(const std::string &transcript)
-{
-	std::vector<std::string> words;
-	std::string word;
-	auto flush = [&] {
-		while (!word.empty() && word.back() == '\'')
-			word.pop_back();
-		size_t lead = word.find_first_not_of('\'');
-		if (lead != std::string::npos)
-			words.push_back(word.substr(lead));
-		word.clear();
-	};
-	for (char c : transcript) {
-		const auto u = static_cast<unsigned char>(c);
-		if (std::isalnum(u) || u >= 0x80 || c == '\'')
-			word += static_cast<char>(std::tolower(u));
-		else
-			flush();
-	}
-	flush();
-	return words;
 }
 
 // Does the phone sequence spell the words in order, each by one of its
@@ -315,7 +291,7 @@ Result<std::unique_ptr<ForcedAligner>> ForcedAligner::create(const ForcedAligner
 
 Result<std::vector<WordPronunciations>> ForcedAligner::pronunciations(const std::string &transcript)
 {
-	const std::vector<std::string> words = transcriptWords(transcript);
+	const std::vector<std::string> words = textWords(transcript);
 	if (words.empty())
 		return Error(ErrorCode::InvalidArgument,
 		             "transcript '" + transcript + "' has no words to align");
