@@ -16,6 +16,14 @@ int fail(const std::string &message, int code)
 	return code;
 }
 
+CLI::App *addCommand(CLI::App &parent, const std::string &name, const std::string &summary,
+                     const std::string &details)
+{
+	CLI::App *cmd = parent.add_subcommand(name, summary);
+	cmd->footer("\n" + details);
+	return cmd;
+}
+
 void addSynthesisOptions(CLI::App &cmd, SynthesisOptions &options)
 {
 	cmd.add_option("-n,--units", options.units, "Examples blended per phone (n)")

@@ -42,6 +42,11 @@ void addAvatarOptions(CLI::App &cmd, AvatarVideoOptions &options);
 // when `quiet`.
 TakeProgress takeProgress(const std::string &command, bool quiet);
 
+// A command: `summary` is its one line in its parent's --help; `details`, the
+// paragraph that explains it, is shown by its own --help.
+CLI::App *addCommand(CLI::App &parent, const std::string &name, const std::string &summary,
+                     const std::string &details);
+
 // Each command file adds its subcommand(s) to the application; the callback
 // stores the command's exit code in `exitCode`.
 // The face-model options shared by train and eval.

@@ -84,8 +84,8 @@ int runAlign(const AlignArgs &args)
 void addAlignCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<AlignArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "align",
+	CLI::App *cmd = addCommand(
+	        app, "align", "Force-align every take's audio to its transcript (pocketsphinx)",
 	        "Label every take of a corpus with phones: forced alignment of audio.wav to\n"
 	        "transcript.txt with pocketsphinx (en-us model), pronunciations from the CMU\n"
 	        "dictionary (espeak-ng for words it lacks). Writes HTK labels (ARPAbet phones\n"

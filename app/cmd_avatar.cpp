@@ -51,8 +51,8 @@ int runAvatar(const AvatarArgs &args)
 void addAvatarCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<AvatarArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "avatar",
+	CLI::App *cmd = addCommand(
+	        app, "avatar", "Make the default 3D avatar for a face model (Section 5.1)",
 	        "Make the default avatar for a model (Section 5.1): a dense generic face mesh\n"
 	        "adapted to the model's mean shape with a plausible depth, joined to a head, neck\n"
 	        "and shoulders that are not face. The .glb carries which vertices are face and\n"

@@ -281,8 +281,8 @@ int runSimilarity(const SimilarityCmdArgs &args)
 void addCodebookCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<CodebookArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "codebook",
+	CLI::App *cmd = addCommand(
+	        app, "codebook", "Build the synthesis codebook and phoneme similarity (Section 4)",
 	        "Build the synthesis codebook (Sections 4, 4.1, 4.2) from a tracked, labelled\n"
 	        "corpus: each take's face-space trajectory as a shape-preserving Hermite curve,\n"
 	        "the phone segments indexing it, and the phoneme similarity matrix (Eqs. 1-2).\n"
@@ -308,8 +308,8 @@ void addCodebookCommand(CLI::App &app, int &exitCode)
 	});
 
 	auto sargs = std::make_shared<SimilarityCmdArgs>();
-	CLI::App *sim = app.add_subcommand(
-	        "similarity",
+	CLI::App *sim = addCommand(
+	        app, "similarity", "Print each phone's most similar phones (Table 1)",
 	        "Print the phoneme similarity of a codebook as in Table 1: each phone, then its\n"
 	        "most similar phones with their scores S (Eq. 2). --png draws the whole matrix.\n"
 	        "Similarity options recompute the matrix from the codebook's observations.");

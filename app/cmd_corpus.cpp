@@ -86,8 +86,8 @@ void addCorpusCommand(CLI::App &app, int &exitCode)
 	cmd->require_subcommand(1);
 
 	auto checkDir = std::make_shared<std::string>();
-	CLI::App *check = cmd->add_subcommand(
-	        "check",
+	CLI::App *check = addCommand(
+	        *cmd, "check", "Verify every take of a corpus; name each bad file and its fault",
 	        "Verify every take of a corpus: files present and parseable, frame counts of\n"
 	        "video, frames.csv and landmarks.csv agreeing, audio length matching the\n"
 	        "frames within one frame, labels inside the audio. Prints each bad file and\n"

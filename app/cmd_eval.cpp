@@ -276,8 +276,8 @@ void addEvalCommand(CLI::App &app, int &exitCode)
 	CLI::App *eval = app.add_subcommand("eval", "Measure the system against ground truth");
 	eval->require_subcommand(1);
 	auto args = std::make_shared<EvalTrackArgs>();
-	CLI::App *cmd = eval->add_subcommand(
-	        "track",
+	CLI::App *cmd = addCommand(
+	        *eval, "track", "Measure the tracker against ground-truth landmarks",
 	        "Train on at most --train-count ground-truth frames and score the tracker on the "
 	        "rest.\n"
 	        "With --video and --truth (a folder of .pts files whose names end in the frame\n"

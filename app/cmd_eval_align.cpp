@@ -127,8 +127,8 @@ int runEvalAlign(const EvalAlignArgs &args)
 void addEvalAlignCommand(CLI::App &eval, int &exitCode)
 {
 	auto args = std::make_shared<EvalAlignArgs>();
-	CLI::App *cmd = eval.add_subcommand(
-	        "align",
+	CLI::App *cmd = addCommand(
+	        eval, "align", "Measure forced alignment against each take's label file",
 	        "Align every take in memory and compare with the take's label file as ground\n"
 	        "truth: absolute error of every phone boundary (each phone's start, and its end\n"
 	        "before a pause), its mean, median and the share within 20 and 50 ms, overall\n"

@@ -150,8 +150,8 @@ int runEvalSynth(EvalSynthArgs args)
 void addEvalSynthCommand(CLI::App &eval, int &exitCode)
 {
 	auto args = std::make_shared<EvalSynthArgs>();
-	CLI::App *cmd = eval.add_subcommand(
-	        "synth",
+	CLI::App *cmd = addCommand(
+	        eval, "synth", "Measure synthesis against held-out takes, with two baselines",
 	        "Hold out --holdout takes (spread evenly over the corpus), build the codebook "
 	        "from\n"
 	        "the rest, synthesise every held-out take from its own phone labels and compare "

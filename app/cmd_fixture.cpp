@@ -53,8 +53,8 @@ int runFixture(FixtureArgs &args)
 void addFixtureCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<FixtureArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "fixture",
+	CLI::App *cmd = addCommand(
+	        app, "fixture", "Write the synthetic talking-face corpus",
 	        "Write the synthetic talking-face corpus that stands in for the head-mounted "
 	        "camera\n"
 	        "and microphone: take k is fixture sentence k spoken by espeak-ng (phones.lab "

@@ -131,8 +131,8 @@ int runLabel(const LabelArgs &args)
 void addLabelCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<LabelArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "label",
+	CLI::App *cmd = addCommand(
+	        app, "label", "Pick the frames to label by hand, with dlib's proposals",
 	        "Pick the frames to label by hand: N frames that cover the appearance range of "
 	        "the\n"
 	        "video (farthest-point sampling of a small appearance descriptor, not N "

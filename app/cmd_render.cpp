@@ -111,8 +111,8 @@ int runRender(const RenderArgs &args)
 void addRenderCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<RenderArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "render",
+	CLI::App *cmd = addCommand(
+	        app, "render", "Render a face-space trajectory on the 2.5D avatar (Section 5.1)",
 	        "Render a face-space trajectory on the 2.5D avatar (Section 5.1): b_s deforms the\n"
 	        "mesh (Eqs. 4-5), b_a's shape-normalised image textures the face, and the pose is\n"
 	        "the tracker's (a take's track.params: the recorded performance retargeted) or a\n"

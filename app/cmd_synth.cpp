@@ -305,8 +305,8 @@ int runSynth(const SynthArgs &args)
 void addSynthCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<SynthArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "synth",
+	CLI::App *cmd = addCommand(
+	        app, "synth", "Synthesise a talking face from text or phone labels (Section 5)",
 	        "Synthesise a talking face (Section 5) from --text (espeak-ng gives the phones,\n"
 	        "their durations and the sound) or from --phones (an HTK label file, e.g. the\n"
 	        "aligned phones of a real utterance). For each phone the n codebook examples in\n"

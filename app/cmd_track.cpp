@@ -100,8 +100,8 @@ int runTrack(const TrackArgs &args)
 void addTrackCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<TrackArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "track",
+	CLI::App *cmd = addCommand(
+	        app, "track", "Track the face in a video, or in every take of a corpus",
 	        "Track the face in every frame with the inverse-compositional AAM fitter, each "
 	        "frame\n"
 	        "starting from the previous fit, and from the face detector on the first frame "

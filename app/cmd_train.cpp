@@ -83,8 +83,8 @@ void addModelOptions(CLI::App &cmd, FaceModelOptions &o)
 void addTrainCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<TrainArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "train",
+	CLI::App *cmd = addCommand(
+	        app, "train", "Train the shape and appearance models (Section 3)",
 	        "Train the face model: independent PCA shape (with its similarity pose) and RGB\n"
 	        "appearance models, the fitter's grey models, and the face detector's box prior.\n"
 	        "From image and .pts pairs matched by file stem (any landmark count, the same in\n"
