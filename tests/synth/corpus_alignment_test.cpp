@@ -35,9 +35,14 @@ TEST(CorpusAlignmentTest, AlignsTakesInOrderWithProgress)
 		ASSERT_TRUE(out[i]) << out[i].error().message();
 		Result<std::vector<Label>> one = alignTake(**aligner, *corpus, ids[i]);
 		ASSERT_TRUE(one) << one.error().message();
+		// Aligned alone or among others, a take gets the same labels.
 		ASSERT_EQ(one->size(), out[i]->size());
-		EXPECT_EQ(one->front().name, "sil");
 		EXPECT_GT(one->size(), 4u);
+		for (size_t k = 0; k < one->size(); ++k) {
+			EXPECT_EQ((*one)[k].name, (*out[i])[k].name) << k;
+			EXPECT_EQ((*one)[k].start, (*out[i])[k].start) << k;
+			EXPECT_EQ((*one)[k].end, (*out[i])[k].end) << k;
+		}
 	}
 }
 
