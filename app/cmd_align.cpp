@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "app/cli.h"
-#include "app/take_alignment.h"
+#include "synth/speech/corpus_alignment.h"
 
 namespace th::cli {
 
@@ -54,7 +54,7 @@ int runAlign(const AlignArgs &args)
 	}
 
 	Result<std::vector<Result<std::vector<Label>>>> aligned =
-	        alignCorpus(args.aligner, *corpus, args.threads, "align", args.quiet);
+	        alignCorpus(args.aligner, *corpus, args.threads, takeProgress("align", args.quiet));
 	if (!aligned)
 		return fail(aligned.error());
 	const std::vector<Result<std::vector<Label>>> &results = *aligned;
@@ -84,8 +84,8 @@ int runAlign(const AlignArgs &args)
 void addAlignCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<AlignArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "align",
+	CLI::App *cmd = addCommand(
+	        app, "align", "Force-align every take's audio to its transcript (pocketsphinx)",
 	        "Label every take of a corpus with phones: forced alignment of audio.wav to\n"
 	        "transcript.txt with pocketsphinx (en-us model), pronunciations from the CMU\n"
 	        "dictionary (espeak-ng for words it lacks). Writes HTK labels (ARPAbet phones\n"

@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <memory>
 
-#include "app/avatar_video.h"
 #include "app/cli.h"
 #include "render/avatar_mesh.h"
+#include "render/avatar_video.h"
 #include "render/face_avatar.h"
 #include "tracking/face_model.h"
 
@@ -51,8 +51,8 @@ int runAvatar(const AvatarArgs &args)
 void addAvatarCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<AvatarArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "avatar",
+	CLI::App *cmd = addCommand(
+	        app, "avatar", "Make the default 3D avatar for a face model (Section 5.1)",
 	        "Make the default avatar for a model (Section 5.1): a dense generic face mesh\n"
 	        "adapted to the model's mean shape with a plausible depth, joined to a head, neck\n"
 	        "and shoulders that are not face. The .glb carries which vertices are face and\n"

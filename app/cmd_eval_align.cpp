@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli.h"
-#include "app/take_alignment.h"
 #include "synth/speech/alignment_error.h"
+#include "synth/speech/corpus_alignment.h"
 
 namespace th::cli {
 
@@ -55,8 +55,8 @@ int runEvalAlign(const EvalAlignArgs &args)
 		truth.push_back(std::move(*t));
 	}
 
-	Result<std::vector<Result<std::vector<Label>>>> run =
-	        alignCorpus(args.aligner, *corpus, args.threads, "eval align", args.quiet);
+	Result<std::vector<Result<std::vector<Label>>>> run = alignCorpus(
+	        args.aligner, *corpus, args.threads, takeProgress("eval align", args.quiet));
 	if (!run)
 		return fail(run.error());
 	const std::vector<Result<std::vector<Label>>> &results = *run;
@@ -127,8 +127,8 @@ int runEvalAlign(const EvalAlignArgs &args)
 void addEvalAlignCommand(CLI::App &eval, int &exitCode)
 {
 	auto args = std::make_shared<EvalAlignArgs>();
-	CLI::App *cmd = eval.add_subcommand(
-	        "align",
+	CLI::App *cmd = addCommand(
+	        eval, "align", "Measure forced alignment against each take's label file",
 	        "Align every take in memory and compare with the take's label file as ground\n"
 	        "truth: absolute error of every phone boundary (each phone's start, and its end\n"
 	        "before a pause), its mean, median and the share within 20 and 50 ms, overall\n"

@@ -6,9 +6,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/cli.h"
-#include "app/contact_sheet.h"
 #include "capture/source_factory.h"
 #include "platform/pts.h"
+#include "tracking/contact_sheet.h"
 #include "tracking/face_detector.h"
 #include "tracking/frame_selection.h"
 #include "tracking/landmark_predictor.h"
@@ -131,8 +131,8 @@ int runLabel(const LabelArgs &args)
 void addLabelCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<LabelArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "label",
+	CLI::App *cmd = addCommand(
+	        app, "label", "Pick the frames to label by hand, with dlib's proposals",
 	        "Pick the frames to label by hand: N frames that cover the appearance range of "
 	        "the\n"
 	        "video (farthest-point sampling of a small appearance descriptor, not N "

@@ -7,13 +7,13 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "app/avatar_video.h"
 #include "app/cli.h"
-#include "app/contact_sheet.h"
-#include "app/parameter_track.h"
 #include "platform/wav.h"
+#include "render/avatar_video.h"
 #include "render/video_writer.h"
+#include "tracking/contact_sheet.h"
 #include "tracking/face_model.h"
+#include "tracking/parameter_track.h"
 
 namespace th::cli {
 
@@ -111,8 +111,8 @@ int runRender(const RenderArgs &args)
 void addRenderCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<RenderArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "render",
+	CLI::App *cmd = addCommand(
+	        app, "render", "Render a face-space trajectory on the 2.5D avatar (Section 5.1)",
 	        "Render a face-space trajectory on the 2.5D avatar (Section 5.1): b_s deforms the\n"
 	        "mesh (Eqs. 4-5), b_a's shape-normalised image textures the face, and the pose is\n"
 	        "the tracker's (a take's track.params: the recorded performance retargeted) or a\n"

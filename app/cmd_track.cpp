@@ -4,9 +4,9 @@
 #include <cstdio>
 
 #include "app/cli.h"
-#include "app/contact_sheet.h"
-#include "app/tracking_pipeline.h"
 #include "capture/source_factory.h"
+#include "tracking/contact_sheet.h"
+#include "tracking/corpus_tracking.h"
 
 namespace th::cli {
 
@@ -69,12 +69,8 @@ int runTrack(const TrackArgs &args)
 	if (!model)
 		return fail(model.error());
 	if (!args.corpus.empty()) {
-		auto progress = [&](int done, int all, const std::string &id) {
-			if (!args.quiet)
-				std::fprintf(stderr, "\rtrack: %d/%d takes (%s)   %s", done, all,
-				             id.c_str(), done == all ? "\n" : "");
-		};
-		Result<TrackStats> s = trackCorpus(*model, args.corpus, args.threads, progress);
+		Result<TrackStats> s = trackCorpus(*model, args.corpus, args.threads,
+		                                   takeProgress("track", args.quiet));
 		if (!s)
 			return fail(s.error());
 		report(*s);
@@ -104,8 +100,8 @@ int runTrack(const TrackArgs &args)
 void addTrackCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<TrackArgs>();
-	CLI::App *cmd = app.add_subcommand(
-	        "track",
+	CLI::App *cmd = addCommand(
+	        app, "track", "Track the face in a video, or in every take of a corpus",
 	        "Track the face in every frame with the inverse-compositional AAM fitter, each "
 	        "frame\n"
 	        "starting from the previous fit, and from the face detector on the first frame "

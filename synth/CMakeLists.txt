@@ -18,17 +18,21 @@ pkg_check_modules(SWRESAMPLE REQUIRED IMPORTED_TARGET libswresample libavutil)
 th_module(synth
 	SOURCES
 		codebook.cpp
+		evaluation.cpp
 		hermite_trajectory.cpp
 		similarity_matrix.cpp
 		smoothing_spline.cpp
 		speech/alignment_error.cpp
 		speech/cmu_dict.cpp
+		speech/corpus_alignment.cpp
 		speech/espeak_tts.cpp
 		speech/forced_aligner.cpp
 		speech/phone_set.cpp
+		speech/text_words.cpp
 		synthesis_baselines.cpp
 		synthesis_renderer.cpp
 		synthesiser.cpp
+		take_curve.cpp
 		time_warp.cpp
 		trajectory_metrics.cpp
 		unit_selection.cpp

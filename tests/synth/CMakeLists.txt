@@ -3,6 +3,7 @@ th_test(synth_speech_test
 		cmu_dict_test.cpp
 		espeak_tts_test.cpp
 		phone_set_test.cpp
+		text_words_test.cpp
 	LIBS th::synth th::platform)
 # Synthesis (Section 5): smoothing, time warp, unit selection by Eq. (3), the
 # synthesiser and its baselines, on small codebooks built from hand-made takes
@@ -14,6 +15,8 @@ th_test(synthesis_test
 		trajectory_metrics_test.cpp
 		unit_selection_test.cpp
 		synthesiser_test.cpp
+		evaluation_test.cpp
+		take_curve_test.cpp
 		synthesis_fixture.cpp
 		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
 	LIBS th::synth th::tracking th::capture th::platform ${OpenCV_LIBS})
@@ -37,4 +40,6 @@ th_test(forced_aligner_test
 	SOURCES
 		forced_aligner_test.cpp
 		alignment_error_test.cpp
-	LIBS th::synth th::platform)
+		corpus_alignment_test.cpp
+	LIBS th::synth th::capture th::platform)
+target_include_directories(forced_aligner_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
