@@ -68,11 +68,11 @@ void printAlsa(const AlsaDeviceList &list)
 
 void addDevicesCommand(CLI::App &app, int &exitCode)
 {
-	CLI::App *cmd =
-	        app.add_subcommand("devices", "List the cameras and microphones to capture from");
-	cmd->footer("Lists V4L2 cameras with their formats, sizes and rates, libcamera cameras,\n"
-	            "and ALSA capture devices, each with the URI that opens it (record, live,\n"
-	            "track --video). Where a kind has none, it says so and why.");
+	CLI::App *cmd = addCommand(
+	        app, "devices", "List the cameras and microphones to capture from",
+	        "Lists V4L2 cameras with their formats, sizes and rates, libcamera cameras,\n"
+	        "and ALSA capture devices, each with the URI that opens it (record, live,\n"
+	        "track --video). Where a kind has none, it says so and why.");
 	cmd->callback([&exitCode] {
 		printV4l2(listV4l2Devices());
 		printLibcamera(listLibcameraCameras());
