@@ -131,6 +131,9 @@ int runCodebook(const CodebookArgs &args)
 	            args.options.labelsName.c_str(), codebook.segments().size(),
 	            observedPhones(codebook.similarity()), kPhoneCount,
 	            codebook.similarity().gamma(), seconds);
+	if (report.takesLost > 0)
+		std::printf("%d takes skipped: the tracker lost the face throughout\n",
+		            report.takesLost);
 	if (report.framesDropped > 0)
 		std::printf("%d frames left out (below --min-confidence or repeated timestamps)\n",
 		            report.framesDropped);

@@ -30,7 +30,7 @@ std::string seconds(double s)
 // Everything one take contributes, read and checked before anything is added,
 // so a failing take leaves the codebook as it was.
 struct LoadedTake {
-	enum class Skip { None, NoParams, NoLabels } skip = Skip::None;
+	enum class Skip { None, NoParams, NoLabels, Lost } skip = Skip::None;
 	CodebookTake take;
 	std::vector<PhoneSegment> segments; // take index filled in when appended
 	Eigen::MatrixXd samples;            // segments x dims * kSimilaritySamples
@@ -68,6 +68,14 @@ Result<LoadedTake> loadTake(const Corpus &corpus, const FaceModel &model, const 
 	        loadTakeCurve(corpus, model, id, options.paramsName, options.minConfidence);
 	if (!loaded)
 		return loaded.error();
+	if (loaded->values.rows() == 0) {
+		out.skip = LoadedTake::Skip::Lost;
+		out.warning = "take " + id + ": no frame of " + options.paramsName +
+		              " has a tracking confidence of " +
+		              std::to_string(options.minConfidence) +
+		              " or more (the tracker lost the face throughout), skipped";
+		return out;
+	}
 	out.dropped = loaded->dropped;
 	out.sum = loaded->values.colwise().sum().transpose();
 	out.sumSq = loaded->values.cwiseAbs2().colwise().sum().transpose();
@@ -254,6 +262,7 @@ Status Codebook::addFrom(const Corpus &corpus, const FaceModel &model,
 			rep.warnings.push_back(t.warning);
 			rep.takesWithoutParams += t.skip == LoadedTake::Skip::NoParams;
 			rep.takesWithoutLabels += t.skip == LoadedTake::Skip::NoLabels;
+			rep.takesLost += t.skip == LoadedTake::Skip::Lost;
 			continue;
 		}
 		const auto takeIndex = static_cast<int32_t>(takes.size());
@@ -300,6 +309,7 @@ Status Codebook::addFrom(const Corpus &corpus, const FaceModel &model,
 	report->takesAdded += rep.takesAdded;
 	report->takesWithoutParams += rep.takesWithoutParams;
 	report->takesWithoutLabels += rep.takesWithoutLabels;
+	report->takesLost += rep.takesLost;
 	report->segmentsAdded += rep.segmentsAdded;
 	report->labelsClamped += rep.labelsClamped;
 	report->framesDropped += rep.framesDropped;

@@ -70,6 +70,7 @@ struct CodebookBuildReport {
 	int takesAlreadyPresent = 0; // addTakes: ids the codebook had (not reread)
 	int takesWithoutParams = 0;  // skipped with a warning
 	int takesWithoutLabels = 0;  // skipped with a warning
+	int takesLost = 0;           // no confident frame: skipped with a warning
 	int segmentsAdded = 0;
 	int labelsClamped = 0; // labels ending up to one frame past the trajectory
 	int framesDropped = 0; // below minConfidence

@@ -34,6 +34,10 @@ Result<Eigen::MatrixXd> originalAt(const Corpus &corpus, const std::string &id,
 	        loadTakeCurve(corpus, model, id, options.paramsName, options.minConfidence);
 	if (!take)
 		return take.error();
+	if (take->values.rows() == 0)
+		return Error{ ErrorCode::InvalidArgument,
+			      "take " + id + ": no frame of " + options.paramsName +
+			              " is confident enough to compare with (--min-confidence)" };
 	const Eigen::Index dims = take->values.cols();
 	Eigen::MatrixXd out(static_cast<Eigen::Index>(times.size()), dims);
 	std::vector<double> row(static_cast<size_t>(dims));

@@ -52,10 +52,9 @@ Result<TakeCurve> loadTakeCurve(const Corpus &corpus, const FaceModel &model, co
 		times.push_back(t);
 		rows.push_back(static_cast<Eigen::Index>(r));
 	}
+	// No frame confident enough: an empty curve, which the caller skips or refuses.
 	if (times.empty())
-		return Error{ ErrorCode::InvalidArgument,
-			      paramsPath.string() + ": no frame has a confidence of at least " +
-			              std::to_string(minConfidence) };
+		return out;
 	const Eigen::Index dims = traj->bs.cols() + traj->ba.cols();
 	out.values.resize(static_cast<Eigen::Index>(rows.size()), dims);
 	out.pose.resize(static_cast<Eigen::Index>(rows.size()), traj->pose.cols());

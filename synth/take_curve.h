@@ -28,7 +28,8 @@ struct TakeCurve {
 
 // Reads `paramsName` of take `id` (made with `model`) and the take's frames.csv.
 // Errors name the file and the fault: another model's trajectory, a frame not
-// in frames.csv, no frame with a confidence of at least `minConfidence`.
+// in frames.csv. A take with no frame of confidence `minConfidence` or more (a
+// take the tracker lost throughout) gives an empty curve: `values` has no rows.
 Result<TakeCurve> loadTakeCurve(const Corpus &corpus, const FaceModel &model, const std::string &id,
                                 const std::string &paramsName, double minConfidence);
 

@@ -474,6 +474,26 @@ TEST_F(CodebookTest, LeavesOutLowConfidenceFrames)
 	EXPECT_EQ(cb->takes()[0].frames, static_cast<int64_t>(t.frames() - 2));
 }
 
+TEST_F(CodebookTest, SkipsATakeTheTrackerLostThroughout)
+{
+	std::vector<TakeSpec> takes = sentences(2);
+	writeTakes(corpusDir, model, talker, takes);
+	const fs::path params = corpusDir / "takes" / takes[0].id / "track.params";
+	FaceTrajectory t = *readFaceTrajectory(params);
+	std::fill(t.confidence.begin(), t.confidence.end(), 0.1f);
+	ASSERT_TRUE(writeFaceTrajectory(params, t));
+	CodebookBuildReport report;
+	const Codebook cb = buildOrDie(corpusDir, model, &report);
+	EXPECT_EQ(report.takesAdded, 1);
+	EXPECT_EQ(report.takesLost, 1);
+	ASSERT_EQ(report.warnings.size(), 1u);
+	EXPECT_NE(report.warnings[0].find(takes[0].id), std::string::npos);
+	EXPECT_NE(report.warnings[0].find("lost the face throughout"), std::string::npos)
+	        << report.warnings[0];
+	ASSERT_EQ(cb.takes().size(), 1u);
+	EXPECT_EQ(cb.takes()[0].id, takes[1].id);
+}
+
 TEST_F(CodebookTest, SaveLoadRoundTrip)
 {
 	writeTakes(corpusDir, model, talker, sentences(4));

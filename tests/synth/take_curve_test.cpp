@@ -75,11 +75,12 @@ TEST_F(TakeCurveTest, LeavesOutFramesBelowTheConfidence)
 	        loadTakeCurve(*corpus_, test::syntheticModel(), id_, "track.params", 0);
 	ASSERT_TRUE(all) << all.error().message();
 	EXPECT_EQ(all->dropped, 0);
-	// Nothing confident enough: an error naming the file.
+	// Nothing confident enough: an empty curve, every frame dropped.
 	Result<TakeCurve> none =
 	        loadTakeCurve(*corpus_, test::syntheticModel(), id_, "track.params", 2.0);
-	ASSERT_FALSE(none);
-	EXPECT_NE(none.error().message().find(params().string()), std::string::npos);
+	ASSERT_TRUE(none) << none.error().message();
+	EXPECT_EQ(none->values.rows(), 0);
+	EXPECT_EQ(static_cast<size_t>(none->dropped), t.frames());
 }
 
 TEST_F(TakeCurveTest, RefusesAnotherModelsTrajectory)
