@@ -2,6 +2,7 @@
 // encode the corpus, synthesise visual speech and animate an avatar (Theobald et
 // al., "2.5D Visual Speech Synthesis Using Appearance Models").
 
+#include <csignal>
 #include <cstdio>
 
 #include "app/cli.h"
@@ -9,6 +10,9 @@
 
 int main(int argc, char **argv)
 {
+	// A reader that goes away (`talkinghead ... | head`) is a write error that
+	// the command reports, not a signal that kills it mid-write.
+	std::signal(SIGPIPE, SIG_IGN);
 	CLI::App app{ "talkinghead: 2.5D visual speech synthesis with appearance models.\n"
 		      "Every command documents itself: talkinghead <command> --help." };
 	app.require_subcommand(1);

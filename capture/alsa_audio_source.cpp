@@ -191,8 +191,14 @@ Status AlsaAudioSource::configure()
 	// Period and buffer in frames at the rate the device agreed to; a period
 	// is the latency floor, the buffer what an overrun has to exhaust.
 	const int bufferMs = config_.bufferMs > 0 ? config_.bufferMs : 4 * config_.periodMs;
-	snd_pcm_uframes_t period = std::max<snd_pcm_uframes_t>(1, rate * config_.periodMs / 1000);
-	snd_pcm_uframes_t buffer = std::max<snd_pcm_uframes_t>(2 * period, rate * bufferMs / 1000);
+	// In 64 bits: open() takes a config that no URI parser has bounded.
+	const uint64_t rate64 = rate;
+	snd_pcm_uframes_t period = std::max<snd_pcm_uframes_t>(
+	        1, static_cast<snd_pcm_uframes_t>(rate64 * static_cast<uint64_t>(config_.periodMs) /
+	                                          1000));
+	snd_pcm_uframes_t buffer = std::max<snd_pcm_uframes_t>(
+	        2 * period,
+	        static_cast<snd_pcm_uframes_t>(rate64 * static_cast<uint64_t>(bufferMs) / 1000));
 	int dir = 0;
 	if ((err = snd_pcm_hw_params_set_period_size_near(pcm_, hw, &period, &dir)) < 0)
 		return Error{ ErrorCode::Unsupported, uri_ + ": no period near " +

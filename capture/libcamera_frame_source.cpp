@@ -4,6 +4,7 @@
 #include <array>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <condition_variable>
 #include <cstdlib>
 #include <cstring>
@@ -221,6 +222,10 @@ Status convertLibcameraFrame(const std::string &format, int width, int height, c
 	}
 	return Error{ ErrorCode::Unsupported, "no conversion from " + format + " to BGR" };
 }
+
+// Longer than any frame interval a camera runs at, short enough that a stalled
+// camera is reported while the user is still looking.
+constexpr int kReadTimeoutMs = 2000;
 
 struct LibcameraFrameSource::Impl {
 	std::string uri;
@@ -474,7 +479,16 @@ Result<bool> LibcameraFrameSource::read(Frame &frame)
 	lc::Request *request = nullptr;
 	{
 		std::unique_lock<std::mutex> lock(s.mutex);
-		s.wake.wait(lock, [&] { return !s.completed.empty() || s.interrupted || s.lost; });
+		// A deadline, so that a camera that stops completing requests without
+		// a disconnect (or lost every request) cannot hang the reader.
+		const bool ready =
+		        s.wake.wait_for(lock, std::chrono::milliseconds(kReadTimeoutMs), [&] {
+			        return !s.completed.empty() || s.interrupted || s.lost;
+		        });
+		if (!ready)
+			return Error{ ErrorCode::Timeout, s.uri + ": no frame for " +
+				                                  std::to_string(kReadTimeoutMs) +
+				                                  " ms" };
 		if (s.interrupted) {
 			s.interrupted = false;
 			return Error{ ErrorCode::Timeout, s.uri + ": read interrupted" };
@@ -495,6 +509,8 @@ Result<bool> LibcameraFrameSource::read(Frame &frame)
 		if (s.firstSequence < 0)
 			s.firstSequence = md.sequence;
 		frame.index = static_cast<int64_t>(md.sequence) - s.firstSequence;
+		frame.sequence = md.sequence;
+		frame.clock = FrameClock::Monotonic;
 		const auto sensorNs = request->metadata().get(lc::controls::SensorTimestamp);
 		frame.timestampNs = sensorNs ? *sensorNs : static_cast<int64_t>(md.timestamp);
 		const std::vector<const uint8_t *> &p = s.planes[buffer];
@@ -535,8 +551,10 @@ Result<bool> LibcameraFrameSource::read(Frame &frame)
 
 	// Back to the camera whatever became of this frame.
 	request->reuse(lc::Request::ReuseBuffers);
+	// A request that cannot go back drops out of the loop for good, whatever
+	// became of its frame: the camera is as good as lost.
 	const int err = s.camera->queueRequest(request);
-	if (err < 0 && result)
+	if (err < 0)
 		return Error{ ErrorCode::DeviceLost,
 			      s.uri + ": cannot queue a request again: " + std::strerror(-err) };
 	if (!result)

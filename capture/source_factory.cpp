@@ -50,6 +50,8 @@ Result<std::unique_ptr<FrameSource>> openFileFrames(const SourceUri &uri, const 
 
 Result<std::unique_ptr<FrameSource>> openTakeFrames(const SourceUri &uri, const SourceOptions &)
 {
+	if (Status s = uri.checkQueryKeys({}); !s)
+		return s.error();
 	Result<TakeRef> ref = splitTakePath(uri.text, uri.path);
 	if (!ref)
 		return ref.error();
@@ -77,6 +79,8 @@ Result<std::unique_ptr<AudioSource>> openFileAudio(const SourceUri &uri, const S
 
 Result<std::unique_ptr<AudioSource>> openTakeAudio(const SourceUri &uri, const SourceOptions &)
 {
+	if (Status s = uri.checkQueryKeys({}); !s)
+		return s.error();
 	Result<TakeRef> ref = splitTakePath(uri.text, uri.path);
 	if (!ref)
 		return ref.error();

@@ -731,7 +731,14 @@ Status V4l2FrameSource::reopen(int timeoutMs)
 
 Result<bool> V4l2FrameSource::read(Frame &frame)
 {
-	for (;;) {
+	// Bad frames are stepped over, but a camera that delivers nothing else
+	// would keep this loop busy forever with no timeout ever firing: after a
+	// second's worth of them in a row, say so.
+	const int maxBadInARow = std::max(30, static_cast<int>(format_.fps));
+	for (int bad = 0;; bad++) {
+		if (bad >= maxBadInARow)
+			return Error{ ErrorCode::Corrupt,
+				      uri_ + ": " + std::to_string(bad) + " bad frames in a row" };
 		Result<CapturedFrame> f = grab();
 		if (!f) {
 			if (f.error().code() == ErrorCode::Transient)

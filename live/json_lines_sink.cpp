@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include <sys/socket.h>
+#include <sys/time.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -42,6 +43,10 @@ Result<std::unique_ptr<JsonLinesSink>> JsonLinesSink::open(const std::string &ta
 		             "JSON sink '" + target + "': nothing listening there (" +
 		                     std::strerror(err) + ")");
 	}
+	// A reader that stops reading must not stop the sink's thread for good:
+	// a send that cannot finish within this time fails, and is reported.
+	const timeval sendTimeout{ 0, 200 * 1000 };
+	::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &sendTimeout, sizeof(sendTimeout));
 	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, true, target));
 }
 

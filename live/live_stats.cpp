@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "live/json_text.h"
+#include "platform/file.h"
 
 namespace th {
 
@@ -143,6 +144,9 @@ void LiveStats::jsonRecord(int64_t nowNs, std::string &out)
 
 Result<std::unique_ptr<StatsFile>> StatsFile::open(const fs::path &path)
 {
+	// fopen would block on a FIFO and write through a symbolic link.
+	if (Status s = checkOutputFile(path); !s)
+		return s.error();
 	std::FILE *f = std::fopen(path.c_str(), "w");
 	if (!f)
 		return Error(ErrorCode::Io,

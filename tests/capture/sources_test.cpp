@@ -136,6 +136,12 @@ TEST(SourceFactory, BadTakeUris)
 	          ErrorCode::InvalidArgument);
 	EXPECT_EQ(openFrameSource("take:" + corpus.dir().string() + "/t9").error().code(),
 	          ErrorCode::NotFound);
+	// A take has no parameters: a query is a mistake, not something to ignore.
+	auto q = openFrameSource("take:" + corpus.dir().string() + "/t9?fps=5");
+	ASSERT_FALSE(q);
+	EXPECT_NE(q.error().message().find("unknown parameter \"fps\""), std::string::npos)
+	        << q.error().message();
+	EXPECT_FALSE(openAudioSource("take:" + corpus.dir().string() + "/t9?rate=5"));
 	EXPECT_EQ(openFrameSource("take:" + (dir / "none").string() + "/t1").error().code(),
 	          ErrorCode::NotFound);
 	EXPECT_EQ(openFrameSource((dir / "none.avi").string()).error().code(), ErrorCode::NotFound);

@@ -1,6 +1,7 @@
 // The V4L2 backend's real negotiation, streaming and fault handling, against
 // the fake device (this machine has no /dev/video*).
 
+#include <algorithm>
 #include <filesystem>
 #include <thread>
 
@@ -204,6 +205,24 @@ TEST(V4l2FrameSource, SkipsAndCountsACorruptBuffer)
 	ASSERT_TRUE(got) << got.error().message();
 	EXPECT_EQ(frame.sequence, 3);
 	EXPECT_EQ((*s)->stats().corruptBuffers, 2);
+}
+
+TEST(V4l2FrameSource, ReadGivesUpOnACameraThatDeliversOnlyBadFrames)
+{
+	// Every frame arrives on time, so no timeout would ever end the loop.
+	FakeV4l2Device fake;
+	auto s = openFake(fake);
+	ASSERT_TRUE(s) << s.error().message();
+	fake.corruptNext(1000);
+	Frame frame;
+	Result<bool> got = (*s)->read(frame);
+	ASSERT_FALSE(got);
+	EXPECT_EQ(got.error().code(), ErrorCode::Corrupt);
+	EXPECT_NE(got.error().message().find(" bad frames in a row"), std::string::npos)
+	        << got.error().message();
+	// A second's worth at the negotiated rate, and at least 30.
+	EXPECT_EQ((*s)->stats().corruptBuffers,
+	          std::max<int64_t>(30, static_cast<int64_t>((*s)->format().fps)));
 }
 
 TEST(V4l2FrameSource, AStallEndsInATimeoutAndStreamingResumes)
