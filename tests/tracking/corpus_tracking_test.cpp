@@ -102,11 +102,14 @@ TEST(CorpusTrackingTest, TrackSourceFindsTheFace)
 TEST(CorpusTrackingTest, NamesTheTakeThatFails)
 {
 	test::TempDir tmp;
-	faceCorpus(tmp.path(), { { "a", 2 } });
-	fs::remove(tmp.path() / "takes" / "a" / "video.avi");
+	faceCorpus(tmp.path(), { { "good", 2 }, { "broken", 2 } });
+	fs::remove(tmp.path() / "takes" / "broken" / "video.avi");
 	Result<TrackStats> stats = trackCorpus(test::syntheticModel(), tmp.path(), 1, {});
 	ASSERT_FALSE(stats);
-	EXPECT_NE(stats.error().message().find("a"), std::string::npos) << stats.error().message();
+	EXPECT_NE(stats.error().message().find("broken"), std::string::npos)
+	        << stats.error().message();
+	EXPECT_EQ(stats.error().message().find("good"), std::string::npos)
+	        << stats.error().message();
 }
 
 } // namespace
