@@ -48,7 +48,10 @@ Result<std::unique_ptr<FrameSource>> openFileFrames(const SourceUri &uri, const 
 	return std::unique_ptr<FrameSource>(std::move(*s));
 }
 
-Result<std::unique_ptr<FrameSource>> openTakeFrames(const SourceUri &uri, const SourceOptions &)
+// A take's video or audio: Source is TakeFrameSource or TakeAudioSource. A take
+// has no parameters, so any query is refused rather than ignored.
+template <typename Base, typename Source>
+Result<std::unique_ptr<Base>> openTake(const SourceUri &uri)
 {
 	if (Status s = uri.checkQueryKeys({}); !s)
 		return s.error();
@@ -58,10 +61,15 @@ Result<std::unique_ptr<FrameSource>> openTakeFrames(const SourceUri &uri, const 
 	Result<Corpus> corpus = Corpus::open(ref->corpus);
 	if (!corpus)
 		return corpus.error();
-	auto s = TakeFrameSource::open(*corpus, ref->id, uri.text);
+	auto s = Source::open(*corpus, ref->id, uri.text);
 	if (!s)
 		return s.error();
-	return std::unique_ptr<FrameSource>(std::move(*s));
+	return std::unique_ptr<Base>(std::move(*s));
+}
+
+Result<std::unique_ptr<FrameSource>> openTakeFrames(const SourceUri &uri, const SourceOptions &)
+{
+	return openTake<FrameSource, TakeFrameSource>(uri);
 }
 
 Result<std::unique_ptr<FrameSource>> openV4l2Frames(const SourceUri &uri, const SourceOptions &)
@@ -79,18 +87,7 @@ Result<std::unique_ptr<AudioSource>> openFileAudio(const SourceUri &uri, const S
 
 Result<std::unique_ptr<AudioSource>> openTakeAudio(const SourceUri &uri, const SourceOptions &)
 {
-	if (Status s = uri.checkQueryKeys({}); !s)
-		return s.error();
-	Result<TakeRef> ref = splitTakePath(uri.text, uri.path);
-	if (!ref)
-		return ref.error();
-	Result<Corpus> corpus = Corpus::open(ref->corpus);
-	if (!corpus)
-		return corpus.error();
-	auto s = TakeAudioSource::open(*corpus, ref->id, uri.text);
-	if (!s)
-		return s.error();
-	return std::unique_ptr<AudioSource>(std::move(*s));
+	return openTake<AudioSource, TakeAudioSource>(uri);
 }
 
 Result<std::unique_ptr<FrameSource>> openLibcameraFrames(const SourceUri &uri,
