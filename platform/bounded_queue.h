@@ -59,12 +59,16 @@ public:
 		if (closed_)
 			return QueueStatus::Closed;
 		if (size_ == slots_.size()) {
+			// The oldest value trades places with the new one and is released
+			// with `value`, after the lock: a device buffer's release (an ioctl)
+			// must not hold up the other stage.
+			std::swap(value, slots_[head_]);
 			head_ = (head_ + 1) % slots_.size();
-			--size_;
 			++counts_.dropped;
+		} else {
+			slots_[(head_ + size_) % slots_.size()] = std::move(value);
+			++size_;
 		}
-		slots_[(head_ + size_) % slots_.size()] = std::move(value);
-		++size_;
 		++counts_.pushed;
 		lock.unlock();
 		notEmpty_.notify_one();
@@ -132,6 +136,8 @@ public:
 private:
 	void takeLocked(T &out, std::unique_lock<std::mutex> &lock)
 	{
+		// What `out` held is released on return, after the lock (see push).
+		[[maybe_unused]] T previous = std::move(out);
 		out = std::move(slots_[head_]);
 		head_ = (head_ + 1) % slots_.size();
 		--size_;

@@ -29,6 +29,52 @@ TEST(BoundedQueue, NewestWinsDropsTheOldestAndCountsIt)
 	EXPECT_EQ(q.counts().popped, 3u);
 }
 
+// A value whose release asks the queue something, as a device buffer's release
+// does work of its own: released under the queue's lock, it would deadlock.
+struct ReleaseProbe {
+	BoundedQueue<ReleaseProbe> *queue = nullptr;
+	int id = -1;
+	static inline std::vector<int> released;
+
+	ReleaseProbe() = default;
+	ReleaseProbe(BoundedQueue<ReleaseProbe> *q, int i) : queue(q), id(i) {}
+	ReleaseProbe(ReleaseProbe &&o) noexcept : queue(o.queue), id(o.id) { o.queue = nullptr; }
+	ReleaseProbe &operator=(ReleaseProbe &&o) noexcept
+	{
+		std::swap(queue, o.queue);
+		std::swap(id, o.id);
+		return *this;
+	}
+	~ReleaseProbe()
+	{
+		if (queue) {
+			(void)queue->size(); // takes the queue's lock
+			released.push_back(id);
+		}
+	}
+};
+
+TEST(BoundedQueue, DroppedAndReplacedValuesAreReleasedOutsideTheLock)
+{
+	ReleaseProbe::released.clear();
+	{
+		BoundedQueue<ReleaseProbe> q(2, QueuePolicy::NewestWins);
+		for (int i = 0; i < 4; ++i)
+			ASSERT_EQ(q.push(ReleaseProbe(&q, i)), QueueStatus::Ok);
+		// 0 and 1 were dropped, each released once.
+		EXPECT_EQ(ReleaseProbe::released, (std::vector<int>{ 0, 1 }));
+		ReleaseProbe out(&q, 99);
+		ASSERT_EQ(q.tryPop(out), QueueStatus::Ok); // what `out` held goes
+		EXPECT_EQ(out.id, 2);
+		EXPECT_EQ(ReleaseProbe::released, (std::vector<int>{ 0, 1, 99 }));
+		ASSERT_EQ(q.tryPop(out), QueueStatus::Ok);
+		EXPECT_EQ(out.id, 3);
+		EXPECT_EQ(ReleaseProbe::released, (std::vector<int>{ 0, 1, 99, 2 }));
+		out.queue = nullptr;
+	}
+	EXPECT_EQ(ReleaseProbe::released.size(), 4u);
+}
+
 TEST(BoundedQueue, PopTimesOutWhenEmpty)
 {
 	BoundedQueue<int> q(2, QueuePolicy::Lossless);
