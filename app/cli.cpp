@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "platform/file.h"
+
 namespace th::cli {
 
 int fail(const Error &error)
@@ -14,6 +16,24 @@ int fail(const std::string &message, int code)
 {
 	std::fprintf(stderr, "talkinghead: %s\n", message.c_str());
 	return code;
+}
+
+int refuseOutputsThatAreInputs(const std::vector<std::string> &outputs,
+                               const std::vector<std::string> &inputs)
+{
+	std::vector<fs::path> seen;
+	for (const std::string &in : inputs)
+		if (!in.empty())
+			seen.emplace_back(in);
+	for (const std::string &out : outputs) {
+		if (out.empty())
+			continue;
+		if (Status s = checkOutputNotInput(out, seen); !s)
+			return fail(s.error());
+		// The outputs before this one count as inputs of it.
+		seen.emplace_back(out);
+	}
+	return 0;
 }
 
 CLI::App *addCommand(CLI::App &parent, const std::string &name, const std::string &summary,

@@ -4,6 +4,7 @@
 // exit codes, and how commands register themselves.
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -22,6 +23,12 @@ enum ExitCode : int {
 	kExitFailure = 1, // the operation failed, or a check found faults
 	kExitUsage = 2,   // the command line itself was wrong
 };
+
+// Refuses an output that is also an input, or that another output names too:
+// writing it would destroy what the command reads, or one of its own results.
+// Empty paths are options not given. Returns 0, or the exit code after the message.
+int refuseOutputsThatAreInputs(const std::vector<std::string> &outputs,
+                               const std::vector<std::string> &inputs);
 
 // Print "talkinghead: <message>" to stderr and return the exit code for it.
 int fail(const Error &error);

@@ -21,6 +21,15 @@ struct AlignArgs {
 
 int runAlign(const AlignArgs &args)
 {
+	// A take's own recording and metadata are never label files, whatever --force
+	// says: replacing them would destroy the take.
+	for (const char *own : { "video.avi", "audio.wav", "frames.csv", "take.json",
+	                         "transcript.txt", "landmarks.csv", "track.csv", "track.params" })
+		if (args.labels == own)
+			return fail("--labels " + args.labels +
+			                    ": that is a take's own file, not a label file; choose "
+			                    "another name (aligned.lab, say)",
+			            kExitUsage);
 	if (args.labels.empty() || args.labels.find('/') != std::string::npos ||
 	    args.labels == "." || args.labels == "..")
 		return fail("--labels takes a file name (written into each take folder), not '" +

@@ -24,6 +24,8 @@ struct AvatarArgs {
 
 int runAvatar(const AvatarArgs &args)
 {
+	if (int rc = refuseOutputsThatAreInputs({ args.out }, { args.model }))
+		return rc;
 	if (fs::path(args.out).extension() != ".glb")
 		return fail("--out " + args.out + ": the avatar is written as binary glTF (.glb)",
 		            kExitUsage);

@@ -79,6 +79,8 @@ int observedPhones(const SimilarityMatrix &s)
 
 int runCodebook(const CodebookArgs &args)
 {
+	if (int rc = refuseOutputsThatAreInputs({ args.out }, { args.model }))
+		return rc;
 	const auto t0 = std::chrono::steady_clock::now();
 	Result<Corpus> corpus = Corpus::open(args.corpus);
 	if (!corpus)
@@ -226,6 +228,8 @@ Status drawHeatMap(const SimilarityMatrix &s, const std::string &path)
 
 int runSimilarity(const SimilarityCmdArgs &args)
 {
+	if (int rc = refuseOutputsThatAreInputs({ args.png }, { args.codebook }))
+		return rc;
 	Result<Codebook> codebook = Codebook::load(args.codebook);
 	if (!codebook)
 		return fail(codebook.error());

@@ -27,6 +27,10 @@ struct RenderArgs {
 
 int runRender(const RenderArgs &args)
 {
+	if (int rc = refuseOutputsThatAreInputs(
+	            { args.out }, { args.model, args.params, args.audio,
+	                            args.avatar.avatar == "default" ? "" : args.avatar.avatar }))
+		return rc;
 	if (args.out.empty() && args.framesOut.empty())
 		return fail("render needs --out or --frames-out", kExitUsage);
 	Result<FaceModel> model = FaceModel::load(args.model);

@@ -148,6 +148,11 @@ Status checkWords(const std::string &text)
 
 int runSynth(const SynthArgs &args)
 {
+	if (int rc = refuseOutputsThatAreInputs(
+	            { args.out, args.paramsOut, args.landmarksOut },
+	            { args.codebook, args.model, args.phones,
+	              args.avatar.avatar == "default" ? "" : args.avatar.avatar }))
+		return rc;
 	if (args.textGiven == !args.phones.empty())
 		return fail("synth needs --text or --phones (one of them)", kExitUsage);
 	if (args.textGiven && args.text.find_first_not_of(" \t\r\n") == std::string::npos)

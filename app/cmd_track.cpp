@@ -65,6 +65,9 @@ Status writeTrackSheet(const std::string &uri, const LandmarkTable &marks, int c
 
 int runTrack(const TrackArgs &args)
 {
+	if (int rc = refuseOutputsThatAreInputs({ args.out, args.paramsOut, args.sheet },
+	                                        { args.model, args.video }))
+		return rc;
 	Result<FaceModel> model = FaceModel::load(args.model);
 	if (!model)
 		return fail(model.error());

@@ -35,9 +35,10 @@ Result<Eigen::MatrixXd> originalAt(const Corpus &corpus, const std::string &id,
 	if (!take)
 		return take.error();
 	if (take->values.rows() == 0)
-		return Error{ ErrorCode::InvalidArgument,
+		return Error{ ErrorCode::NotFound,
 			      "take " + id + ": no frame of " + options.paramsName +
-			              " is confident enough to compare with (--min-confidence)" };
+			              " is confident enough to compare with (the tracker lost the "
+			              "face throughout)" };
 	const Eigen::Index dims = take->values.cols();
 	Eigen::MatrixXd out(static_cast<Eigen::Index>(times.size()), dims);
 	std::vector<double> row(static_cast<size_t>(dims));

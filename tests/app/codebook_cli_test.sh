@@ -63,4 +63,27 @@ expect_error "--add-to with another model" "part.cb" "$th" codebook --corpus "$t
 echo "0 100000000000 aa" > "$tmp/c/takes/$take/phones.lab"
 expect_error "labels past the video" "$take/phones.lab" "$th" codebook --corpus "$tmp/c" --model "$tmp/model" --out "$tmp/x.cb"
 [ ! -e "$tmp/x.cb" ] || fail "a failed build left a codebook"
+
+# An output is never one of the inputs, under any name: each is refused before
+# anything is read or written, and the input stays as it was.
+sum() { md5sum "$1" | cut -d' ' -f1; }
+model_sum=$(sum "$tmp/model")
+cb_sum=$(sum "$tmp/full.cb")
+ln -s "$tmp/model" "$tmp/model-link"
+expect_error "codebook --out the model" "is also an input" "$th" codebook --corpus "$tmp/c" --model "$tmp/model" --out "$tmp/model"
+expect_error "codebook --out the model by another name" "is also an input" "$th" codebook --corpus "$tmp/c" --model "$tmp/model" --out "$tmp/model-link"
+expect_error "similarity --png the codebook" "is also an input" "$th" similarity --codebook "$tmp/full.cb" --png "$tmp/full.cb"
+expect_error "avatar --out the model" "is also an input" "$th" avatar --model "$tmp/model" --out "$tmp/model"
+expect_error "track --out the video" "is also an input" "$th" track --model "$tmp/model" --video "$tmp/c/takes/$take/video.avi" --out "$tmp/c/takes/$take/video.avi"
+expect_error "track --params-out the model" "is also an input" "$th" track --model "$tmp/model" --video "$tmp/c/takes/$take/video.avi" --out "$tmp/t.csv" --params-out "$tmp/model"
+expect_error "track with two outputs the same" "is also an input" "$th" track --model "$tmp/model" --video "$tmp/c/takes/$take/video.avi" --out "$tmp/t.csv" --sheet "$tmp/t.csv"
+expect_error "synth --params-out the codebook" "is also an input" "$th" synth --codebook "$tmp/full.cb" --model "$tmp/model" --text "hello" --out "$tmp/s.mp4" --params-out "$tmp/full.cb"
+[ "$(sum "$tmp/model")" = "$model_sum" ] || fail "a refused command changed the model"
+[ "$(sum "$tmp/full.cb")" = "$cb_sum" ] || fail "a refused command changed the codebook"
+[ -L "$tmp/model-link" ] || fail "the link to the model was replaced"
+[ ! -e "$tmp/t.csv" ] || fail "a refused track wrote an output"
+# align never writes labels over a take's own files, --force or not.
+audio_sum=$(sum "$tmp/c/takes/$take/audio.wav")
+expect_error "align --labels audio.wav" "a take's own file" "$th" align --corpus "$tmp/c" --labels audio.wav --force
+[ "$(sum "$tmp/c/takes/$take/audio.wav")" = "$audio_sum" ] || fail "align replaced a take's audio"
 echo "codebook cli: ok"
