@@ -1,8 +1,10 @@
 # libavformat writes and reads MJPEG-in-AVI without re-encoding (OpenCV's
 # VideoWriter cannot take a camera's JPEG bytes); libavcodec + libswscale decode
 # MJPEG with proper error reports (see mjpeg_decoder.h). FFmpeg is already
-# OpenCV's video backend, so this adds no new package.
-pkg_check_modules(AVFORMAT REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+# OpenCV's video backend, so this adds no new package. libswresample brings an
+# imported recording's audio to the corpus rate (take_import.h).
+pkg_check_modules(AVFORMAT REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil
+	libswresample)
 # libjpeg-turbo's TurboJPEG API decodes a camera's MJPEG on the consumer's thread
 # straight into BGR (capture/frame_decoder.h).
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
@@ -27,11 +29,13 @@ th_module(capture
 		source_factory.cpp
 		jpeg_header.cpp
 		mjpeg_avi_writer.cpp
+		ffmpeg_util.cpp
 		mjpeg_decoder.cpp
 		video_packet_reader.cpp
 		corpus.cpp
 		take_writer.cpp
 		corpus_check.cpp
+		take_import.cpp
 		frame_decoder.cpp
 		v4l2_device.cpp
 		v4l2_frame_source.cpp

@@ -140,6 +140,9 @@ public:
 	// landmarks.csv, transcript.txt and take.json (complete = true), renames the
 	// folder into place and registers the take.
 	Status commit();
+	// Removes the partial folder and what was written into it, for a take whose
+	// data is still elsewhere (an imported recording): a failure leaves nothing.
+	void abandon();
 
 	int64_t frameCount() const { return static_cast<int64_t>(timestamps_.size()); }
 	int64_t audioFrames() const;

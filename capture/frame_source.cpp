@@ -17,4 +17,14 @@ FrameBuffer::~FrameBuffer() = default;
 
 FrameSource::~FrameSource() = default;
 
+Result<CapturedFrame> FrameSource::grab(int)
+{
+	return Error{ ErrorCode::Unsupported, uri() + ": frames can only be read, not grabbed" };
+}
+
+Status FrameSource::reopen(int)
+{
+	return Error{ ErrorCode::Unsupported, uri() + ": not a device that can be reopened" };
+}
+
 } // namespace th

@@ -94,6 +94,20 @@ public:
 
 	// The URI the source was opened with ("file:...", "take:...", "v4l2:...").
 	virtual const std::string &uri() const = 0;
+
+	// Live sources: true when grab() hands out frames as delivered, for
+	// decoding on another thread.
+	virtual bool grabs() const { return false; }
+	// The next frame as delivered; timeoutMs < 0: the source's own timeout.
+	// Unsupported unless grabs().
+	virtual Result<CapturedFrame> grab(int timeoutMs = -1);
+	// Ends a read or grab blocked in another thread (or the next one) with
+	// ErrorCode::Timeout. Thread-safe. Sources that never wait for a device
+	// have nothing to end.
+	virtual void interrupt() {}
+	// After DeviceLost: reopens the device, retrying until `timeoutMs` has
+	// passed. Unsupported by sources that have no device.
+	virtual Status reopen(int timeoutMs);
 };
 
 } // namespace th

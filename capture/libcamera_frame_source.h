@@ -45,7 +45,7 @@ public:
 
 	// Ends a read blocked in another thread (or the next one) with
 	// ErrorCode::Timeout. Thread-safe.
-	void interrupt();
+	void interrupt() override;
 
 	struct Impl;
 

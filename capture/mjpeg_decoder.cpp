@@ -2,6 +2,8 @@
 
 #include <cstring>
 
+#include "capture/ffmpeg_util.h"
+
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavutil/error.h>
@@ -10,39 +12,6 @@ extern "C" {
 }
 
 namespace th {
-
-namespace {
-
-std::string avError(int err)
-{
-	char buf[AV_ERROR_MAX_STRING_SIZE] = {};
-	av_strerror(err, buf, sizeof(buf));
-	return buf;
-}
-
-// libavcodec's JPEG pixel formats are the full-range ("J") variants, which
-// libswscale marks deprecated; name the plain format and say the range is full.
-AVPixelFormat plainFormat(int format, bool &fullRange)
-{
-	fullRange = true;
-	switch (format) {
-	case AV_PIX_FMT_YUVJ420P:
-		return AV_PIX_FMT_YUV420P;
-	case AV_PIX_FMT_YUVJ422P:
-		return AV_PIX_FMT_YUV422P;
-	case AV_PIX_FMT_YUVJ444P:
-		return AV_PIX_FMT_YUV444P;
-	case AV_PIX_FMT_YUVJ440P:
-		return AV_PIX_FMT_YUV440P;
-	case AV_PIX_FMT_YUVJ411P:
-		return AV_PIX_FMT_YUV411P;
-	default:
-		fullRange = false;
-		return static_cast<AVPixelFormat>(format);
-	}
-}
-
-} // namespace
 
 MjpegDecoder::MjpegDecoder(AVCodecContext *codec, AVFrame *frame, AVPacket *packet)
         : codec_(codec), frame_(frame), packet_(packet)
@@ -80,7 +49,7 @@ Result<std::unique_ptr<MjpegDecoder>> MjpegDecoder::create()
 		av_frame_free(&frame);
 		av_packet_free(&packet);
 		return Error{ ErrorCode::Internal,
-			      "cannot open the MJPEG decoder: " + avError(err) };
+			      "cannot open the MJPEG decoder: " + avErrorString(err) };
 	}
 	return std::unique_ptr<MjpegDecoder>(new MjpegDecoder(codec, frame, packet));
 }
@@ -105,7 +74,8 @@ Status MjpegDecoder::decode(std::span<const uint8_t> jpeg, cv::Mat &bgr)
 	if (err < 0) {
 		// A failed frame can leave the decoder holding state: start afresh.
 		avcodec_flush_buffers(codec_);
-		return Error{ ErrorCode::Corrupt, "JPEG frame does not decode: " + avError(err) };
+		return Error{ ErrorCode::Corrupt,
+			      "JPEG frame does not decode: " + avErrorString(err) };
 	}
 	if (frame_->decode_error_flags != 0 || (frame_->flags & AV_FRAME_FLAG_CORRUPT)) {
 		av_frame_unref(frame_);
@@ -115,7 +85,7 @@ Status MjpegDecoder::decode(std::span<const uint8_t> jpeg, cv::Mat &bgr)
 	const int w = frame_->width;
 	const int h = frame_->height;
 	bool fullRange = false;
-	const AVPixelFormat src = plainFormat(frame_->format, fullRange);
+	const auto src = static_cast<AVPixelFormat>(plainPixelFormat(frame_->format, fullRange));
 	sws_ = sws_getCachedContext(sws_, w, h, src, w, h, AV_PIX_FMT_BGR24,
 	                            SWS_BICUBIC | SWS_ACCURATE_RND | SWS_FULL_CHR_H_INT, nullptr,
 	                            nullptr, nullptr);

@@ -94,6 +94,19 @@ TakeWriter::~TakeWriter()
 	                            << "stays in " << partialDir_.string();
 }
 
+void TakeWriter::abandon()
+{
+	finished_ = true;
+	committed_ = true;
+	video_.reset();
+	audio_.reset();
+	std::error_code ec;
+	fs::remove_all(partialDir_, ec);
+	if (ec)
+		TH_LOG(TakeWriter, Error)
+		        << partialDir_.string() << ": cannot remove: " << ec.message();
+}
+
 int64_t TakeWriter::audioFrames() const
 {
 	return audio_ ? audio_->frames() : 0;

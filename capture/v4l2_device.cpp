@@ -12,6 +12,12 @@ namespace th {
 
 V4l2Device::~V4l2Device() = default;
 
+ssize_t V4l2Device::write(int, const void *, size_t)
+{
+	errno = EINVAL;
+	return -1;
+}
+
 namespace {
 
 class KernelV4l2Device : public V4l2Device
@@ -35,6 +41,14 @@ public:
 	int poll(struct pollfd *fds, unsigned long nfds, int timeoutMs) override
 	{
 		return ::poll(fds, nfds, timeoutMs);
+	}
+	ssize_t write(int fd, const void *buf, size_t n) override
+	{
+		ssize_t r;
+		do
+			r = ::write(fd, buf, n);
+		while (r == -1 && errno == EINTR);
+		return r;
 	}
 };
 

@@ -74,13 +74,14 @@ public:
 	const std::string &uri() const override { return uri_; }
 
 	// The next frame as delivered. timeoutMs < 0: the options' timeout.
-	Result<CapturedFrame> grab(int timeoutMs = -1);
+	bool grabs() const override { return true; }
+	Result<CapturedFrame> grab(int timeoutMs = -1) override;
 	// Ends a blocked (or the next) grab with a Timeout; safe from any thread.
-	void interrupt();
+	void interrupt() override;
 	// After DeviceLost: reopens and reconfigures the device, retrying with a
 	// back-off (10 ms doubling to 500 ms) until `timeoutMs` has passed. Does
 	// nothing while the device is not lost.
-	Status reopen(int timeoutMs);
+	Status reopen(int timeoutMs) override;
 
 	V4l2Stats stats() const;
 	int bufferCount() const;

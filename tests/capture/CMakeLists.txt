@@ -30,3 +30,12 @@ target_include_directories(alsa_audio_source_test PRIVATE ${CMAKE_CURRENT_SOURCE
 th_test(libcamera_frame_source_test
 	SOURCES libcamera_frame_source_test.cpp
 	LIBS th::capture th::platform PkgConfig::LIBCAMERA)
+
+# Recordings imported as takes: the clips are written with render's MP4 writer
+# (capture itself does not know render), a camera's MJPEG clip with libavformat.
+pkg_check_modules(TAKE_IMPORT_TEST_AV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil)
+th_test(take_import_test
+	SOURCES take_import_test.cpp
+	LIBS th::capture th::render th::platform opencv_core opencv_imgproc opencv_imgcodecs
+		PkgConfig::TAKE_IMPORT_TEST_AV)
+target_include_directories(take_import_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)

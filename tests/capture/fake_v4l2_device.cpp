@@ -190,6 +190,69 @@ void FakeV4l2Device::comeBack()
 	resetStreamLocked();
 }
 
+void FakeV4l2Device::setOutputMode()
+{
+	std::lock_guard lock(mutex_);
+	output_ = true;
+	deviceCaps_ = V4L2_CAP_VIDEO_OUTPUT | V4L2_CAP_READWRITE | V4L2_CAP_STREAMING;
+	outPix_ = {};
+	outPix_.pixelformat = V4L2_PIX_FMT_YUYV;
+	outPix_.width = 640;
+	outPix_.height = 480;
+	adjustOutputFormatLocked(outPix_);
+}
+
+void FakeV4l2Device::grantOutputSize(int width, int height)
+{
+	std::lock_guard lock(mutex_);
+	grantWidth_ = width;
+	grantHeight_ = height;
+}
+
+void FakeV4l2Device::grantOutputFormat(uint32_t fourcc)
+{
+	std::lock_guard lock(mutex_);
+	grantFormat_ = fourcc;
+}
+
+void FakeV4l2Device::setWriteError(int error)
+{
+	std::lock_guard lock(mutex_);
+	writeError_ = error;
+}
+
+void FakeV4l2Device::setWriteLimit(size_t bytes)
+{
+	std::lock_guard lock(mutex_);
+	writeLimit_ = bytes;
+}
+
+v4l2_pix_format FakeV4l2Device::outputFormat() const
+{
+	std::lock_guard lock(mutex_);
+	return outPix_;
+}
+
+v4l2_fract FakeV4l2Device::outputTimePerFrame() const
+{
+	std::lock_guard lock(mutex_);
+	return outInterval_;
+}
+
+uint64_t FakeV4l2Device::framesWritten() const
+{
+	std::lock_guard lock(mutex_);
+	return writes_;
+}
+
+std::vector<uint8_t> FakeV4l2Device::writtenFrame(int back) const
+{
+	std::lock_guard lock(mutex_);
+	if (back < 0 || back >= kKeptFrames || static_cast<uint64_t>(back) >= writes_)
+		return {};
+	return written_[(writes_ - 1 - static_cast<uint64_t>(back)) % kKeptFrames];
+}
+
 int32_t FakeV4l2Device::control(uint32_t id) const
 {
 	std::lock_guard lock(mutex_);
@@ -324,14 +387,90 @@ void FakeV4l2Device::adjustFormatLocked(v4l2_pix_format &pix) const
 	}
 }
 
+// As v4l2loopback: any size it can hold, the format asked for, the line and
+// image sizes computed for it; or what the test told it to grant instead.
+void FakeV4l2Device::adjustOutputFormatLocked(v4l2_pix_format &pix) const
+{
+	if (grantFormat_)
+		pix.pixelformat = grantFormat_;
+	if (grantWidth_ > 0) {
+		pix.width = static_cast<uint32_t>(grantWidth_);
+		pix.height = static_cast<uint32_t>(grantHeight_);
+	}
+	pix.width = std::clamp<uint32_t>(pix.width, 2, 8192);
+	pix.height = std::clamp<uint32_t>(pix.height, 1, 8192);
+	pix.field = V4L2_FIELD_NONE;
+	pix.colorspace = V4L2_COLORSPACE_SRGB;
+	pix.bytesperline = pix.pixelformat == V4L2_PIX_FMT_NV12 ? pix.width : pix.width * 2;
+	pix.sizeimage = pix.pixelformat == V4L2_PIX_FMT_NV12 ? pix.width * pix.height * 3 / 2
+	                                                     : pix.bytesperline * pix.height;
+}
+
+int FakeV4l2Device::outputIoctlLocked(unsigned long request, void *arg)
+{
+	switch (request) {
+	case VIDIOC_G_FMT:
+	case VIDIOC_S_FMT:
+	case VIDIOC_TRY_FMT: {
+		auto *f = static_cast<v4l2_format *>(arg);
+		if (request == VIDIOC_G_FMT) {
+			f->fmt.pix = outPix_;
+			return 0;
+		}
+		adjustOutputFormatLocked(f->fmt.pix);
+		if (request == VIDIOC_S_FMT)
+			outPix_ = f->fmt.pix;
+		return 0;
+	}
+	case VIDIOC_G_PARM:
+	case VIDIOC_S_PARM: {
+		auto *p = static_cast<v4l2_streamparm *>(arg);
+		if (request == VIDIOC_S_PARM && p->parm.output.timeperframe.numerator > 0 &&
+		    p->parm.output.timeperframe.denominator > 0)
+			outInterval_ = p->parm.output.timeperframe;
+		p->parm.output = {};
+		p->parm.output.capability = V4L2_CAP_TIMEPERFRAME;
+		p->parm.output.timeperframe = outInterval_;
+		return 0;
+	}
+	default:
+		return fail(ENOTTY);
+	}
+}
+
+// EBADF for a handle never opened here, ENODEV for one the device's loss made
+// stale, 0 for a live one.
+int FakeV4l2Device::handleErrorLocked(int fd) const
+{
+	auto it = handles_.find(fd);
+	if (it == handles_.end())
+		return EBADF;
+	return vanished_ || it->second != generation_ ? ENODEV : 0;
+}
+
+ssize_t FakeV4l2Device::write(int fd, const void *buf, size_t n)
+{
+	std::lock_guard lock(mutex_);
+	if (const int e = handleErrorLocked(fd))
+		return fail(e);
+	if (!output_)
+		return fail(EINVAL);
+	if (writeError_)
+		return fail(writeError_);
+	const size_t taken = std::min(n, writeLimit_);
+	if (written_.empty())
+		written_.resize(kKeptFrames);
+	const auto *bytes = static_cast<const uint8_t *>(buf);
+	written_[writes_ % kKeptFrames].assign(bytes, bytes + taken);
+	writes_++;
+	return static_cast<ssize_t>(taken);
+}
+
 int FakeV4l2Device::ioctl(int fd, unsigned long request, void *arg)
 {
 	std::lock_guard lock(mutex_);
-	auto it = handles_.find(fd);
-	if (it == handles_.end())
-		return fail(EBADF);
-	if (vanished_ || it->second != generation_)
-		return fail(ENODEV);
+	if (const int e = handleErrorLocked(fd))
+		return fail(e);
 	callerFd_ = fd;
 	return ioctlLocked(request, arg);
 }
@@ -343,7 +482,8 @@ int FakeV4l2Device::ioctlLocked(unsigned long request, void *arg)
 		auto *c = static_cast<v4l2_capability *>(arg);
 		*c = {};
 		std::strncpy(reinterpret_cast<char *>(c->driver), "fake", sizeof(c->driver) - 1);
-		std::strncpy(reinterpret_cast<char *>(c->card), "Fake camera", sizeof(c->card) - 1);
+		std::strncpy(reinterpret_cast<char *>(c->card),
+		             output_ ? "Fake loopback" : "Fake camera", sizeof(c->card) - 1);
 		std::strncpy(reinterpret_cast<char *>(c->bus_info), "platform:fake",
 		             sizeof(c->bus_info) - 1);
 		c->version = 0x060100;
@@ -417,6 +557,8 @@ int FakeV4l2Device::ioctlLocked(unsigned long request, void *arg)
 	case VIDIOC_S_FMT:
 	case VIDIOC_TRY_FMT: {
 		auto *f = static_cast<v4l2_format *>(arg);
+		if (output_ && f->type == V4L2_BUF_TYPE_VIDEO_OUTPUT)
+			return outputIoctlLocked(request, arg);
 		if (f->type != V4L2_BUF_TYPE_VIDEO_CAPTURE)
 			return fail(EINVAL);
 		if (request == VIDIOC_G_FMT) {
@@ -434,6 +576,8 @@ int FakeV4l2Device::ioctlLocked(unsigned long request, void *arg)
 	case VIDIOC_G_PARM:
 	case VIDIOC_S_PARM: {
 		auto *p = static_cast<v4l2_streamparm *>(arg);
+		if (output_ && p->type == V4L2_BUF_TYPE_VIDEO_OUTPUT)
+			return outputIoctlLocked(request, arg);
 		if (p->type != V4L2_BUF_TYPE_VIDEO_CAPTURE)
 			return fail(EINVAL);
 		if (request == VIDIOC_S_PARM && p->parm.capture.timeperframe.numerator > 0) {

@@ -11,6 +11,12 @@
 // NV12) or a generated pattern, and on request drops frames (a sequence gap),
 // stalls, flags a buffer V4L2_BUF_FLAG_ERROR, vanishes (ENODEV from ioctl,
 // POLLERR from poll, ENOENT from open) and comes back. Thread-safe.
+//
+// In output mode it is instead a v4l2loopback device waiting for its writer:
+// QUERYCAP reports V4L2_CAP_VIDEO_OUTPUT and V4L2_CAP_READWRITE, G/S/TRY_FMT and
+// G/S_PARM take the OUTPUT type, and write() records each frame. On request it
+// grants another size or format than asked, fails writes with an errno (EAGAIN,
+// ENODEV, ...) or writes only part of a frame.
 
 #include <cstdint>
 #include <deque>
@@ -56,11 +62,26 @@ public:
 	void vanish();
 	void comeBack();
 
+	// Output mode (before the writer opens it).
+	void setOutputMode();
+	void grantOutputSize(int width, int height);
+	void grantOutputFormat(uint32_t fourcc);
+	// Every write fails with `error` until it is set back to 0.
+	void setWriteError(int error);
+	// A write takes at most `bytes` (v4l2loopback truncates to its buffer size).
+	void setWriteLimit(size_t bytes);
+
 	// Inspection.
 	int32_t control(uint32_t id) const;
 	int queuedBuffers() const;
 	int opens() const;
 	int openHandles() const;
+	v4l2_pix_format outputFormat() const;
+	v4l2_fract outputTimePerFrame() const;
+	uint64_t framesWritten() const;
+	// One of the last kKeptFrames frames written, `back` frames before the newest.
+	std::vector<uint8_t> writtenFrame(int back = 0) const;
+	static constexpr int kKeptFrames = 4;
 
 	// V4l2Device
 	int open(const char *path, int flags) override;
@@ -69,6 +90,7 @@ public:
 	void *mmap(void *addr, size_t length, int prot, int flags, int fd, off_t offset) override;
 	int munmap(void *addr, size_t length) override;
 	int poll(struct pollfd *fds, unsigned long nfds, int timeoutMs) override;
+	ssize_t write(int fd, const void *buf, size_t n) override;
 
 private:
 	struct Buffer {
@@ -76,7 +98,10 @@ private:
 		bool queued = false;
 	};
 
+	int handleErrorLocked(int fd) const;
 	int ioctlLocked(unsigned long request, void *arg);
+	int outputIoctlLocked(unsigned long request, void *arg);
+	void adjustOutputFormatLocked(v4l2_pix_format &pix) const;
 	bool frameReadyLocked(int64_t nowNs, int64_t &waitNs) const;
 	void fillLocked(uint32_t index, v4l2_buffer &b);
 	void adjustFormatLocked(v4l2_pix_format &pix) const;
@@ -116,6 +141,18 @@ private:
 	int dropNext_ = 0;
 	int corruptNext_ = 0;
 	bool stalled_ = false;
+
+	bool output_ = false;
+	v4l2_pix_format outPix_{};
+	v4l2_fract outInterval_{ 1, 30 };
+	int grantWidth_ = 0, grantHeight_ = 0;
+	uint32_t grantFormat_ = 0;
+	int writeError_ = 0;
+	size_t writeLimit_ = SIZE_MAX;
+	// A ring of the last frames, each slot reused so that recording a frame of
+	// a size seen before allocates nothing.
+	std::vector<std::vector<uint8_t>> written_;
+	uint64_t writes_ = 0;
 };
 
 } // namespace th::test
