@@ -4,6 +4,7 @@ th_module(tracking
 	SOURCES
 		aam_fitter.cpp
 		appearance_model.cpp
+		async_face_detector.cpp
 		contact_sheet.cpp
 		corpus_tracking.cpp
 		face_detector.cpp
@@ -11,6 +12,7 @@ th_module(tracking
 		face_tracker.cpp
 		face_trajectory.cpp
 		frame_selection.cpp
+		image_pyramid.cpp
 		landmark_predictor.cpp
 		parameter_track.cpp
 		pca.cpp

@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "tracking/image_pyramid.h"
 #include "tracking/project_out_ic.h"
 
 namespace th {
@@ -32,7 +33,7 @@ void AamFitter::setImage(const cv::Mat &image)
 		image.convertTo(pyramid_[0], CV_32F);
 	}
 	for (size_t l = 1; l < pyramid_.size(); ++l)
-		cv::pyrDown(pyramid_[l - 1], pyramid_[l]);
+		pyramidDown(pyramid_[l - 1], pyramid_[l], rowsDown_);
 }
 
 void AamFitter::fit(const ShapeVector &initial, const FitOptions &options, FitResult &result)

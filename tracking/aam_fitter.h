@@ -57,6 +57,7 @@ private:
 	std::vector<std::unique_ptr<FittingAlgorithm>> algorithms_;
 	std::vector<cv::Mat> pyramid_;
 	cv::Mat grey8_;
+	cv::Mat rowsDown_; // the pyramid's horizontal pass, reused
 	ShapeVector levelShape_;
 };
 

@@ -7,6 +7,7 @@
 
 #include "platform/array_file.h"
 #include "platform/log.h"
+#include "tracking/image_pyramid.h"
 
 namespace th {
 
@@ -118,9 +119,12 @@ Result<FaceModel> FaceModel::train(const std::vector<cv::Mat> &images,
 		cv::Mat grey;
 		toGreyFloat(images[i], grey);
 		pyramids[i].push_back(grey);
+		cv::Mat rows;
 		for (int l = 1; l < options.fitLevels; ++l) {
 			cv::Mat down;
-			cv::pyrDown(pyramids[i].back(), down);
+			// The tracker's own downsampling, so each level's model sees what
+			// the fitter will.
+			pyramidDown(pyramids[i].back(), down, rows);
 			pyramids[i].push_back(down);
 		}
 	}
@@ -378,11 +382,17 @@ FaceEncoding FaceModel::encode(const cv::Mat &bgr, const ShapeVector &landmarks,
                                std::vector<float> &scratch) const
 {
 	FaceEncoding e;
-	shape_.project(landmarks, e.bs, e.pose);
+	encode(bgr, landmarks, e, scratch);
+	return e;
+}
+
+void FaceModel::encode(const cv::Mat &bgr, const ShapeVector &landmarks, FaceEncoding &out,
+                       std::vector<float> &scratch) const
+{
+	shape_.project(landmarks, out.bs, out.pose);
 	scratch.resize(static_cast<size_t>(appearance_.dims()));
 	warp_.warpToReference(bgr, landmarks, scratch.data());
-	appearance_.project(scratch.data(), e.ba);
-	return e;
+	appearance_.project(scratch.data(), out.ba);
 }
 
 ShapeVector FaceModel::landmarks(const FaceEncoding &e) const

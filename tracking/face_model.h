@@ -102,6 +102,9 @@ public:
 	// `scratch` is reused between calls.
 	FaceEncoding encode(const cv::Mat &bgr, const ShapeVector &landmarks,
 	                    std::vector<float> &scratch) const;
+	// The same into `out`, whose vectors are reused: no allocation once sized.
+	void encode(const cv::Mat &bgr, const ShapeVector &landmarks, FaceEncoding &out,
+	            std::vector<float> &scratch) const;
 	// (b_s, b_a) -> landmarks under `pose`, and the shape-normalised RGB image
 	// (reference frame, CV_8UC3).
 	ShapeVector landmarks(const FaceEncoding &e) const;

@@ -270,7 +270,10 @@ void PiecewiseAffineWarp::toImage(const float *values, int channels, cv::Mat &ou
 {
 	if (channels == 3) {
 		out.create(size_, CV_8UC3);
-		out.setTo(cv::Scalar::all(background));
+		// Filled by hand: Mat::setTo allocates a scratch buffer on every call.
+		const uint8_t fill = cv::saturate_cast<uint8_t>(background);
+		for (int y = 0; y < out.rows; ++y)
+			std::fill_n(out.ptr<uint8_t>(y), 3 * out.cols, fill);
 		for (size_t i = 0; i < px_.size(); ++i) {
 			uint8_t *o = out.ptr<uint8_t>(py_[i]) + 3 * px_[i];
 			for (int c = 0; c < 3; ++c)
@@ -279,7 +282,8 @@ void PiecewiseAffineWarp::toImage(const float *values, int channels, cv::Mat &ou
 		}
 	} else {
 		out.create(size_, CV_32FC1);
-		out.setTo(cv::Scalar::all(background));
+		for (int y = 0; y < out.rows; ++y)
+			std::fill_n(out.ptr<float>(y), out.cols, background);
 		for (size_t i = 0; i < px_.size(); ++i)
 			out.at<float>(py_[i], px_[i]) = values[i];
 	}

@@ -18,6 +18,8 @@ th_test(tracking_test
 		corpus_tracking_test.cpp
 		training_set_test.cpp
 		parameter_track_test.cpp
+		image_pyramid_test.cpp
+		async_face_detector_test.cpp
 		contact_sheet_test.cpp
 	LIBS th::tracking th::capture th::platform ${OpenCV_LIBS})
 # temp_dir.h is shared with the platform tests.
