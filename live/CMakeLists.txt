@@ -1,10 +1,15 @@
-# The live process's building blocks: filters, blendshapes, sinks, statistics.
+# The live process: its pipeline of stage threads, and its building blocks
+# (filters, blendshapes, sinks, statistics).
 th_module(live
 	SOURCES
 		blendshapes.cpp
 		face_easing.cpp
+		frame_sinks.cpp
 		json_lines_sink.cpp
+		live_pipeline.cpp
 		live_stats.cpp
+		mp4_sink.cpp
 		one_euro_filter.cpp
+		v4l2_output.cpp
 		vmc_sender.cpp
-	PUBLIC_DEPS th::tracking th::platform)
+	PUBLIC_DEPS th::render th::tracking th::capture th::platform)

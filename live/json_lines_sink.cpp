@@ -1,10 +1,12 @@
 #include "live/json_lines_sink.h"
 
+#include <algorithm>
 #include <cerrno>
+#include <climits>
 #include <cstring>
 
+#include <poll.h>
 #include <sys/socket.h>
-#include <sys/time.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -16,14 +18,17 @@ namespace {
 
 // A frame with 68 landmarks and a few dozen parameters is about 4 KB.
 constexpr size_t kReserve = 16384;
+// How long a line waits for a reader that is not taking bytes before it is
+// dropped, and how long a started line waits before the sink gives up.
+constexpr int kLineWaitMs = 200;
+constexpr int kStallMs = 2000;
 
 } // namespace
 
 Result<std::unique_ptr<JsonLinesSink>> JsonLinesSink::open(const std::string &target)
 {
 	if (target == "-")
-		return std::unique_ptr<JsonLinesSink>(
-		        new JsonLinesSink(STDOUT_FILENO, false, target));
+		return onDescriptor(STDOUT_FILENO, target);
 	sockaddr_un address{};
 	address.sun_family = AF_UNIX;
 	if (target.empty() || target.size() >= sizeof(address.sun_path))
@@ -43,15 +48,16 @@ Result<std::unique_ptr<JsonLinesSink>> JsonLinesSink::open(const std::string &ta
 		             "JSON sink '" + target + "': nothing listening there (" +
 		                     std::strerror(err) + ")");
 	}
-	// A reader that stops reading must not stop the sink's thread for good:
-	// a send that cannot finish within this time fails, and is reported.
-	const timeval sendTimeout{ 0, 200 * 1000 };
-	::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &sendTimeout, sizeof(sendTimeout));
-	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, true, target));
+	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, true, true, target));
 }
 
-JsonLinesSink::JsonLinesSink(int fd, bool ownsFd, std::string target)
-        : fd_(fd), ownsFd_(ownsFd), socket_(ownsFd), target_(std::move(target))
+std::unique_ptr<JsonLinesSink> JsonLinesSink::onDescriptor(int fd, std::string name)
+{
+	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, false, false, std::move(name)));
+}
+
+JsonLinesSink::JsonLinesSink(int fd, bool ownsFd, bool socket, std::string target)
+        : fd_(fd), ownsFd_(ownsFd), socket_(socket), target_(std::move(target))
 {
 	line_.reserve(kReserve);
 }
@@ -100,22 +106,76 @@ const std::string &JsonLinesSink::format(const JsonFrame &f)
 	return o;
 }
 
-Status JsonLinesSink::write(const JsonFrame &frame)
+// Waits until the descriptor takes more bytes, up to `ms`: 1 when it does, 0
+// on time-out, -1 (errno set) when the reader has gone or poll fails.
+int JsonLinesSink::waitWritable(int ms) const
 {
-	const std::string &line = format(frame);
-	size_t done = 0;
-	while (done < line.size()) {
-		const ssize_t n =
-		        socket_ ? ::send(fd_, line.data() + done, line.size() - done, MSG_NOSIGNAL)
-		                : ::write(fd_, line.data() + done, line.size() - done);
+	pollfd p{ fd_, POLLOUT, 0 };
+	for (;;) {
+		const int n = ::poll(&p, 1, ms);
 		if (n < 0 && errno == EINTR)
 			continue;
+		if (n <= 0)
+			return n;
+		if (p.revents & (POLLERR | POLLHUP | POLLNVAL)) {
+			errno = EPIPE;
+			return -1;
+		}
+		return 1;
+	}
+}
+
+Status JsonLinesSink::write(const JsonFrame &frame)
+{
+	if (broken_)
+		return Error(ErrorCode::Io, "JSON sink '" + target_ + "': " + brokenReason_);
+	// A reader that is slow for a moment loses whole lines, counted, and the
+	// stream stays line-aligned; one that stops in the middle of a line ends
+	// the sink, since the rest of the stream could not be parsed. Neither can
+	// hold the sink's thread (and so the pipeline's shutdown) for long.
+	const std::string &line = format(frame);
+	size_t done = 0;
+	int err = 0;
+	while (done < line.size()) {
+		const int ready = waitWritable(done == 0 ? kLineWaitMs : kStallMs);
+		if (ready < 0) {
+			err = errno;
+			break;
+		}
+		if (ready == 0) {
+			if (done == 0) {
+				++dropped_;
+				return Status::success();
+			}
+			err = ETIMEDOUT;
+			break;
+		}
+		// On a pipe, POLLOUT promises room for PIPE_BUF bytes, so a chunk of
+		// at most that never blocks; a socket is written without waiting.
+		const size_t chunk = std::min(line.size() - done, static_cast<size_t>(PIPE_BUF));
+		const ssize_t n = socket_ ? ::send(fd_, line.data() + done, chunk,
+		                                   MSG_NOSIGNAL | MSG_DONTWAIT)
+		                          : ::write(fd_, line.data() + done, chunk);
+		if (n < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK))
+			continue;
 		if (n <= 0) {
-			++failed_;
-			return Error(ErrorCode::Io, "JSON sink '" + target_ + "': " +
-			                                    std::strerror(n < 0 ? errno : EPIPE));
+			err = n < 0 ? errno : EPIPE;
+			break;
 		}
 		done += static_cast<size_t>(n);
+	}
+	if (done < line.size()) {
+		++failed_;
+		std::string reason = std::strerror(err);
+		if (done > 0) {
+			broken_ = true;
+			brokenReason_ =
+			        err == ETIMEDOUT
+			                ? "the reader stopped reading in the middle of a line"
+			                : "a line was cut short (" + reason + ")";
+			reason = brokenReason_;
+		}
+		return Error(ErrorCode::Io, "JSON sink '" + target_ + "': " + reason);
 	}
 	++written_;
 	return Status::success();

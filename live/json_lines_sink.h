@@ -3,9 +3,10 @@
 // The JSON lines sink (`--json -|SOCKET`): one JSON object per frame, one line
 // each, for other programs: timestamps, pose, b_s, b_a, landmarks, blendshapes and
 // the tracking confidence. The line is built in a string reserved when the sink
-// opens, so a frame allocates nothing once the first has set its size. The sink
-// runs on its own thread, so a write may wait for a slow reader; a reader that
-// went away is an error, never a signal.
+// opens, so a frame allocates nothing once the first has set its size. A write
+// never waits long for a reader: a line the reader has no room for within
+// 200 ms is dropped and counted, so the stream stays whole lines; a reader that
+// went away, or stopped in the middle of a line, is an error, never a signal.
 
 #include <cstdint>
 #include <memory>
@@ -37,22 +38,29 @@ public:
 	// "-" for standard output, otherwise the path of a listening Unix stream
 	// socket (socat UNIX-LISTEN:PATH - reads one). NotFound when nothing listens.
 	static Result<std::unique_ptr<JsonLinesSink>> open(const std::string &target);
+	// Writes to a descriptor the caller keeps open (a pipe, a file, a
+	// terminal); `name` names it in messages.
+	static std::unique_ptr<JsonLinesSink> onDescriptor(int fd, std::string name);
 	~JsonLinesSink();
 	JsonLinesSink(const JsonLinesSink &) = delete;
 	JsonLinesSink &operator=(const JsonLinesSink &) = delete;
 
 	// The frame's line, newline included (valid until the next call).
 	const std::string &format(const JsonFrame &frame);
-	// Formats and writes the whole line. Io (naming the target) when the reader
-	// has gone or the write fails; the sink stays usable.
+	// Formats and writes the whole line, or drops it (counted in dropped())
+	// when the reader takes nothing for 200 ms. Io (naming the target) when the
+	// reader has gone or the write fails; after a line was cut short, every
+	// later write fails too.
 	Status write(const JsonFrame &frame);
 
 	uint64_t written() const { return written_; }
+	uint64_t dropped() const { return dropped_; }
 	uint64_t failed() const { return failed_; }
 	const std::string &target() const { return target_; }
 
 private:
-	JsonLinesSink(int fd, bool ownsFd, std::string target);
+	JsonLinesSink(int fd, bool ownsFd, bool socket, std::string target);
+	int waitWritable(int ms) const;
 
 	int fd_;
 	bool ownsFd_;
@@ -60,7 +68,10 @@ private:
 	std::string target_;
 	std::string line_;
 	uint64_t written_ = 0;
+	uint64_t dropped_ = 0;
 	uint64_t failed_ = 0;
+	bool broken_ = false;
+	std::string brokenReason_;
 };
 
 } // namespace th

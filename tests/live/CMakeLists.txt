@@ -5,14 +5,55 @@ th_test(live_test
 		json_lines_sink_test.cpp
 		live_stats_test.cpp
 		one_euro_filter_test.cpp
+		v4l2_output_test.cpp
 		vmc_sender_test.cpp
-	LIBS th::live th::fixture_face th::tracking th::platform ${OpenCV_LIBS}
+	LIBS th::live th_fake_v4l2 th::fixture_face th::tracking th::platform ${OpenCV_LIBS}
 		PkgConfig::LIBLO nlohmann_json::nlohmann_json)
 # temp_dir.h is shared with the platform tests.
 target_include_directories(live_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
 
-# Its own executable: it replaces the global operator new to count allocations.
+# Its own executable: counting_allocator.cpp replaces the global operator new.
 th_test(live_allocation_test
 	SOURCES
 		allocation_test.cpp
-	LIBS th::live th::platform)
+		counting_allocator.cpp
+	LIBS th::live th_fake_v4l2 th::platform)
+
+# The pipeline on the tracking tests' procedural face, through EGL (skips without).
+th_test(live_pipeline_test
+	SOURCES
+		live_pipeline_test.cpp
+		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
+	LIBS th::live th::render th::tracking th::platform ${OpenCV_LIBS})
+target_include_directories(live_pipeline_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tracking)
+
+# The MP4 sink's picture and sound, read back with libavformat/libavcodec.
+pkg_check_modules(LIVE_TEST_AV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale
+		  libavutil)
+th_test(live_mp4_test
+	SOURCES
+		mp4_sink_test.cpp
+	LIBS th::live th::render th::platform ${OpenCV_LIBS} PkgConfig::LIVE_TEST_AV)
+target_include_directories(live_mp4_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform
+			   ${CMAKE_CURRENT_SOURCE_DIR}/../render)
+
+# `talkinghead live` end to end through the binary, on replayed fixture takes.
+th_test(live_cli_test
+	SOURCES
+		live_cli_test.cpp
+	LIBS th::render th::platform PkgConfig::LIBLO PkgConfig::LIVE_TEST_AV
+		nlohmann_json::nlohmann_json)
+target_include_directories(live_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform
+			   ${CMAKE_CURRENT_SOURCE_DIR}/../render)
+target_compile_definitions(live_cli_test PRIVATE TH_TALKINGHEAD="$<TARGET_FILE:talkinghead>")
+add_dependencies(live_cli_test talkinghead)
+
+# Its own executable: counting_allocator.cpp replaces the global operator new.
+th_test(live_pipeline_allocation_test
+	SOURCES
+		pipeline_allocation_test.cpp
+		counting_allocator.cpp
+		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
+	LIBS th::live th::render th::tracking th::platform ${OpenCV_LIBS})
+target_include_directories(live_pipeline_allocation_test
+			   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tracking)

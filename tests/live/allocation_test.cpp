@@ -2,8 +2,6 @@
 // (this executable only) around one steady-state frame through every live
 // component, after a first frame has let them size their buffers.
 
-#include <cstdlib>
-#include <new>
 #include <string>
 #include <vector>
 
@@ -12,54 +10,16 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include "counting_allocator.h"
+#include "fake_v4l2_device.h"
 #include "live/blendshapes.h"
 #include "live/face_easing.h"
 #include "live/json_lines_sink.h"
 #include "live/live_stats.h"
 #include "live/one_euro_filter.h"
+#include "live/v4l2_output.h"
 #include "live/vmc_sender.h"
 #include "platform/bounded_queue.h"
-
-namespace {
-
-thread_local bool counting = false;
-thread_local long allocations = 0;
-
-void *allocate(std::size_t size)
-{
-	if (counting)
-		++allocations;
-	if (void *p = std::malloc(size == 0 ? 1 : size))
-		return p;
-	throw std::bad_alloc();
-}
-
-} // namespace
-
-void *operator new(std::size_t size)
-{
-	return allocate(size);
-}
-void *operator new[](std::size_t size)
-{
-	return allocate(size);
-}
-void operator delete(void *p) noexcept
-{
-	std::free(p);
-}
-void operator delete[](void *p) noexcept
-{
-	std::free(p);
-}
-void operator delete(void *p, std::size_t) noexcept
-{
-	std::free(p);
-}
-void operator delete[](void *p, std::size_t) noexcept
-{
-	std::free(p);
-}
 
 namespace th {
 namespace {
@@ -132,13 +92,34 @@ TEST(Allocation, NonePerFrameInSteadyState)
 		stats.jsonRecord(seq, record);
 	};
 	oneFrame(0);
-	counting = true;
+	test::startCountingAllocations(test::AllocationScope::ThisThread);
 	for (int64_t seq = 1; seq <= 100; ++seq)
 		oneFrame(seq);
-	counting = false;
-	EXPECT_EQ(allocations, 0);
+	test::stopCountingAllocations();
+	EXPECT_EQ(test::countedAllocations(), 0);
 	EXPECT_EQ((*vmc)->sent(), 101u);
 	::close(receiver);
+}
+
+// The virtual webcam converts into the buffer it sized at open; the fake
+// device reuses its record of each frame once it has seen as many as it keeps.
+TEST(Allocation, NonePerFrameInTheVirtualWebcam)
+{
+	test::FakeV4l2Device fake;
+	fake.setOutputMode();
+	auto out = V4l2Output::open(fake, "/dev/video10", 640, 480, 30);
+	ASSERT_TRUE(out.ok()) << out.error().message();
+	const cv::Mat frame(480, 640, CV_8UC3, cv::Scalar(40, 120, 200));
+	for (int i = 0; i < test::FakeV4l2Device::kKeptFrames; ++i)
+		ASSERT_TRUE((*out)->write(frame).ok());
+	test::startCountingAllocations(test::AllocationScope::ThisThread);
+	bool ok = true;
+	for (int i = 0; i < 30; ++i)
+		ok = (*out)->write(frame).ok() && ok;
+	test::stopCountingAllocations();
+	EXPECT_TRUE(ok);
+	EXPECT_EQ(test::countedAllocations(), 0);
+	EXPECT_EQ((*out)->written(), 34u);
 }
 
 } // namespace

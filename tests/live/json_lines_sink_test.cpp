@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sys/socket.h>
@@ -144,6 +145,79 @@ TEST(JsonLinesSink, NonFiniteNumbersAreNull)
 	EXPECT_TRUE(j["b_s"][0].is_null());
 	EXPECT_TRUE(j["b_s"][1].is_null());
 	EXPECT_TRUE(j["b_a"].empty());
+}
+
+// A pipe whose reader takes nothing for now, one page deep.
+struct StalledPipe {
+	int fds[2] = { -1, -1 };
+	StalledPipe()
+	{
+		if (::pipe2(fds, O_CLOEXEC) == 0)
+			::fcntl(fds[1], F_SETPIPE_SZ, 4096);
+	}
+	~StalledPipe()
+	{
+		for (int fd : fds)
+			if (fd >= 0)
+				::close(fd);
+	}
+	std::string drain()
+	{
+		std::string all;
+		char buf[4096];
+		::fcntl(fds[0], F_SETFL, O_NONBLOCK);
+		ssize_t n;
+		while ((n = ::read(fds[0], buf, sizeof(buf))) > 0)
+			all.append(buf, static_cast<size_t>(n));
+		return all;
+	}
+};
+
+// A reader that is not reading costs lines, whole ones, and never holds the
+// sink's thread: the stream it reads later is still one object per line.
+TEST(JsonLinesSink, AStalledPipeLosesWholeLinesAndNeverBlocks)
+{
+	StalledPipe pipe;
+	ASSERT_GE(pipe.fds[1], 0);
+	auto sink = JsonLinesSink::onDescriptor(pipe.fds[1], "pipe");
+	const std::vector<double> bs{ 0.5, -1.25, 3.0 };
+	for (int i = 0; i < 3; ++i)
+		ASSERT_TRUE(sink->write(frame(i, bs, {}, {})).ok());
+	EXPECT_GE(sink->dropped(), 1u);
+	EXPECT_EQ(sink->written() + sink->dropped(), 3u);
+	std::string stream = pipe.drain();
+	ASSERT_TRUE(sink->write(frame(3, bs, {}, {})).ok());
+	stream += pipe.drain();
+	std::istringstream lines(stream);
+	std::string line;
+	uint64_t parsed = 0;
+	int64_t lastSeq = -1;
+	while (std::getline(lines, line)) {
+		const nlohmann::json j = nlohmann::json::parse(line);
+		EXPECT_GT(j["seq"].get<int64_t>(), lastSeq);
+		lastSeq = j["seq"].get<int64_t>();
+		++parsed;
+	}
+	EXPECT_EQ(parsed, sink->written());
+	EXPECT_EQ(lastSeq, 3);
+}
+
+// A line longer than the reader takes is cut short: the stream could not be
+// parsed after it, so the sink says so and refuses every later line.
+TEST(JsonLinesSink, AReaderStoppedMidLineEndsTheSink)
+{
+	StalledPipe pipe;
+	ASSERT_GE(pipe.fds[1], 0);
+	auto sink = JsonLinesSink::onDescriptor(pipe.fds[1], "pipe");
+	const std::vector<double> landmarks(1000, 123.456789);
+	Status s = sink->write(frame(0, {}, {}, landmarks));
+	ASSERT_FALSE(s.ok());
+	EXPECT_EQ(s.error().code(), ErrorCode::Io);
+	EXPECT_NE(s.error().message().find("middle of a line"), std::string::npos)
+	        << s.error().message();
+	pipe.drain();
+	EXPECT_FALSE(sink->write(frame(1, {}, {}, {})).ok());
+	EXPECT_EQ(sink->written(), 0u);
 }
 
 TEST(JsonLinesSink, NoListenerAndAGoneReaderAreErrors)

@@ -1,0 +1,363 @@
+// `talkinghead live` end to end through the real binary, on fixture takes
+// replayed at their real 25 fps, with a model trained here from the fixture
+// corpus: every sink at once (MP4 with the take's sound in sync, PNG frames,
+// JSON lines, VMC bundles received by a liblo server and checked against the
+// JSON's tracked face, the stats file); the live blendshapes against the
+// fixture's ground truth; SIGINT leaving a playable MP4; a sink whose reader
+// goes away reported while the others finish. Skips without EGL.
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "mp4_read_back.h"
+#include "platform/landmarks_csv.h"
+#include "platform/wav.h"
+#include "render/egl_context.h"
+#include "temp_dir.h"
+#include "vmc_receiver.h"
+
+extern char **environ;
+
+namespace th {
+namespace {
+
+const std::string kBinary = TH_TALKINGHEAD;
+const fs::path kCorpus = fs::path(TH_SOURCE_DIR) / "fixtures" / "corpus";
+
+// Runs a shell command line (bash, pipefail); its exit status.
+int shell(const std::string &line)
+{
+	const std::string cmd = "bash -o pipefail -c '" + line + "'";
+	const int rc = std::system(cmd.c_str());
+	return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + WTERMSIG(rc);
+}
+
+std::vector<nlohmann::json> jsonLines(const fs::path &file)
+{
+	std::vector<nlohmann::json> out;
+	std::ifstream in(file);
+	std::string line;
+	while (std::getline(in, line))
+		out.push_back(nlohmann::json::parse(line)); // throws (fails the test) if not JSON
+	return out;
+}
+
+// The lag (seconds) of `b` against `a` that correlates best, within +/- maxLag.
+double bestLag(const std::vector<float> &a, const std::vector<float> &b, int rate, double maxLag)
+{
+	const int range = static_cast<int>(maxLag * rate);
+	double best = -1e300;
+	int bestK = 0;
+	const int n = static_cast<int>(std::min(a.size(), b.size()));
+	for (int k = -range; k <= range; ++k) {
+		double sum = 0;
+		for (int i = std::max(0, -k); i < n && i + k < n; ++i)
+			sum += static_cast<double>(a[static_cast<size_t>(i)]) *
+			       static_cast<double>(b[static_cast<size_t>(i + k)]);
+		if (sum > best) {
+			best = sum;
+			bestK = k;
+		}
+	}
+	return static_cast<double>(bestK) / rate;
+}
+
+double pearson(const std::vector<double> &x, const std::vector<double> &y)
+{
+	const size_t n = x.size();
+	double mx = 0, my = 0;
+	for (size_t i = 0; i < n; ++i) {
+		mx += x[i];
+		my += y[i];
+	}
+	mx /= static_cast<double>(n);
+	my /= static_cast<double>(n);
+	double sxy = 0, sxx = 0, syy = 0;
+	for (size_t i = 0; i < n; ++i) {
+		sxy += (x[i] - mx) * (y[i] - my);
+		sxx += (x[i] - mx) * (x[i] - mx);
+		syy += (y[i] - my) * (y[i] - my);
+	}
+	return sxy / std::sqrt(sxx * syy);
+}
+
+double distance(const double *xy, int a, int b)
+{
+	return std::hypot(xy[2 * a] - xy[2 * b], xy[2 * a + 1] - xy[2 * b + 1]);
+}
+
+class LiveCli : public ::testing::Test
+{
+protected:
+	static void SetUpTestSuite()
+	{
+		if (Result<std::unique_ptr<EglContext>> ctx = EglContext::create(); !ctx) {
+			skip_ = ctx.error().message();
+			return;
+		}
+		dir_ = new test::TempDir;
+		corpus_ = dir_->path() / "c";
+		model_ = dir_->path() / "model";
+		ASSERT_EQ(shell("cp -a " + kCorpus.string() + " " + corpus_.string()), 0);
+		ASSERT_EQ(shell(kBinary + " train --corpus " + corpus_.string() +
+		                " --count 12 --out " + model_.string() + " > /dev/null"),
+		          0);
+	}
+	static void TearDownTestSuite()
+	{
+		delete dir_;
+		dir_ = nullptr;
+	}
+	void SetUp() override
+	{
+		if (!skip_.empty())
+			GTEST_SKIP() << skip_;
+	}
+
+	static std::string take(const std::string &id) { return "take:" + (corpus_ / id).string(); }
+	static std::string live() { return kBinary + " live --model " + model_.string(); }
+
+	static inline std::string skip_;
+	static inline test::TempDir *dir_ = nullptr;
+	static inline fs::path corpus_, model_;
+};
+
+TEST_F(LiveCli, EverySinkAtOnceOnAReplayedTake)
+{
+	test::Receiver vmc;
+	ASSERT_TRUE(vmc.ok());
+	const fs::path out = dir_->path() / "all";
+	fs::create_directories(out);
+	const std::string id = "s0002"; // 63 frames
+	const int rc = shell(live() + " --video " + take(id) + " --layout side-by-side" +
+	                     " --avatar-width 160 --avatar-height 120" + " --out " +
+	                     (out / "a.mp4").string() + " --frames " + (out / "f").string() +
+	                     " --json - --vmc 127.0.0.1:" + std::to_string(vmc.port()) +
+	                     " --stats " + (out / "stats.json").string() + " > " +
+	                     (out / "lines.json").string() + " 2> " + (out / "err").string());
+	ASSERT_EQ(rc, 0) << shell("cat " + (out / "err").string());
+
+	// The stats: every frame of the take came in.
+	const std::vector<nlohmann::json> stats = jsonLines(out / "stats.json");
+	ASSERT_FALSE(stats.empty());
+	EXPECT_EQ(stats.back()["frames_in"].get<int>(), 63);
+	const int delivered = stats.back()["frames_out"].get<int>();
+	EXPECT_GT(delivered, 0);
+
+	// JSON lines: one per frame delivered (no sink drops at 25 fps here),
+	// each with the tracked face in full.
+	const std::vector<nlohmann::json> lines = jsonLines(out / "lines.json");
+	ASSERT_FALSE(lines.empty());
+	EXPECT_LE(static_cast<int>(lines.size()), delivered);
+	for (const nlohmann::json &j : lines) {
+		EXPECT_EQ(j["landmarks"].size(), 136u);
+		EXPECT_FALSE(j["b_s"].empty());
+		EXPECT_FALSE(j["b_a"].empty());
+		EXPECT_TRUE(j["blendshapes"].contains("jawOpen"));
+		EXPECT_GE(j["t_sink_ns"].get<int64_t>(), j["t_capture_ns"].get<int64_t>());
+	}
+
+	// PNG frames of the side-by-side layout.
+	int pngs = 0;
+	for (const auto &e : fs::directory_iterator(out / "f"))
+		pngs += e.path().extension() == ".png";
+	EXPECT_GT(pngs, 0);
+	EXPECT_LE(pngs, delivered);
+
+	// VMC: a bundle per frame, its blendshapes the JSON's for the same frame
+	// (matched by /VMC/Ext/T, the frame's time).
+	ASSERT_TRUE(vmc.waitForBundles(static_cast<int>(lines.size()) / 2));
+	std::map<long, std::map<std::string, double>> bundles;
+	long t = -1;
+	for (const test::Received &m : vmc.messages()) {
+		if (m.path == "/VMC/Ext/T")
+			t = std::lround(m.numbers.at(0) * 1000);
+		else if (m.path == "/VMC/Ext/Blend/Val" && t >= 0)
+			bundles[t][m.strings.at(0)] = m.numbers.at(0);
+	}
+	int matched = 0;
+	for (const nlohmann::json &j : lines) {
+		const long ms = j["seq"].get<long>() * 40; // 25 fps
+		auto b = bundles.find(ms);
+		if (b == bundles.end())
+			continue;
+		++matched;
+		for (const auto &[name, value] : j["blendshapes"].items())
+			EXPECT_NEAR(b->second.at(name), value.get<double>(), 1e-5) << name;
+	}
+	EXPECT_GE(matched, static_cast<int>(lines.size()) / 2);
+
+	// The MP4 starts at the first frame the sinks got: on a busy machine the
+	// live default (newest wins) may drop a frame at start-up, before the
+	// time line is anchored. From there it runs to the take's end in frames
+	// (later drops held), and its sound is in sync with the take's own within
+	// a frame, counted from that first frame.
+	const int first = lines.front()["seq"].get<int>();
+	ASSERT_GE(first, 0);
+	ASSERT_LT(first, 63);
+	const test::ReadBack mp4 = test::readBack(out / "a.mp4");
+	ASSERT_TRUE(mp4.opened);
+	EXPECT_EQ(mp4.frames, 63 - first);
+	Result<AudioClip> wav = readWav(corpus_ / "takes" / id / "audio.wav");
+	ASSERT_TRUE(wav);
+	ASSERT_EQ(mp4.sampleRate, wav->sampleRate);
+	std::vector<float> source(wav->samples.size());
+	for (size_t i = 0; i < source.size(); ++i)
+		source[i] = static_cast<float>(wav->samples[i]) / 32768.0f;
+	EXPECT_NEAR(static_cast<double>(mp4.audio.size()) / mp4.sampleRate, (63 - first) / 25.0,
+	            0.1);
+	const double lag =
+	        bestLag(source, mp4.audio, mp4.sampleRate, 0.2 + first / 25.0) + first / 25.0;
+	std::printf("MP4 sound against the take's, from frame %d: %.1f ms\n", first, lag * 1000);
+	EXPECT_LT(std::abs(lag), 0.04);
+}
+
+TEST_F(LiveCli, BlendshapesFollowTheFixturesTrueFace)
+{
+	// Three takes tracked live, every frame (--every-frame: no drop, so the
+	// figures do not depend on the machine's speed); the JSON's blendshapes
+	// against the generator's landmarks (the fixture's ground truth,
+	// landmarks.csv).
+	std::vector<double> jaw, trueJaw, trueGap, blinkL, trueLid;
+	for (const std::string id : { "s0002", "s0009", "s0012" }) {
+		const fs::path lines = dir_->path() / (id + ".json");
+		ASSERT_EQ(
+		        shell(live() + " --video " + take(id) +
+		              " --every-frame --avatar-width 64 --avatar-height 48 -q --json - > " +
+		              lines.string()),
+		        0);
+		Result<LandmarkTable> truth =
+		        readLandmarksCsv(corpus_ / "takes" / id / "landmarks.csv");
+		ASSERT_TRUE(truth) << truth.error().message();
+		for (const nlohmann::json &j : jsonLines(lines)) {
+			const size_t f = j["seq"].get<size_t>();
+			ASSERT_LT(f, truth->frame.size());
+			const double *xy = truth->xy.data() + 2 * 68 * f;
+			const double iod = distance(xy, 36, 45);
+			jaw.push_back(j["blendshapes"]["jawOpen"].get<double>());
+			trueJaw.push_back(distance(xy, 33, 8) / iod);
+			trueGap.push_back((distance(xy, 62, 66) + distance(xy, 61, 67) +
+			                   distance(xy, 63, 65)) /
+			                  (3 * iod));
+			blinkL.push_back(j["blendshapes"]["eyeBlinkLeft"].get<double>());
+			trueLid.push_back((distance(xy, 43, 47) + distance(xy, 44, 46)) / iod);
+		}
+	}
+	ASSERT_EQ(jaw.size(), 63u + 60u + 54u);
+	// The mouth opening: the inner lips apart (what the criterion
+	// names), and the jaw's drop (chin below the nose, what jawOpen measures).
+	const double r = pearson(jaw, trueGap);
+	const double rj = pearson(jaw, trueJaw);
+	std::printf("jawOpen against the true mouth opening: r = %.3f, against the true jaw drop: "
+	            "r = %.3f, over %zu frames\n",
+	            r, rj, jaw.size());
+	EXPECT_GE(r, 0.9);
+	// A blink closes the lids; the blendshape rises as the true gap shrinks.
+	const double rb = pearson(blinkL, trueLid);
+	std::printf("eyeBlinkLeft against the true lid gap: r = %.3f\n", rb);
+	EXPECT_LT(rb, -0.5);
+}
+
+TEST_F(LiveCli, SigintFinishesAPlayableMp4)
+{
+	const fs::path out = dir_->path() / "sigint";
+	fs::create_directories(out);
+	const std::string mp4 = (out / "a.mp4").string();
+	const std::string json = (out / "l.json").string();
+	std::vector<std::string> args = { kBinary,
+		                          "live",
+		                          "--model",
+		                          model_.string(),
+		                          "--video",
+		                          take("s0002"),
+		                          "--avatar-width",
+		                          "64",
+		                          "--avatar-height",
+		                          "48",
+		                          "-q",
+		                          "--out",
+		                          mp4,
+		                          "--stats",
+		                          (out / "stats.json").string() };
+	std::vector<char *> argv;
+	for (std::string &a : args)
+		argv.push_back(a.data());
+	argv.push_back(nullptr);
+	pid_t pid = 0;
+	ASSERT_EQ(posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+	// Wait until frames flow (a stats record with frames out), then interrupt.
+	auto flowing = [&] {
+		const std::vector<std::string> lines = [&] {
+			std::vector<std::string> l;
+			std::ifstream in(out / "stats.json");
+			for (std::string line; std::getline(in, line);)
+				l.push_back(line);
+			return l;
+		}();
+		return !lines.empty() &&
+		       nlohmann::json::parse(lines.back())["frames_out"].get<int>() >= 5;
+	};
+	for (int i = 0; i < 600 && !flowing(); ++i)
+		std::this_thread::sleep_for(std::chrono::milliseconds(50));
+	kill(pid, SIGINT);
+	int status = 0;
+	ASSERT_EQ(waitpid(pid, &status, 0), pid);
+	ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+	EXPECT_EQ(WEXITSTATUS(status), 0);
+	const test::ReadBack m = test::readBack(mp4);
+	ASSERT_TRUE(m.opened);
+	EXPECT_GT(m.frames, 0);
+	EXPECT_LT(m.frames, 63); // stopped early
+	EXPECT_FALSE(m.audio.empty());
+}
+
+TEST_F(LiveCli, ASinkWhoseReaderGoesAwayIsReportedAndTheOthersFinish)
+{
+	const fs::path out = dir_->path() / "reader";
+	fs::create_directories(out);
+	// The JSON reader takes one line and leaves; the MP4 must still be whole.
+	const int rc =
+	        shell(live() + " --video " + take("s0002") +
+	              " --avatar-width 64 --avatar-height 48 -q --out " + (out / "a.mp4").string() +
+	              " --json - 2> " + (out / "err").string() + " | head -n 1 > /dev/null");
+	EXPECT_NE(rc, 0);
+	EXPECT_LT(rc, 128);
+	std::ifstream err(out / "err");
+	const std::string text((std::istreambuf_iterator<char>(err)), {});
+	EXPECT_NE(text.find("--json -"), std::string::npos) << text;
+	const test::ReadBack m = test::readBack(out / "a.mp4");
+	ASSERT_TRUE(m.opened);
+	EXPECT_EQ(m.frames, 63);
+}
+
+TEST_F(LiveCli, BadInputIsAClearErrorNamingIt)
+{
+	const std::string err = (dir_->path() / "bad.err").string();
+	EXPECT_EQ(shell(live() + " --video take:/nonexistent/s0001 2> " + err), 1);
+	EXPECT_EQ(shell("grep -q nonexistent " + err), 0);
+	EXPECT_EQ(shell(kBinary + " live --model /nonexistent/model --video " + take("s0001") +
+	                " 2> " + err),
+	          1);
+	EXPECT_EQ(shell("grep -q /nonexistent/model " + err), 0);
+	EXPECT_EQ(shell(live() + " --video " + take("s0001") + " --vmc nowhere 2> " + err), 2);
+	EXPECT_EQ(shell("grep -q nowhere " + err), 0);
+	EXPECT_EQ(shell(live() + " --video " + take("s0001") + " --out " + model_.string() +
+	                " 2> " + err),
+	          2);
+}
+
+} // namespace
+} // namespace th
