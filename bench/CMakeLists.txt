@@ -52,3 +52,10 @@ if(TARGET th_fake_v4l2)
 			      opencv_core opencv_imgproc)
 	th_warnings(capture_bench)
 endif()
+
+# live_latency: the live pipeline's glass-to-glass latency, stage times and drops
+# on a take replayed at several rates, the avatar at 640x480; and a memory soak.
+add_executable(live_latency live_latency.cpp)
+target_link_libraries(live_latency PRIVATE th::live th::render th::tracking th::capture
+		      th::platform ${OpenCV_LIBS} CLI11::CLI11)
+th_warnings(live_latency)

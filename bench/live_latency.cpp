@@ -1,0 +1,282 @@
+// live_latency: the live pipeline (capture, track, render, sinks on their own
+// threads) on a take replayed at a given frame rate, with the avatar at 640x480
+// on EGL (llvmpipe here). Per rate: glass-to-glass latency (the frame's capture
+// time to the moment it is handed to the sinks) p50/p95/p99, per-stage times,
+// drops, and resident memory before and after. The highest rate with no drop is
+// reported at the end. --soak-minutes replays at the first rate for that long
+// and reports the resident memory's growth after warm-up.
+//
+//   talkinghead train --corpus fixtures/corpus --count 12 --out /tmp/model
+//   live_latency --model /tmp/model --take fixtures/corpus/s0002 --rates 25,30,40,50
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include "capture/source_factory.h"
+#include "live/live_pipeline.h"
+#include "live/mp4_sink.h"
+#include "platform/clock.h"
+#include "tracking/face_detector.h"
+
+namespace th {
+namespace {
+
+double residentMiB()
+{
+	std::ifstream statm("/proc/self/statm");
+	long pages = 0, resident = 0;
+	statm >> pages >> resident;
+	return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) /
+	       (1024.0 * 1024.0);
+}
+
+// A take's frames, decoded once, served in a loop at `fps` in real time, as a
+// camera at that rate would deliver them.
+class LoopedSource : public FrameSource
+{
+public:
+	LoopedSource(std::vector<cv::Mat> frames, double fps, int64_t count)
+	        : frames_(std::move(frames)), count_(count)
+	{
+		format_ = { frames_.front().cols, frames_.front().rows, fps, "BGR3" };
+	}
+	const FrameFormat &format() const override { return format_; }
+	const std::string &uri() const override { return uri_; }
+	Result<bool> read(Frame &frame) override
+	{
+		if (next_ >= count_)
+			return false;
+		if (next_ == 0)
+			startNs_ = monotonicNs();
+		const int64_t due = startNs_ + static_cast<int64_t>(static_cast<double>(next_) /
+		                                                    format_.fps * 1e9);
+		std::this_thread::sleep_for(
+		        std::chrono::nanoseconds(std::max<int64_t>(0, due - monotonicNs())));
+		frames_[static_cast<size_t>(next_) % frames_.size()].copyTo(frame.image);
+		frame.index = next_;
+		frame.timestampNs = due - startNs_;
+		frame.clock = FrameClock::Media;
+		++next_;
+		return true;
+	}
+
+private:
+	std::vector<cv::Mat> frames_;
+	FrameFormat format_;
+	std::string uri_ = "bench:looped";
+	int64_t count_;
+	int64_t next_ = 0;
+	int64_t startNs_ = 0;
+};
+
+// Measures at the sink: the time from each frame's capture to its hand-over
+// here, and the frames that never arrived (gaps in the source's indices), both
+// after a warm-up (the renderer's first frames, the detector being built).
+class MeasuringSink : public LiveSink
+{
+public:
+	MeasuringSink(int64_t warmUp, int64_t frames) : warmUp_(warmUp)
+	{
+		latencies_.reserve(static_cast<size_t>(frames));
+	}
+	const std::string &name() const override { return name_; }
+	Status consume(const OutputFrame &f) override
+	{
+		if (f.index >= warmUp_) {
+			latencies_.push_back(monotonicNs() - f.captureNs);
+			if (last_ >= warmUp_)
+				missed_ += f.index - last_ - 1;
+			else
+				missed_ += f.index - warmUp_;
+		}
+		last_ = f.index;
+		return {};
+	}
+	// Percentiles by nearest rank.
+	LatencyPercentiles latency() const
+	{
+		LatencyWindow w(std::max<size_t>(1, latencies_.size()));
+		for (int64_t l : latencies_)
+			w.add(l);
+		return w.percentiles();
+	}
+	int64_t missed() const { return missed_; }
+	int64_t received() const { return static_cast<int64_t>(latencies_.size()); }
+
+private:
+	std::string name_ = "measure";
+	int64_t warmUp_;
+	int64_t last_ = -1;
+	int64_t missed_ = 0;
+	std::vector<int64_t> latencies_;
+};
+
+struct RunResult {
+	double fps = 0;
+	uint64_t in = 0, out = 0, dropped = 0;
+	uint64_t droppedAll = 0; // warm-up included
+	LatencyPercentiles latency;
+	StageTimes stages;
+	double rssBefore = 0, rssAfter = 0;
+	std::vector<double> rssPerMinute;
+};
+
+Result<RunResult> runAt(const FaceModel &model, const std::vector<cv::Mat> &frames, double fps,
+                        double seconds, const std::string &mp4, bool sampleRss)
+{
+	RunResult r;
+	r.fps = fps;
+	r.rssBefore = residentMiB();
+	LiveOptions o;
+	o.avatar.render.width = 640;
+	o.avatar.render.height = 480;
+	auto source =
+	        std::make_unique<LoopedSource>(frames, fps, static_cast<int64_t>(seconds * fps));
+	const int64_t count = static_cast<int64_t>(seconds * fps);
+	const int64_t warmUp = static_cast<int64_t>(fps); // one second
+	auto measuring = std::make_unique<MeasuringSink>(warmUp, count);
+	MeasuringSink &measure = *measuring;
+	std::vector<std::unique_ptr<LiveSink>> sinks;
+	sinks.push_back(std::move(measuring));
+	if (!mp4.empty()) {
+		Result<std::unique_ptr<Mp4Sink>> s = Mp4Sink::open(
+		        mp4, LivePipeline::outputSizeFor(o, source->format()), fps, {});
+		if (!s)
+			return s.error();
+		sinks.push_back(std::move(*s));
+	}
+	Result<std::unique_ptr<LivePipeline>> p =
+	        LivePipeline::create(model, std::move(source), nullptr, std::move(sinks), o, [] {
+		        return std::unique_ptr<FaceDetector>(DlibFaceDetector::create(0));
+	        });
+	if (!p)
+		return p.error();
+	if (Status s = (*p)->start(); !s)
+		return s.error();
+	int64_t nextSample = monotonicNs() + 60'000'000'000;
+	while (!(*p)->done()) {
+		std::this_thread::sleep_for(std::chrono::milliseconds(100));
+		if (sampleRss && monotonicNs() >= nextSample) {
+			r.rssPerMinute.push_back(residentMiB());
+			std::printf("  minute %zu: resident %.2f MiB\n", r.rssPerMinute.size(),
+			            r.rssPerMinute.back());
+			std::fflush(stdout);
+			nextSample += 60'000'000'000;
+		}
+	}
+	if (Status s = (*p)->wait(); !s)
+		return s.error();
+	const LiveCounters c = (*p)->stats().counters();
+	// After the warm-up second: what reached the sink, and what did not.
+	r.in = c.framesIn - static_cast<uint64_t>(std::min<int64_t>(warmUp, c.framesIn));
+	r.out = static_cast<uint64_t>(measure.received());
+	r.dropped = static_cast<uint64_t>(measure.missed());
+	r.droppedAll = (*p)->dropped();
+	r.latency = measure.latency();
+	r.stages = (*p)->stageTimes();
+	r.rssAfter = residentMiB();
+	return r;
+}
+
+int run(int argc, char **argv)
+{
+	CLI::App app{ "The live pipeline's latency and drops on a replayed take" };
+	std::string modelPath, take, mp4;
+	std::vector<double> rates{ 25, 30, 40, 50 };
+	double seconds = 20, soakMinutes = 0;
+	app.add_option("--model", modelPath, "Face model")->required();
+	app.add_option("--take", take, "A take (CORPUS/ID) whose frames are replayed")->required();
+	app.add_option("--rates", rates, "Replay rates (fps)")->delimiter(',');
+	app.add_option("--seconds", seconds, "Seconds per rate");
+	app.add_option("--mp4", mp4, "Also encode an MP4 here (the encoder's CPU counts)");
+	app.add_option("--soak-minutes", soakMinutes,
+	               "Replay at the first rate this long; report resident memory growth");
+	CLI11_PARSE(app, argc, argv);
+
+	Result<FaceModel> model = FaceModel::load(modelPath);
+	if (!model) {
+		std::fprintf(stderr, "live_latency: %s\n", model.error().message().c_str());
+		return 1;
+	}
+	Result<std::unique_ptr<FrameSource>> src = openFrameSource("take:" + take);
+	if (!src) {
+		std::fprintf(stderr, "live_latency: %s\n", src.error().message().c_str());
+		return 1;
+	}
+	std::vector<cv::Mat> frames;
+	Frame f;
+	for (;;) {
+		Result<bool> got = (*src)->read(f);
+		if (!got || !*got)
+			break;
+		frames.push_back(f.image.clone());
+	}
+	if (frames.empty()) {
+		std::fprintf(stderr, "live_latency: %s has no frames\n", take.c_str());
+		return 1;
+	}
+	std::printf("%zu frames of %dx%d, avatar 640x480, %g s per rate%s\n", frames.size(),
+	            frames.front().cols, frames.front().rows, seconds,
+	            mp4.empty() ? "" : ", with the MP4 encoder");
+	std::printf("after a 1 s warm-up (drops in brackets: warm-up included); latency from "
+	            "capture to the sink\n");
+	std::printf("%6s %6s %6s %9s | %7s %7s %7s | %13s %13s | %9s\n", "fps", "in", "out",
+	            "drops", "p50 ms", "p95 ms", "p99 ms", "track p50/99", "render p50/99",
+	            "RSS MiB");
+	double best = 0;
+	for (double fps : rates) {
+		Result<RunResult> r = runAt(*model, frames, fps, seconds, mp4, false);
+		if (!r) {
+			std::fprintf(stderr, "live_latency: %s\n", r.error().message().c_str());
+			return 1;
+		}
+		std::printf(
+		        "%6.0f %6llu %6llu %4llu (%2llu) | %7.1f %7.1f %7.1f | %6.1f %6.1f %6.1f "
+		        "%6.1f | %4.0f>%4.0f\n",
+		        fps, static_cast<unsigned long long>(r->in),
+		        static_cast<unsigned long long>(r->out),
+		        static_cast<unsigned long long>(r->dropped),
+		        static_cast<unsigned long long>(r->droppedAll), r->latency.p50Ms,
+		        r->latency.p95Ms, r->latency.p99Ms, r->stages.track.p50Ms,
+		        r->stages.track.p99Ms, r->stages.render.p50Ms, r->stages.render.p99Ms,
+		        r->rssBefore, r->rssAfter);
+		std::fflush(stdout);
+		if (r->dropped == 0)
+			best = std::max(best, fps);
+	}
+	std::printf("highest rate with no drop: %g fps\n", best);
+	if (soakMinutes > 0) {
+		std::printf("soak: %g minutes at %g fps\n", soakMinutes, rates.front());
+		Result<RunResult> r =
+		        runAt(*model, frames, rates.front(), soakMinutes * 60, mp4, true);
+		if (!r) {
+			std::fprintf(stderr, "live_latency: %s\n", r.error().message().c_str());
+			return 1;
+		}
+		if (r->rssPerMinute.size() >= 2)
+			std::printf(
+			        "resident memory after the first minute %.2f MiB, at the end %.2f "
+			        "MiB: growth %.3f MiB; drops %llu, p99 %.1f ms\n",
+			        r->rssPerMinute.front(), r->rssAfter,
+			        r->rssAfter - r->rssPerMinute.front(),
+			        static_cast<unsigned long long>(r->dropped), r->latency.p99Ms);
+	}
+	return 0;
+}
+
+} // namespace
+} // namespace th
+
+int main(int argc, char **argv)
+{
+	return th::run(argc, argv);
+}
