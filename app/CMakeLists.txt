@@ -14,8 +14,9 @@ add_executable(talkinghead
 	cmd_eval_synth.cpp
 	cmd_avatar.cpp
 	cmd_render.cpp
-	cmd_devices.cpp)
-target_link_libraries(talkinghead PRIVATE th::fixtures th::render th::synth th::tracking th::capture
+	cmd_devices.cpp
+	cmd_live.cpp)
+target_link_libraries(talkinghead PRIVATE th::fixtures th::live th::render th::synth th::tracking th::capture
 		      th::platform CLI11::CLI11 ${OpenCV_LIBS})
 target_include_directories(talkinghead PRIVATE ${PROJECT_SOURCE_DIR})
 th_warnings(talkinghead)

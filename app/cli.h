@@ -77,6 +77,7 @@ void addSynthCommand(CLI::App &app, int &exitCode);
 // The avatar of Section 5.1 (app/cmd_avatar.cpp, app/cmd_render.cpp).
 void addAvatarCommand(CLI::App &app, int &exitCode);
 void addRenderCommand(CLI::App &app, int &exitCode);
+void addLiveCommand(CLI::App &app, int &exitCode);
 // `eval synth` (app/cmd_eval_synth.cpp): added to the eval command by addEvalCommand.
 void addEvalSynthCommand(CLI::App &eval, int &exitCode);
 

@@ -1,4 +1,4 @@
-// talkinghead corpus: check a corpus and summarise it.
+// talkinghead corpus: add recordings to a corpus, check it and summarise it.
 
 #include <cstdio>
 #include <map>
@@ -7,6 +7,7 @@
 #include "app/cli.h"
 #include "capture/corpus.h"
 #include "capture/corpus_check.h"
+#include "capture/take_import.h"
 #include "platform/htk_label.h"
 
 namespace th::cli {
@@ -78,12 +79,177 @@ int runInfo(const std::string &dir)
 	return kExitOk;
 }
 
+struct AddArgs {
+	std::string dir;
+	std::string video;
+	std::string transcript;
+	std::string id;
+	std::string list;
+	int quality = TakeImportOptions{}.jpegQuality;
+	bool quiet = false;
+};
+
+// One line of an add list: the recording and what is said in it.
+struct AddListEntry {
+	fs::path recording;
+	std::string transcript;
+	int line = 0;
+};
+
+constexpr uint64_t kMaxTranscriptBytes = uint64_t{ 1 } << 20;
+
+// Lines of `path<TAB>transcript`, relative paths relative to the list; blank
+// lines and lines starting with '#' are skipped. Every line is checked before
+// anything is imported, so a typo costs no half-done import.
+Result<std::vector<AddListEntry>> readAddList(const fs::path &file)
+{
+	Result<std::string> text = readFile(file, uint64_t{ 16 } << 20);
+	if (!text)
+		return text.error();
+	std::vector<AddListEntry> entries;
+	size_t pos = 0;
+	for (int line = 1; pos < text->size(); line++) {
+		size_t end = text->find('\n', pos);
+		if (end == std::string::npos)
+			end = text->size();
+		std::string row = text->substr(pos, end - pos);
+		pos = end + 1;
+		if (!row.empty() && row.back() == '\r')
+			row.pop_back();
+		if (row.find_first_not_of(" \t") == std::string::npos || row.front() == '#')
+			continue;
+		const std::string where = file.string() + ":" + std::to_string(line) + ": ";
+		const size_t tab = row.find('\t');
+		if (tab == std::string::npos || tab == 0)
+			return Error{ ErrorCode::InvalidArgument,
+				      where + "expected PATH<TAB>TRANSCRIPT" };
+		AddListEntry e;
+		e.recording = row.substr(0, tab);
+		if (e.recording.is_relative())
+			e.recording = file.parent_path() / e.recording;
+		e.transcript = row.substr(tab + 1);
+		e.line = line;
+		if (e.transcript.find_first_not_of(" \t") == std::string::npos)
+			return Error{ ErrorCode::InvalidArgument,
+				      where + "the transcript is empty" };
+		std::error_code ec;
+		if (!fs::is_regular_file(e.recording, ec))
+			return Error{ ErrorCode::NotFound,
+				      where + e.recording.string() + ": no such file" };
+		entries.push_back(std::move(e));
+	}
+	if (entries.empty())
+		return Error{ ErrorCode::InvalidArgument,
+			      file.string() + ": no recordings listed" };
+	return entries;
+}
+
+void printAdded(const std::string &dir, const fs::path &recording, const TakeImportReport &r)
+{
+	std::printf("%s: take %s%s from %s: %lld frames (%s %s), %lld audio frames, the "
+	            "audio starting %+.1f ms from the first frame\n",
+	            dir.c_str(), r.id.c_str(), r.createdCorpus ? " (a new corpus)" : "",
+	            recording.string().c_str(), static_cast<long long>(r.frames),
+	            r.sourceCodec.c_str(), r.copiedMjpeg ? "stored as it was" : "as MJPEG",
+	            static_cast<long long>(r.audioFrames),
+	            static_cast<double>(r.audioOffsetNs) * 1e-6);
+}
+
+int runAddList(const AddArgs &args)
+{
+	Result<std::vector<AddListEntry>> entries = readAddList(args.list);
+	if (!entries)
+		return fail(entries.error());
+	size_t added = 0;
+	for (const AddListEntry &e : *entries) {
+		TakeImportOptions options;
+		options.recording = e.recording;
+		options.transcript = e.transcript;
+		options.jpegQuality = args.quality;
+		Result<TakeImportReport> r = importTake(args.dir, options);
+		if (!r) {
+			// Each take stands alone: one bad recording does not cost the others.
+			std::fprintf(stderr, "talkinghead: %s:%d: %s\n", args.list.c_str(), e.line,
+			             r.error().message().c_str());
+			continue;
+		}
+		added++;
+		if (!args.quiet)
+			printAdded(args.dir, e.recording, *r);
+	}
+	std::printf("%s: %zu of %zu recordings added\n", args.dir.c_str(), added, entries->size());
+	return added == entries->size() ? kExitOk : kExitFailure;
+}
+
+int runAdd(const AddArgs &args)
+{
+	if (int rc = refuseOutputsThatAreInputs({ args.dir }, { args.video, args.list }))
+		return rc;
+	if (!args.list.empty())
+		return runAddList(args);
+	if (args.video.empty() || args.transcript.empty())
+		return fail(
+		        "corpus add: give --video FILE and --transcript TEXT|FILE, or --list FILE",
+		        kExitUsage);
+	TakeImportOptions options;
+	options.recording = args.video;
+	options.id = args.id;
+	options.jpegQuality = args.quality;
+	options.transcript = args.transcript;
+	std::error_code ec;
+	if (fs::is_regular_file(args.transcript, ec)) {
+		Result<std::string> text = readFile(args.transcript, kMaxTranscriptBytes);
+		if (!text)
+			return fail(text.error());
+		options.transcript = *text;
+	}
+	Result<TakeImportReport> r = importTake(args.dir, options);
+	if (!r)
+		return fail(r.error());
+	printAdded(args.dir, options.recording, *r);
+	return kExitOk;
+}
+
 } // namespace
 
 void addCorpusCommand(CLI::App &app, int &exitCode)
 {
-	CLI::App *cmd = app.add_subcommand("corpus", "Inspect a recorded or fixture corpus");
+	CLI::App *cmd =
+	        app.add_subcommand("corpus", "Add recordings to a corpus, check it, summarise it");
 	cmd->require_subcommand(1);
+
+	auto add = std::make_shared<AddArgs>();
+	CLI::App *addCmd = addCommand(
+	        *cmd, "add",
+	        "Make a recording (an MP4 with sound, ...) a take: --video FILE --transcript "
+	        "TEXT|FILE, or --list FILE",
+	        "Make any recording FFmpeg reads with a video and an audio stream a take of the\n"
+	        "corpus DIR (made, with the recording's frame size, frame rate and audio rate,\n"
+	        "when DIR is missing or empty). MJPEG is stored as it is, other video encoded as\n"
+	        "MJPEG; frame times are the container's; the audio is resampled to the corpus\n"
+	        "rate and laid on the frames' clock by the streams' start times. The transcript\n"
+	        "is TEXT, or the text of the file it names. --list FILE takes one\n"
+	        "PATH<TAB>TRANSCRIPT a line (paths relative to the list): every line is checked\n"
+	        "first, then each recording becomes a take of its own, a failed one named by its\n"
+	        "line while the others go on; exit 1 if any failed. A failed add leaves nothing.");
+	addCmd->add_option("DIR", add->dir, "Corpus folder (made when missing or empty)")
+	        ->required();
+	CLI::Option *video = addCmd->add_option("--video", add->video, "The recording");
+	CLI::Option *transcript = addCmd->add_option(
+	        "--transcript", add->transcript, "What is said: the text, or a file holding it");
+	CLI::Option *id = addCmd->add_option(
+	        "--id", add->id, "Take id (default: the next in the corpus's numbering)");
+	addCmd->add_option("--list", add->list,
+	                   "A file of PATH<TAB>TRANSCRIPT lines, one take each")
+	        ->excludes(video)
+	        ->excludes(transcript)
+	        ->excludes(id);
+	addCmd->add_option("--quality", add->quality,
+	                   "JPEG quality when the video is re-encoded (1-100)")
+	        ->capture_default_str()
+	        ->check(CLI::Range(1, 100));
+	addCmd->add_flag("-q,--quiet", add->quiet, "With --list, only the summary and faults");
+	addCmd->callback([add, &exitCode] { exitCode = runAdd(*add); });
 
 	auto checkDir = std::make_shared<std::string>();
 	CLI::App *check = addCommand(

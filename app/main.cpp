@@ -38,6 +38,7 @@ int main(int argc, char **argv)
 	th::cli::addSynthCommand(app, exitCode);
 	th::cli::addAvatarCommand(app, exitCode);
 	th::cli::addRenderCommand(app, exitCode);
+	th::cli::addLiveCommand(app, exitCode);
 	th::cli::addDevicesCommand(app, exitCode);
 
 	try {

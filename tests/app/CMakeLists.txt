@@ -19,3 +19,12 @@ add_test(NAME app.synth_cli
 	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/synth_cli_test.sh $<TARGET_FILE:talkinghead>
 		 ${PROJECT_SOURCE_DIR}/fixtures/corpus)
 set_tests_properties(app.synth_cli PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+# corpus add end to end: phone-like MP4s made from committed fixture takes.
+add_executable(take_to_mp4 take_to_mp4.cpp)
+target_link_libraries(take_to_mp4 PRIVATE th::capture th::render th::platform)
+target_include_directories(take_to_mp4 PRIVATE ${PROJECT_SOURCE_DIR})
+th_warnings(take_to_mp4)
+add_test(NAME app.corpus_add_cli
+	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/corpus_add_cli_test.sh $<TARGET_FILE:talkinghead>
+		 $<TARGET_FILE:take_to_mp4> ${PROJECT_SOURCE_DIR}/fixtures/corpus)
+set_tests_properties(app.corpus_add_cli PROPERTIES TIMEOUT 900)
