@@ -6,11 +6,17 @@ top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/scripts/install-deps.sh"
 jobs=$(nproc)
 
-"$top/scripts/build.sh" "$top/build" -DTH_BUILD_BENCH=ON
+# Line tables (-g1) rather than full debug information: backtraces and
+# sanitizer reports still name functions and lines, and the builds take a third
+# less time. The sanitizer build is optimised at -O1, as AddressSanitizer
+# advises: at -O2 -g it compiled nearly three times slower.
+"$top/scripts/build.sh" "$top/build" -DTH_BUILD_BENCH=ON \
+	-DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
 ctest --test-dir "$top/build" --output-on-failure -j "$jobs"
 
 # Sanitizers: the same suites, without the benchmarks.
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-"$top/scripts/build.sh" "$top/build-asan" -DTH_SANITIZE=ON -DTH_BUILD_BENCH=OFF
+"$top/scripts/build.sh" "$top/build-asan" -DTH_SANITIZE=ON -DTH_BUILD_BENCH=OFF \
+	-DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
 ctest --test-dir "$top/build-asan" --output-on-failure -j "$jobs"
