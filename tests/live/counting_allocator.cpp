@@ -36,6 +36,26 @@ void *operator new[](std::size_t size)
 {
 	return allocate(size);
 }
+// The nothrow forms too: a library that uses them (LLVM, under Mesa's
+// llvmpipe) would otherwise get the sanitizer's allocation and free it here.
+void *operator new(std::size_t size, const std::nothrow_t &) noexcept
+{
+	if (countingHere || countingAll.load(std::memory_order_relaxed))
+		noteAllocation();
+	return std::malloc(size == 0 ? 1 : size);
+}
+void *operator new[](std::size_t size, const std::nothrow_t &tag) noexcept
+{
+	return operator new(size, tag);
+}
+void operator delete(void *p, const std::nothrow_t &) noexcept
+{
+	std::free(p);
+}
+void operator delete[](void *p, const std::nothrow_t &) noexcept
+{
+	std::free(p);
+}
 void operator delete(void *p) noexcept
 {
 	std::free(p);

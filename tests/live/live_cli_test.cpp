@@ -329,10 +329,12 @@ TEST_F(LiveCli, ASinkWhoseReaderGoesAwayIsReportedAndTheOthersFinish)
 	const fs::path out = dir_->path() / "reader";
 	fs::create_directories(out);
 	// The JSON reader takes one line and leaves; the MP4 must still be whole.
-	const int rc =
-	        shell(live() + " --video " + take("s0002") +
-	              " --avatar-width 64 --avatar-height 48 -q --out " + (out / "a.mp4").string() +
-	              " --json - 2> " + (out / "err").string() + " | head -n 1 > /dev/null");
+	// Every frame (--every-frame), so that what the MP4 holds does not depend
+	// on how fast this machine tracks (a busy one drops frames at start-up).
+	const int rc = shell(live() + " --video " + take("s0002") +
+	                     " --every-frame --avatar-width 64 --avatar-height 48 -q --out " +
+	                     (out / "a.mp4").string() + " --json - 2> " + (out / "err").string() +
+	                     " | head -n 1 > /dev/null");
 	EXPECT_NE(rc, 0);
 	EXPECT_LT(rc, 128);
 	std::ifstream err(out / "err");
