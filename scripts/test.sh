@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs every test: once in an optimised
-# build, once under AddressSanitizer and UndefinedBehaviorSanitizer.
+# build, once under AddressSanitizer and UndefinedBehaviorSanitizer; then the
+# suites that run threads (label threads) under ThreadSanitizer.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/scripts/install-deps.sh"
@@ -20,3 +21,10 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 "$top/scripts/build.sh" "$top/build-asan" -DTH_SANITIZE=ON -DTH_BUILD_BENCH=OFF \
 	-DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
 ctest --test-dir "$top/build-asan" --output-on-failure -j "$jobs"
+
+# ThreadSanitizer: only the suites that run threads, and what they link.
+export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+cmake -S "$top" -B "$top/build-tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	-DTH_TSAN=ON -DTH_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" >/dev/null
+cmake --build "$top/build-tsan" -j "$jobs" --target thread_tests
+ctest --test-dir "$top/build-tsan" --output-on-failure -j "$jobs" -L threads

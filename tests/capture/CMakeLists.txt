@@ -14,7 +14,8 @@ th_test(capture_test
 		mjpeg_decoder_test.cpp
 		frame_decoder_test.cpp
 		v4l2_frame_source_test.cpp
-	LIBS th_fake_v4l2 th::capture th::platform)
+	LIBS th_fake_v4l2 th::capture th::platform
+	LABELS threads)
 target_include_directories(capture_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
 
 # A sound card inside alsa-lib for the ALSA tests: alsa-lib loads it by path
@@ -25,7 +26,8 @@ target_link_libraries(alsa_test_card PRIVATE PkgConfig::ALSA)
 th_warnings(alsa_test_card)
 th_test(alsa_audio_source_test
 	SOURCES alsa_audio_source_test.cpp
-	LIBS th::capture th::platform alsa_test_card)
+	LIBS th::capture th::platform alsa_test_card
+	LABELS threads)
 target_include_directories(alsa_audio_source_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
 th_test(libcamera_frame_source_test
 	SOURCES libcamera_frame_source_test.cpp

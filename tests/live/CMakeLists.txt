@@ -8,7 +8,8 @@ th_test(live_test
 		v4l2_output_test.cpp
 		vmc_sender_test.cpp
 	LIBS th::live th_fake_v4l2 th::fixture_face th::tracking th::platform ${OpenCV_LIBS}
-		PkgConfig::LIBLO nlohmann_json::nlohmann_json)
+		PkgConfig::LIBLO nlohmann_json::nlohmann_json
+	LABELS threads)
 # temp_dir.h is shared with the platform tests.
 target_include_directories(live_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
 
@@ -24,7 +25,8 @@ th_test(live_pipeline_test
 	SOURCES
 		live_pipeline_test.cpp
 		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
-	LIBS th::live th::render th::tracking th::platform ${OpenCV_LIBS})
+	LIBS th::live th::render th::tracking th::platform ${OpenCV_LIBS}
+	LABELS threads)
 target_include_directories(live_pipeline_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tracking)
 
 # The MP4 sink's picture and sound, read back with libavformat/libavcodec.

@@ -21,4 +21,5 @@ th_test(platform_file_test
 th_test(platform_bounded_queue_test
 	SOURCES
 		bounded_queue_test.cpp
-	LIBS th::platform)
+	LIBS th::platform
+	LABELS threads)

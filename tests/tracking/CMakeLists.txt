@@ -15,12 +15,21 @@ th_test(tracking_test
 		face_detector_test.cpp
 		face_trajectory_test.cpp
 		frame_selection_test.cpp
-		corpus_tracking_test.cpp
 		training_set_test.cpp
 		parameter_track_test.cpp
 		image_pyramid_test.cpp
-		async_face_detector_test.cpp
 		contact_sheet_test.cpp
 	LIBS th::tracking th::capture th::platform ${OpenCV_LIBS})
 # temp_dir.h is shared with the platform tests.
 target_include_directories(tracking_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
+
+# The tracking that runs threads: the detector's side thread, and corpus tracking
+# on a pool (also run under ThreadSanitizer).
+th_test(tracking_threads_test
+	SOURCES
+		synthetic_face.cpp
+		async_face_detector_test.cpp
+		corpus_tracking_test.cpp
+	LIBS th::tracking th::capture th::platform ${OpenCV_LIBS}
+	LABELS threads)
+target_include_directories(tracking_threads_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
