@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (tests/fuzz; clang with AddressSanitizer and
+# UBSan) into build-fuzz/ and runs each for SECONDS (default 600) from its seed
+# corpus, then prints a line per target: executions, coverage (edges), corpus
+# size and crashes. A crash's input is kept in build-fuzz/crashes/TARGET/; fix
+# the reader and commit the input under tests/fuzz/regressions/TARGET/, where the
+# ordinary test suite replays it.
+#   bench/fuzz.sh [SECONDS] [TARGET...]
+set -euo pipefail
+top=$(cd "$(dirname "$0")/.." && pwd)
+seconds=${1:-600}
+shift || true
+build=${TH_FUZZ_BUILD:-$top/build-fuzz}
+jobs=$(nproc)
+
+cmake -S "$top" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DTH_FUZZ=ON \
+	-DTH_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" >/dev/null
+cmake --build "$build" -j "$jobs" --target fuzz_targets >/dev/null
+
+targets=("$@")
+if ((${#targets[@]} == 0)); then
+	for seeds in "$build"/tests/fuzz/*.seeds; do
+		targets+=("$(basename "$seeds" .seeds)")
+	done
+fi
+
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+failed=0
+printf '%-16s %12s %8s %8s %8s\n' target executions edges corpus crashes
+for name in "${targets[@]}"; do
+	corpus=$build/fuzz-corpus/$name
+	crashes=$build/crashes/$name
+	log=$build/fuzz-$name.log
+	mkdir -p "$corpus" "$crashes"
+	# The seeds: committed fixture files and seed folders, copied under unique names.
+	while IFS= read -r seed; do
+		[[ -n "$seed" ]] || continue
+		if [[ -d "$seed" ]]; then
+			cp -f "$seed"/* "$corpus"/ 2>/dev/null || true
+		else
+			cp -f "$seed" "$corpus/$(basename "$(dirname "$seed")")-$(basename "$seed")"
+		fi
+	done <"$build/tests/fuzz/$name.seeds"
+	dict=()
+	[[ -f "$top/tests/fuzz/$name.dict" ]] && dict=(-dict="$top/tests/fuzz/$name.dict")
+	status=0
+	"$build/tests/fuzz/fuzz_$name" "$corpus" "${dict[@]}" -max_total_time="$seconds" \
+		-rss_limit_mb=2048 -timeout=10 -print_final_stats=1 -artifact_prefix="$crashes/" \
+		>"$log" 2>&1 || status=$?
+	execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
+	edges=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo 0)
+	size=$(find "$corpus" -type f | wc -l)
+	found=$(find "$crashes" -type f | wc -l)
+	printf '%-16s %12s %8s %8s %8s\n' "$name" "${execs:-0}" "${edges:-0}" "$size" "$found"
+	if ((status != 0 || found > 0)); then
+		failed=1
+		echo "fuzz: $name failed (exit $status); see $log and $crashes/" >&2
+	fi
+done
+exit $failed

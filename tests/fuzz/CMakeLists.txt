@@ -1,0 +1,55 @@
+# Fuzz targets, one per reader of outside input: LLVMFuzzerTestOneInput in
+# <name>_fuzz.cpp. In the ordinary build each is linked with replay_main.cpp and
+# replays its seeds (tests/fuzz/seeds/<name>, committed fixture files) and its
+# committed crash reproducers (tests/fuzz/regressions/<name>) as a test. With
+# TH_FUZZ=ON (clang) they link libFuzzer instead: bench/fuzz.sh runs them.
+
+set(fixture_takes ${PROJECT_SOURCE_DIR}/fixtures/corpus/takes)
+
+# th_fuzz(NAME LIBS ... SEEDS ...)
+function(th_fuzz name)
+	cmake_parse_arguments(ARG "" "" "LIBS;SEEDS" ${ARGN})
+	set(target fuzz_${name})
+	if(TH_FUZZ)
+		add_executable(${target} ${name}_fuzz.cpp fuzz_input.cpp)
+		target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+		add_dependencies(fuzz_targets ${target})
+	else()
+		add_executable(${target} ${name}_fuzz.cpp fuzz_input.cpp replay_main.cpp)
+	endif()
+	target_link_libraries(${target} PRIVATE ${ARG_LIBS})
+	target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+	th_warnings(${target})
+	set(inputs ${ARG_SEEDS})
+	foreach(dir seeds regressions)
+		if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${name})
+			list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${name})
+		endif()
+	endforeach()
+	# For bench/fuzz.sh: the target's seed files and folders, one a line.
+	string(REPLACE ";" "\n" lines "${inputs}")
+	file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${name}.seeds "${lines}\n")
+	if(NOT TH_FUZZ)
+		add_test(NAME fuzz.${name}.replay COMMAND ${target} ${inputs})
+	endif()
+endfunction()
+
+if(TH_FUZZ)
+	add_custom_target(fuzz_targets)
+endif()
+
+file(GLOB phone_labels ${fixture_takes}/*/phones.lab)
+file(GLOB frame_tables ${fixture_takes}/*/frames.csv)
+file(GLOB landmark_tables ${fixture_takes}/*/landmarks.csv)
+file(GLOB take_audio ${fixture_takes}/*/audio.wav)
+file(GLOB take_json ${fixture_takes}/*/take.json)
+
+th_fuzz(htk_label LIBS th::platform SEEDS ${phone_labels})
+th_fuzz(pts LIBS th::platform)
+th_fuzz(frames_csv LIBS th::platform SEEDS ${frame_tables})
+th_fuzz(landmarks_csv LIBS th::platform SEEDS ${landmark_tables})
+th_fuzz(wav LIBS th::platform SEEDS ${take_audio})
+th_fuzz(array_file LIBS th::platform)
+th_fuzz(source_uri LIBS th::capture th::platform)
+th_fuzz(take_json LIBS th::capture th::platform SEEDS ${take_json})
+
