@@ -35,8 +35,10 @@ bool isLoss(int err)
 }
 
 // alsa-lib prints its own complaints to stderr; send them to our log instead,
-// where the category's level decides (our errors carry the same facts).
-void alsaLibMessage(const char *file, int line, const char *function, int err, const char *fmt, ...)
+// where the category's level decides (our errors carry the same facts). The
+// format attribute says `fmt` is alsa-lib's printf format, as it is.
+[[gnu::format(printf, 5, 6)]] void alsaLibMessage(const char *file, int line, const char *function,
+                                                  int err, const char *fmt, ...)
 {
 	if (!thLogCategoryalsa().enabled(LogLevel::Debug))
 		return;

@@ -31,6 +31,8 @@ packages=(
 	liblo-dev
 	# tests and benchmarks
 	libgtest-dev libgmock-dev libbenchmark-dev
+	# the libFuzzer build of the fuzz targets (bench/fuzz.sh): clang and its runtimes
+	clang libclang-rt-14-dev
 )
 
 missing=()
