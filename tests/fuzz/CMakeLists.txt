@@ -57,4 +57,8 @@ th_fuzz(wav LIBS th::platform SEEDS ${take_audio})
 th_fuzz(array_file LIBS th::platform)
 th_fuzz(source_uri LIBS th::capture th::platform)
 th_fuzz(take_json LIBS th::capture th::platform SEEDS ${take_json})
+th_fuzz(corpus_json LIBS th::capture th::platform
+	SEEDS ${PROJECT_SOURCE_DIR}/fixtures/corpus/corpus.json)
+th_fuzz(jpeg_header LIBS th::capture th::platform)
+th_fuzz(mjpeg_avi LIBS th::capture th::platform SEEDS ${fixture_takes}/s0001/video.avi)
 
