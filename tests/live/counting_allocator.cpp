@@ -17,10 +17,15 @@ std::atomic<long> allocations{ 0 };
 	allocations.fetch_add(1, std::memory_order_relaxed);
 }
 
-void *allocate(std::size_t size)
+void countAllocation()
 {
 	if (countingHere || countingAll.load(std::memory_order_relaxed))
 		noteAllocation();
+}
+
+void *allocate(std::size_t size)
+{
+	countAllocation();
 	if (void *p = std::malloc(size == 0 ? 1 : size))
 		return p;
 	throw std::bad_alloc();
@@ -40,8 +45,7 @@ void *operator new[](std::size_t size)
 // llvmpipe) would otherwise get the sanitizer's allocation and free it here.
 void *operator new(std::size_t size, const std::nothrow_t &) noexcept
 {
-	if (countingHere || countingAll.load(std::memory_order_relaxed))
-		noteAllocation();
+	countAllocation();
 	return std::malloc(size == 0 ? 1 : size);
 }
 void *operator new[](std::size_t size, const std::nothrow_t &tag) noexcept
