@@ -10,10 +10,19 @@ find_package(glm REQUIRED)
 # TINYGLTF_IMPLEMENTATION here.
 find_package(TinyGLTF REQUIRED)
 
+# The avatar mesh and its readers and writer, apart from the rest: they need
+# no OpenGL, FFmpeg or tracking, so the fuzz targets of the mesh readers build
+# only this much.
+add_library(th_render_mesh STATIC avatar_mesh.cpp avatar_sidecar.cpp gltf_avatar.cpp obj_avatar.cpp)
+add_library(th::render_mesh ALIAS th_render_mesh)
+target_include_directories(th_render_mesh PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(th_render_mesh PUBLIC th::platform glm::glm
+		      PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+th_warnings(th_render_mesh)
+
 th_module(render
 	SOURCES
 		video_writer.cpp
-		avatar_mesh.cpp
 		avatar_binding.cpp
 		rbf_deformer.cpp
 		avatar_generator.cpp
@@ -22,6 +31,6 @@ th_module(render
 		avatar_renderer.cpp
 		face_avatar.cpp
 		avatar_video.cpp
-	PUBLIC_DEPS th::platform th::tracking opencv_core glm::glm
+	PUBLIC_DEPS th::render_mesh th::platform th::tracking opencv_core glm::glm
 	PRIVATE_DEPS PkgConfig::RENDER_AV PkgConfig::RENDER_GL TinyGLTF::TinyGLTF
 		nlohmann_json::nlohmann_json opencv_imgproc)
