@@ -8,6 +8,7 @@
 #include "capture/corpus.h"
 #include "capture/corpus_check.h"
 #include "capture/take_import.h"
+#include "capture/take_list.h"
 #include "platform/htk_label.h"
 
 namespace th::cli {
@@ -89,61 +90,6 @@ struct AddArgs {
 	bool quiet = false;
 };
 
-// One line of an add list: the recording and what is said in it.
-struct AddListEntry {
-	fs::path recording;
-	std::string transcript;
-	int line = 0;
-};
-
-constexpr uint64_t kMaxTranscriptBytes = uint64_t{ 1 } << 20;
-
-// Lines of `path<TAB>transcript`, relative paths relative to the list; blank
-// lines and lines starting with '#' are skipped. Every line is checked before
-// anything is imported, so a typo costs no half-done import.
-Result<std::vector<AddListEntry>> readAddList(const fs::path &file)
-{
-	Result<std::string> text = readFile(file, uint64_t{ 16 } << 20);
-	if (!text)
-		return text.error();
-	std::vector<AddListEntry> entries;
-	size_t pos = 0;
-	for (int line = 1; pos < text->size(); line++) {
-		size_t end = text->find('\n', pos);
-		if (end == std::string::npos)
-			end = text->size();
-		std::string row = text->substr(pos, end - pos);
-		pos = end + 1;
-		if (!row.empty() && row.back() == '\r')
-			row.pop_back();
-		if (row.find_first_not_of(" \t") == std::string::npos || row.front() == '#')
-			continue;
-		const std::string where = file.string() + ":" + std::to_string(line) + ": ";
-		const size_t tab = row.find('\t');
-		if (tab == std::string::npos || tab == 0)
-			return Error{ ErrorCode::InvalidArgument,
-				      where + "expected PATH<TAB>TRANSCRIPT" };
-		AddListEntry e;
-		e.recording = row.substr(0, tab);
-		if (e.recording.is_relative())
-			e.recording = file.parent_path() / e.recording;
-		e.transcript = row.substr(tab + 1);
-		e.line = line;
-		if (e.transcript.find_first_not_of(" \t") == std::string::npos)
-			return Error{ ErrorCode::InvalidArgument,
-				      where + "the transcript is empty" };
-		std::error_code ec;
-		if (!fs::is_regular_file(e.recording, ec))
-			return Error{ ErrorCode::NotFound,
-				      where + e.recording.string() + ": no such file" };
-		entries.push_back(std::move(e));
-	}
-	if (entries.empty())
-		return Error{ ErrorCode::InvalidArgument,
-			      file.string() + ": no recordings listed" };
-	return entries;
-}
-
 void printAdded(const std::string &dir, const fs::path &recording, const TakeImportReport &r)
 {
 	std::printf("%s: take %s%s from %s: %lld frames (%s %s), %lld audio frames, the "
@@ -157,11 +103,11 @@ void printAdded(const std::string &dir, const fs::path &recording, const TakeImp
 
 int runAddList(const AddArgs &args)
 {
-	Result<std::vector<AddListEntry>> entries = readAddList(args.list);
+	Result<std::vector<TakeListEntry>> entries = readTakeList(args.list);
 	if (!entries)
 		return fail(entries.error());
 	size_t added = 0;
-	for (const AddListEntry &e : *entries) {
+	for (const TakeListEntry &e : *entries) {
 		TakeImportOptions options;
 		options.recording = e.recording;
 		options.transcript = e.transcript;
@@ -198,7 +144,7 @@ int runAdd(const AddArgs &args)
 	options.transcript = args.transcript;
 	std::error_code ec;
 	if (fs::is_regular_file(args.transcript, ec)) {
-		Result<std::string> text = readFile(args.transcript, kMaxTranscriptBytes);
+		Result<std::string> text = readTranscriptFile(args.transcript);
 		if (!text)
 			return fail(text.error());
 		options.transcript = *text;

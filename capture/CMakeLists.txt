@@ -36,6 +36,7 @@ th_module(capture
 		take_writer.cpp
 		corpus_check.cpp
 		take_import.cpp
+		take_list.cpp
 		frame_decoder.cpp
 		v4l2_device.cpp
 		v4l2_frame_source.cpp

@@ -6,6 +6,8 @@
 #include <set>
 #include <vector>
 
+#include "capture/take_list.h"
+
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
@@ -49,25 +51,6 @@ struct SwrFreer {
 struct SwsFreer {
 	void operator()(SwsContext *s) const { sws_freeContext(s); }
 };
-
-// The whitespace of a transcript (line breaks of a transcript file too) as
-// single spaces, trimmed: take.json and transcript.txt hold one line.
-std::string normaliseTranscript(const std::string &text)
-{
-	std::string out;
-	bool space = false;
-	for (char c : text) {
-		if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f') {
-			space = true;
-			continue;
-		}
-		if (space && !out.empty())
-			out += ' ';
-		space = false;
-		out += c;
-	}
-	return out;
-}
 
 Result<std::unique_ptr<AVCodecContext, CodecFreer>> openDecoder(const AVStream &stream,
                                                                 const std::string &where)

@@ -1,0 +1,40 @@
+#pragma once
+
+// What `corpus add` reads besides the recordings: a transcript given as a
+// file, and a list of recordings with what is said in each
+// (`corpus add --list`), one `PATH<TAB>TRANSCRIPT` a line.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "platform/error.h"
+#include "platform/file.h"
+
+namespace th {
+
+// A transcript file larger than this is refused before it is read.
+inline constexpr uint64_t kMaxTranscriptBytes = uint64_t{ 1 } << 20;
+
+// The whitespace of a transcript (line breaks of a transcript file too) as
+// single spaces, trimmed: take.json and transcript.txt hold one line.
+std::string normaliseTranscript(const std::string &text);
+
+// A transcript file, normalised; refused when it is not a regular file, is
+// larger than kMaxTranscriptBytes, is not UTF-8 or holds nothing but space.
+Result<std::string> readTranscriptFile(const fs::path &path);
+
+// One line of a take list: the recording and what is said in it.
+struct TakeListEntry {
+	fs::path recording; // relative paths made relative to the list's folder
+	std::string transcript;
+	int line = 0;
+};
+
+// Lines of `PATH<TAB>TRANSCRIPT`; blank lines and lines starting with '#' are
+// skipped. Every line is checked (the recording must be a regular file) before
+// anything is imported, so a typo costs no half-done import. Errors name the
+// list, the line and the fault.
+Result<std::vector<TakeListEntry>> readTakeList(const fs::path &file);
+
+} // namespace th
