@@ -1,5 +1,6 @@
 #include "capture/take_frame_source.h"
 
+#include "capture/jpeg_header.h"
 #include "capture/mjpeg_decoder.h"
 #include "capture/video_packet_reader.h"
 #include "platform/frames_csv.h"
@@ -44,8 +45,18 @@ TakeFrameSource::open(const Corpus &corpus, const std::string &id, const std::st
 	if (!decoder)
 		return decoder.error();
 	src->decoder_ = std::move(*decoder);
-	src->format_.width = src->video_->width();
-	src->format_.height = src->video_->height();
+	// The stream must have the corpus's frame size: a header that claims
+	// another (a huge one, say) is refused before any frame is decoded.
+	if (src->video_->width() != corpus.info().width ||
+	    src->video_->height() != corpus.info().height)
+		return Error{ ErrorCode::Corrupt,
+			      src->videoPath_.string() + ": the video is " +
+			              std::to_string(src->video_->width()) + "x" +
+			              std::to_string(src->video_->height()) + ", the corpus " +
+			              std::to_string(corpus.info().width) + "x" +
+			              std::to_string(corpus.info().height) };
+	src->format_.width = corpus.info().width;
+	src->format_.height = corpus.info().height;
 	src->format_.fps = corpus.info().fps;
 	src->format_.pixelFormat = "MJPG";
 	return src;
@@ -69,6 +80,19 @@ Result<bool> TakeFrameSource::read(Frame &frame)
 		return Error{ ErrorCode::Corrupt, videoPath_.string() + ": more frames than the " +
 			                                  std::to_string(count) +
 			                                  " in frames.csv" };
+	// Each frame's own size is read from its JPEG header first: a frame that
+	// claims another size is refused without decoding (and allocating) it.
+	Result<JpegSize> size = jpegFrameSize(frame.encoded);
+	if (!size)
+		return size.error().withContext(videoPath_.string() + ": frame " +
+		                                std::to_string(next_));
+	if (size->width != format_.width || size->height != format_.height)
+		return Error{ ErrorCode::Corrupt, videoPath_.string() + ": frame " +
+			                                  std::to_string(next_) + " claims " +
+			                                  std::to_string(size->width) + "x" +
+			                                  std::to_string(size->height) + ", not " +
+			                                  std::to_string(format_.width) + "x" +
+			                                  std::to_string(format_.height) };
 	if (Status s = decoder_->decode(frame.encoded, frame.image); !s)
 		return s.error().withContext(videoPath_.string() + ": frame " +
 		                             std::to_string(next_));
