@@ -177,22 +177,38 @@ Result<AudioClip> readWav(const fs::path &path)
 	return clip;
 }
 
+namespace {
+
+// The writer names the temporary file it writes; the user knows only `path`.
+Error namingTarget(const Error &e, const fs::path &tmp, const fs::path &path)
+{
+	const std::string &m = e.message();
+	if (m.compare(0, tmp.string().size(), tmp.string()) == 0)
+		return { e.code(), path.string() + m.substr(tmp.string().size()) };
+	return e.withContext(path.string());
+}
+
+} // namespace
+
 Status writeWav(const fs::path &path, const AudioClip &clip)
 {
 	if (clip.channels > 0 && clip.samples.size() % static_cast<size_t>(clip.channels) != 0)
 		return Error{ ErrorCode::InvalidArgument,
 			      path.string() + ": sample count is not a multiple of the channels" };
 	fs::path tmp = temporarySibling(path);
+	std::error_code ec;
 	auto writer = WavWriter::create(tmp, clip.sampleRate, clip.channels);
-	if (!writer)
-		return writer.error().withContext(path.string());
+	if (!writer) {
+		// libsndfile may have created the file before its header write failed.
+		fs::remove(tmp, ec);
+		return namingTarget(writer.error(), tmp, path);
+	}
 	Status s = (*writer)->write(clip.samples);
 	if (s)
 		s = (*writer)->close();
-	std::error_code ec;
 	if (!s) {
 		fs::remove(tmp, ec);
-		return s;
+		return namingTarget(s.error(), tmp, path);
 	}
 	s = commitRename(tmp, path);
 	if (!s)
