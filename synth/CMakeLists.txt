@@ -15,6 +15,13 @@ add_library(th_pocketsphinx INTERFACE IMPORTED)
 target_include_directories(th_pocketsphinx INTERFACE ${TH_POCKETSPHINX_INCLUDE_DIRS})
 target_link_libraries(th_pocketsphinx INTERFACE ${POCKETSPHINX_LINK_LIBRARIES})
 pkg_check_modules(SWRESAMPLE REQUIRED IMPORTED_TARGET libswresample libavutil)
+# Text to words on its own: it needs nothing else, and the transcript fuzz
+# target builds only this much of synth.
+add_library(th_synth_text STATIC speech/text_words.cpp)
+add_library(th::synth_text ALIAS th_synth_text)
+target_include_directories(th_synth_text PUBLIC ${PROJECT_SOURCE_DIR})
+th_warnings(th_synth_text)
+
 th_module(synth
 	SOURCES
 		codebook.cpp
@@ -28,7 +35,6 @@ th_module(synth
 		speech/espeak_tts.cpp
 		speech/forced_aligner.cpp
 		speech/phone_set.cpp
-		speech/text_words.cpp
 		synthesis_baselines.cpp
 		synthesis_renderer.cpp
 		synthesiser.cpp
@@ -36,5 +42,5 @@ th_module(synth
 		time_warp.cpp
 		trajectory_metrics.cpp
 		unit_selection.cpp
-	PUBLIC_DEPS th::tracking th::capture th::platform
+	PUBLIC_DEPS th::synth_text th::tracking th::capture th::platform
 	PRIVATE_DEPS espeak_ng::espeak_ng th_pocketsphinx PkgConfig::SWRESAMPLE)

@@ -32,5 +32,17 @@ TEST(TextWordsTest, LeavesNonAsciiToEspeak)
 	EXPECT_EQ(textWords("caf\xc3\xa9 na\xc3\xafve"), (Words{ "caf\xc3\xa9", "na\xc3\xafve" }));
 }
 
+TEST(TextWordsTest, ReadsTypographicPunctuationAsItsAsciiForm)
+{
+	// What a word processor or a phone's keyboard makes of "don't" and of dashes.
+	EXPECT_EQ(textWords("Don\u2019t \u2018quote\u2019 me"), (Words{ "don't", "quote", "me" }));
+	EXPECT_EQ(textWords("yes\u2014no\u2013maybe\u2026 \u201Cfine\u201D"),
+	          (Words{ "yes", "no", "maybe", "fine" }));
+	EXPECT_EQ(textWords("two\u00A0words\u202Fhere"), (Words{ "two", "words", "here" }));
+	EXPECT_EQ(textWords("hello,world"), (Words{ "hello", "world" }));
+	// A lone continuation byte or a truncated sequence stays part of its word.
+	EXPECT_EQ(textWords("ab\xe2\x80"), (Words{ "ab\xe2\x80" }));
+}
+
 } // namespace
 } // namespace th
