@@ -27,6 +27,8 @@ function(th_test name)
 			     PROPERTIES ${properties})
 endfunction()
 
+add_subdirectory(support)
+
 foreach(dir platform capture tracking synth render live fixtures app fuzz)
 	if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
 		add_subdirectory(${dir})

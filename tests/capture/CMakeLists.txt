@@ -16,6 +16,14 @@ th_test(capture_test
 		v4l2_frame_source_test.cpp
 	LIBS th_fake_v4l2 th::capture th::platform
 	LABELS threads)
+
+# Recording and registering takes on a full disk, and videos whose headers
+# claim huge frames, in forked children under resource limits.
+th_test(capture_limits_test
+	SOURCES
+		write_faults_test.cpp
+		huge_claims_test.cpp
+	LIBS th_test_support th::capture th::platform opencv_core opencv_imgproc)
 target_include_directories(capture_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
 
 # A sound card inside alsa-lib for the ALSA tests: alsa-lib loads it by path

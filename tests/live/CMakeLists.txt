@@ -35,7 +35,7 @@ pkg_check_modules(LIVE_TEST_AV REQUIRED IMPORTED_TARGET libavformat libavcodec l
 th_test(live_mp4_test
 	SOURCES
 		mp4_sink_test.cpp
-	LIBS th::live th::render th::platform ${OpenCV_LIBS} PkgConfig::LIVE_TEST_AV)
+	LIBS th_test_support th::live th::render th::platform ${OpenCV_LIBS} PkgConfig::LIVE_TEST_AV)
 target_include_directories(live_mp4_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform
 			   ${CMAKE_CURRENT_SOURCE_DIR}/../render)
 

@@ -13,6 +13,7 @@
 #include "live/mp4_sink.h"
 #include "mp4_read_back.h"
 #include "temp_dir.h"
+#include "write_faults.h"
 
 namespace th {
 namespace {
@@ -206,6 +207,34 @@ TEST(Mp4Sink, RefusesAFrameOfAnotherSize)
 	Status st = (*sink)->consume(f);
 	ASSERT_FALSE(st);
 	EXPECT_NE(st.error().message().find("a.mp4"), std::string::npos);
+}
+
+// `live --out` onto a full disk: the sink's error names the file and the fault,
+// and an earlier file of that name is left as it was.
+TEST(Mp4Sink, SurvivesWriteFaults)
+{
+	test::TempDir dir;
+	test::checkWriteFaults(dir / "live.mp4", [&](const fs::path &p) -> Status {
+		Result<std::unique_ptr<Mp4Sink>> sink =
+		        Mp4Sink::open(p, cv::Size(64, 48), kFps, AudioFormat{ kRate, 1 });
+		if (!sink)
+			return sink.error();
+		AudioBlock block;
+		OutputFrame frame;
+		for (int k = 0; k < 50; ++k) {
+			block.samples.assign(static_cast<size_t>(kRate / kFps),
+			                     static_cast<int16_t>(k * 50));
+			block.firstFrame = static_cast<int64_t>(k * kRate / kFps);
+			block.timestampNs = kT0Ns + static_cast<int64_t>(k * 1e9 / kFps);
+			if (Status s = (*sink)->consumeAudio(block); !s)
+				return s;
+			frame.image = cv::Mat(48, 64, CV_8UC3, cv::Scalar::all((k * 5) % 256));
+			frame.timestampNs = block.timestampNs;
+			if (Status s = (*sink)->consume(frame); !s)
+				return s;
+		}
+		return (*sink)->finish();
+	});
 }
 
 } // namespace

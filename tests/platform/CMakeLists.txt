@@ -23,3 +23,13 @@ th_test(platform_bounded_queue_test
 		bounded_queue_test.cpp
 	LIBS th::platform
 	LABELS threads)
+
+th_test(platform_write_faults_test
+	SOURCES
+		write_faults_test.cpp
+	LIBS th_test_support th::platform)
+
+th_test(platform_huge_claims_test
+	SOURCES
+		huge_claims_test.cpp
+	LIBS th_test_support th::platform)

@@ -4,7 +4,8 @@ pkg_check_modules(RENDER_TEST_AV REQUIRED IMPORTED_TARGET libavformat libavcodec
 th_test(render_test
 	SOURCES
 		video_writer_test.cpp
-	LIBS th::render th::platform opencv_core opencv_imgproc PkgConfig::RENDER_TEST_AV)
+	LIBS th_test_support th::render th::platform opencv_core opencv_imgproc
+		PkgConfig::RENDER_TEST_AV)
 
 # The avatar mesh, its files, the model binding, RBF deformation and the default avatar.
 th_test(render_mesh_test
@@ -12,7 +13,7 @@ th_test(render_mesh_test
 		avatar_mesh_test.cpp
 		rbf_deformer_test.cpp
 		avatar_generator_test.cpp
-	LIBS th::render th::tracking th::fixture_face th::platform opencv_core opencv_imgproc)
+	LIBS th_test_support th::render th::tracking th::fixture_face th::platform opencv_core opencv_imgproc)
 # temp_dir.h is shared with the platform tests.
 target_include_directories(render_mesh_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
 

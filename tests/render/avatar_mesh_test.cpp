@@ -10,6 +10,7 @@
 #include "render/avatar_generator.h"
 #include "render/avatar_mesh.h"
 #include "temp_dir.h"
+#include "write_faults.h"
 
 namespace th {
 namespace {
@@ -592,6 +593,14 @@ TEST(AvatarBinding, FitsARotatedReferenceByLeastSquares)
 		EXPECT_NEAR(m.x, p.x, 1e-7);
 		EXPECT_NEAR(m.y, p.y, 1e-7);
 	}
+}
+
+TEST(AvatarMesh, SaveSurvivesWriteFaults)
+{
+	const AvatarMesh mesh = test::tinyMesh();
+	test::TempDir dir;
+	test::checkWriteFaults(dir / "avatar.glb",
+	                       [&](const fs::path &p) { return saveAvatarGlb(mesh, p); });
 }
 
 } // namespace

@@ -7,6 +7,7 @@
 
 #include "mp4_read_back.h"
 #include "render/video_writer.h"
+#include "write_faults.h"
 
 namespace th {
 namespace {
@@ -197,6 +198,25 @@ TEST(Mp4WriterTest, AbandonedWriterLeavesNothing)
 		ASSERT_TRUE((*w)->writeAudio(tone(5000, 1)).ok());
 	}
 	EXPECT_TRUE(fs::is_empty(dir));
+	fs::remove_all(dir);
+}
+
+TEST(Mp4WriterTest, SurvivesWriteFaults)
+{
+	// A second of video and sound, as `synth`, `render` and `live --out` write it.
+	const fs::path dir = tempDir();
+	test::checkWriteFaults(dir / "out.mp4", [&](const fs::path &p) -> Status {
+		Result<std::unique_ptr<Mp4Writer>> w =
+		        Mp4Writer::open(p, { kWidth, kHeight, kFps, kRate, 1, 18 });
+		if (!w)
+			return w.error();
+		for (int k = 0; k < 25; ++k)
+			if (Status s = (*w)->writeFrame(testFrame(k)); !s)
+				return s;
+		if (Status s = (*w)->writeAudio(tone(kRate, 1)); !s)
+			return s;
+		return (*w)->close();
+	});
 	fs::remove_all(dir);
 }
 

@@ -31,7 +31,7 @@ th_test(codebook_test
 		similarity_matrix_test.cpp
 		codebook_test.cpp
 		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
-	LIBS th::synth th::tracking th::capture th::platform ${OpenCV_LIBS})
+	LIBS th_test_support th::synth th::tracking th::capture th::platform ${OpenCV_LIBS})
 target_include_directories(codebook_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform
 			   ${CMAKE_CURRENT_SOURCE_DIR}/../tracking)
 # The forced aligner (pocketsphinx) on committed fixture takes against their

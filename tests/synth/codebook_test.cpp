@@ -6,11 +6,13 @@
 
 #include <gtest/gtest.h>
 
+#include "huge_claims.h"
 #include "platform/htk_label.h"
 #include "synth/codebook.h"
 #include "synthetic_face.h"
 #include "temp_dir.h"
 #include "tracking/face_trajectory.h"
+#include "write_faults.h"
 
 namespace th {
 namespace {
@@ -631,6 +633,25 @@ TEST_F(CodebookTest, BuildsFromTheNamedTakesOnly)
 	ASSERT_TRUE(one);
 	ASSERT_TRUE(one->addTakes(*corpus, model, std::span(some).last(1)));
 	expectSameCodebook(*partial, *one);
+}
+
+TEST_F(CodebookTest, SaveSurvivesWriteFaults)
+{
+	writeTakes(corpusDir, model, talker, sentences(3));
+	const Codebook cb = buildOrDie(corpusDir, model);
+	test::checkWriteFaults(tmp / "out" / "c.codebook",
+	                       [&](const fs::path &p) { return cb.save(p); });
+}
+
+TEST_F(CodebookTest, AFileClaimingGigabytesIsRefusedBeforeAllocating)
+{
+	writeTakes(corpusDir, model, talker, sentences(3));
+	const fs::path file = tmp / "c.codebook";
+	ASSERT_TRUE(buildOrDie(corpusDir, model).save(file));
+	test::expectArrayClaimRefused(file, [](const fs::path &p) {
+		auto loaded = Codebook::load(p);
+		return loaded ? Status() : Status(loaded.error());
+	});
 }
 
 } // namespace

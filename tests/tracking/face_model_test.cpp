@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include "huge_claims.h"
 #include "platform/array_file.h"
 #include "synthetic_face.h"
 #include "temp_dir.h"
 #include "tracking/face_model.h"
+#include "write_faults.h"
 
 namespace th {
 namespace {
@@ -244,6 +246,25 @@ TEST(FaceModel, RefusesAFileWhoseContentsContradictItsFingerprint)
 	EXPECT_NE(loaded.error().message().find("fingerprint"), std::string::npos)
 	        << loaded.error().message();
 	expectMentions(loaded.error(), dir / "relabelled.model");
+}
+
+TEST(FaceModel, SaveSurvivesWriteFaults)
+{
+	const FaceModel &m = test::syntheticModel();
+	test::TempDir dir;
+	test::checkWriteFaults(dir / "face.model", [&](const fs::path &p) { return m.save(p); });
+}
+
+TEST(FaceModel, AFileClaimingGigabytesIsRefusedBeforeAllocating)
+{
+	const FaceModel &m = test::syntheticModel();
+	test::TempDir dir;
+	const fs::path file = dir / "face.model";
+	ASSERT_TRUE(m.save(file));
+	test::expectArrayClaimRefused(file, [](const fs::path &p) {
+		auto loaded = FaceModel::load(p);
+		return loaded ? Status() : Status(loaded.error());
+	});
 }
 
 } // namespace

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include "huge_claims.h"
 #include "synthetic_face.h"
 #include "temp_dir.h"
 #include "tracking/face_trajectory.h"
+#include "write_faults.h"
 
 namespace th {
 namespace {
@@ -99,6 +101,25 @@ TEST(FaceTrajectory, RefusesOtherFiles)
 	ASSERT_FALSE(r);
 	EXPECT_NE(r.error().message().find("checksum"), std::string::npos);
 	EXPECT_EQ(readFaceTrajectory(dir / "none.params").error().code(), ErrorCode::NotFound);
+}
+
+TEST(FaceTrajectory, WriteSurvivesWriteFaults)
+{
+	const FaceTrajectory t = sampleTrajectory(test::syntheticModel());
+	test::TempDir dir;
+	test::checkWriteFaults(dir / "track.params",
+	                       [&](const fs::path &p) { return writeFaceTrajectory(p, t); });
+}
+
+TEST(FaceTrajectory, AFileClaimingGigabytesIsRefusedBeforeAllocating)
+{
+	test::TempDir dir;
+	const fs::path file = dir / "track.params";
+	ASSERT_TRUE(writeFaceTrajectory(file, sampleTrajectory(test::syntheticModel())));
+	test::expectArrayClaimRefused(file, [](const fs::path &p) {
+		auto loaded = readFaceTrajectory(p);
+		return loaded ? Status() : Status(loaded.error());
+	});
 }
 
 } // namespace
