@@ -33,7 +33,7 @@ function(th_fuzz name)
 	endif()
 endfunction()
 
-add_library(th_fuzz_input STATIC fuzz_input.cpp)
+add_library(th_fuzz_input STATIC fuzz_input.cpp mesh_fixture_dir.cpp)
 th_warnings(th_fuzz_input)
 if(TH_FUZZ)
 	add_custom_target(fuzz_targets)
@@ -61,3 +61,8 @@ th_fuzz(corpus_json LIBS th::capture th::platform
 th_fuzz(jpeg_header LIBS th::capture th::platform)
 th_fuzz(mjpeg_avi LIBS th::capture th::platform SEEDS ${fixture_takes}/s0001/video.avi)
 
+th_fuzz(gltf LIBS th::render_mesh th::platform)
+th_fuzz(obj LIBS th::render_mesh th::platform)
+th_fuzz(avatar_sidecar LIBS th::render_mesh th::platform)
+th_fuzz(transcript LIBS th::capture th::synth_text th::platform
+	SEEDS ${PROJECT_SOURCE_DIR}/fixtures/sentences/sentences.txt)
