@@ -24,7 +24,12 @@ jobs=$(nproc)
 cmake -S "$top" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DTH_FUZZ=ON \
 	-DTH_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" >/dev/null
-cmake --build "$build" -j "$jobs" --target fuzz_targets >/dev/null
+mkdir -p "$build"
+if ! cmake --build "$build" -j "$jobs" --target fuzz_targets >"$build/build.log" 2>&1; then
+	grep -E -A12 'error|FAILED' "$build/build.log" | head -60 >&2
+	echo "fuzz: the fuzz targets did not build; see $build/build.log" >&2
+	exit 1
+fi
 
 targets=("$@")
 if ((${#targets[@]} == 0)); then

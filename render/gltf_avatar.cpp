@@ -424,8 +424,12 @@ Status saveAvatarGlb(const AvatarMesh &mesh, const fs::path &path)
 			lo = glm::min(lo, p);
 			hi = glm::max(hi, p);
 		}
-		model.accessors[static_cast<size_t>(acc)].minValues = { lo.x, lo.y, lo.z };
-		model.accessors[static_cast<size_t>(acc)].maxValues = { hi.x, hi.y, hi.z };
+		model.accessors[static_cast<size_t>(acc)].minValues = { static_cast<double>(lo.x),
+			                                                static_cast<double>(lo.y),
+			                                                static_cast<double>(lo.z) };
+		model.accessors[static_cast<size_t>(acc)].maxValues = { static_cast<double>(hi.x),
+			                                                static_cast<double>(hi.y),
+			                                                static_cast<double>(hi.z) };
 		prim.attributes["POSITION"] = acc;
 	}
 	if (!mesh.normals.empty()) {

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs every test: once in an optimised
 # build, once under AddressSanitizer and UndefinedBehaviorSanitizer; then the
-# suites that run threads (label threads) under ThreadSanitizer.
+# suites that run threads (label threads) under ThreadSanitizer; then every
+# fuzz target briefly.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/scripts/install-deps.sh"
@@ -28,3 +29,9 @@ cmake -S "$top" -B "$top/build-tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo 
 	-DTH_TSAN=ON -DTH_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" >/dev/null
 cmake --build "$top/build-tsan" -j "$jobs" --target thread_tests
 ctest --test-dir "$top/build-tsan" --output-on-failure -j "$jobs" -L threads
+
+# libFuzzer (issue 15): every fuzz target for 20 s from its seeds, two at a
+# time, built with clang into build-fuzz/ (only the libraries the readers
+# need); a crash, a leak or a timeout fails the run, and its input is kept in
+# build-fuzz/crashes/. Longer runs: bench/fuzz.sh [SECONDS].
+"$top/bench/fuzz.sh" -j "$jobs" 20
