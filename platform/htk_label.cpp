@@ -7,6 +7,9 @@ namespace th {
 namespace {
 
 constexpr uint64_t kMaxLabelFileBytes = uint64_t{ 64 } << 20;
+// A label file covers one recording: a day of it is far past any. Times beyond
+// are refused here, before a reader sizes frames or samples by them.
+constexpr int64_t kMaxLabelTime = int64_t{ 24 } * 3600 * 10'000'000;
 
 Error lineError(const std::string &source, size_t line, const std::string &what)
 {
@@ -47,6 +50,10 @@ Result<std::vector<Label>> parseHtkLabels(std::string_view text, const std::stri
 			return lineError(source, n, "fourth field (score) is not a number");
 		if (label.start < 0)
 			return lineError(source, n, "negative start time");
+		if (label.end > kMaxLabelTime)
+			return lineError(source, n,
+			                 "end time " + std::to_string(label.end) +
+			                         " (100 ns units) is more than 24 hours in");
 		if (label.end <= label.start)
 			return lineError(source, n,
 			                 "end time " + std::to_string(label.end) +

@@ -110,6 +110,11 @@ Result<LandmarkTable> readLandmarksCsv(const fs::path &path)
 				return corrupt(path, n,
 				               "column " + std::to_string(c + 2) +
 				                       " is not a finite number");
+			if (std::abs(v) > kMaxLandmarkCoordinate)
+				return corrupt(path, n,
+				               "column " + std::to_string(c + 2) + " (" +
+				                       std::string(fields[1 + c]) +
+				                       ") is more than a million pixels out");
 			table.xy.push_back(v);
 		}
 		if (withConfidence) {

@@ -14,6 +14,11 @@
 
 namespace th {
 
+// Landmark coordinates are pixels of an image: one beyond a million pixels
+// from the origin is a corrupt file, refused by the readers (.pts too) before
+// a triangulation or a warp sizes anything by it.
+inline constexpr double kMaxLandmarkCoordinate = 1e6;
+
 struct LandmarkTable {
 	int numPoints = 0;
 	std::vector<int64_t> frame;     // frame index per row, strictly increasing

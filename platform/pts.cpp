@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "platform/landmarks_csv.h"
 #include "platform/text_fields.h"
 
 namespace th {
@@ -90,6 +91,10 @@ Result<std::vector<double>> readPts(const fs::path &path)
 		if (fields.size() != 2 || !parseDouble(fields[0], x) || !parseDouble(fields[1], y))
 			return corrupt(path, cursor.lineNumber(),
 			               "expected a point \"x y\", got \"" + std::string(t) + "\"");
+		if (std::abs(x) > kMaxLandmarkCoordinate || std::abs(y) > kMaxLandmarkCoordinate)
+			return corrupt(path, cursor.lineNumber(),
+			               "the point \"" + std::string(t) +
+			                       "\" is more than a million pixels out");
 		if (static_cast<int64_t>(xy.size() / 2) == numPoints)
 			return corrupt(path, cursor.lineNumber(),
 			               "more points than n_points = " + std::to_string(numPoints));

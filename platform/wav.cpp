@@ -92,6 +92,28 @@ Status checkRiffSizes(const fs::path &path)
 			        "\" declares " + std::to_string(size) + " bytes at offset " +
 			        std::to_string(offset) + ", the file has " +
 			        std::to_string(fileSize));
+		if (std::memcmp(chunk.data(), "fmt ", 4) == 0) {
+			// The format's numbers, in our words: libsndfile's own messages
+			// for these ("SF_INFO struct incomplete") name no fault a user knows.
+			std::array<uint8_t, 16> fmt{};
+			if (size < fmt.size() || !readAt(offset + 8, fmt.data(), fmt.size()))
+				return corrupt("the fmt chunk is too short");
+			auto u16 = [&](size_t at) {
+				return big ? uint32_t{ fmt[at] } << 8 | fmt[at + 1]
+				           : uint32_t{ fmt[at + 1] } << 8 | fmt[at];
+			};
+			const uint32_t tag = u16(0), channels = u16(2), bits = u16(14);
+			const uint32_t rate = le32(fmt.data() + 4, big);
+			if (tag != 1 && tag != 3 && tag != 0xFFFE)
+				return corrupt("format tag " + std::to_string(tag) +
+				               " is neither PCM nor floating point");
+			if (channels < 1 || channels > kMaxChannels)
+				return corrupt(std::to_string(channels) + " channels");
+			if (rate < 1 || rate > kMaxSampleRate)
+				return corrupt("a sample rate of " + std::to_string(rate) + " Hz");
+			if (bits != 8 && bits != 16 && bits != 24 && bits != 32 && bits != 64)
+				return corrupt(std::to_string(bits) + " bits a sample");
+		}
 		if (std::memcmp(chunk.data(), "data", 4) == 0) {
 			::close(fd);
 			return {};
@@ -138,6 +160,31 @@ Result<OpenedWav> openForRead(const fs::path &path)
 	info.channels = sfinfo.channels;
 	info.frames = sfinfo.frames;
 	const int sub = sfinfo.format & SF_FORMAT_SUBMASK;
+	switch (sub) {
+	case SF_FORMAT_PCM_16:
+		info.encoding = "pcm_s16";
+		break;
+	case SF_FORMAT_PCM_U8:
+		info.encoding = "pcm_u8";
+		break;
+	case SF_FORMAT_PCM_S8:
+		info.encoding = "pcm_s8";
+		break;
+	case SF_FORMAT_PCM_24:
+		info.encoding = "pcm_s24";
+		break;
+	case SF_FORMAT_PCM_32:
+		info.encoding = "pcm_s32";
+		break;
+	case SF_FORMAT_FLOAT:
+		info.encoding = "float";
+		break;
+	case SF_FORMAT_DOUBLE:
+		info.encoding = "double";
+		break;
+	default:
+		info.encoding = "other";
+	}
 	return OpenedWav{ file, info, sub == SF_FORMAT_FLOAT || sub == SF_FORMAT_DOUBLE };
 }
 

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "platform/error.h"
@@ -22,6 +23,10 @@ struct AudioInfo {
 	int sampleRate = 0;
 	int channels = 0;
 	int64_t frames = 0; // sample frames (one sample per channel each)
+	// How the file stores a sample: "pcm_s16" (what takes hold), "pcm_u8",
+	// "pcm_s8", "pcm_s24", "pcm_s32", "float", "double" or "other". Readers
+	// convert every one of them to 16-bit samples.
+	std::string encoding;
 
 	double seconds() const
 	{

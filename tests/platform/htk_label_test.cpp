@@ -68,6 +68,11 @@ TEST(HtkLabel, RejectsMalformed)
 	expectCorrupt("0 100 aa\n50 200 bb\n", "before the previous");
 	expectCorrupt("#!MLF!#\n", "MLF");
 	expectCorrupt("0 100 aa\n///\n0 100 bb\n", "///");
+	// Times a reader would size frames or samples by: past a day is corrupt.
+	expectCorrupt("0 9223372036854775807 sil\n", "more than 24 hours");
+	expectCorrupt("0 100 sil\n100 864000000001 aa\n", "more than 24 hours");
+	expectCorrupt("0 99999999999999999999 sil\n", "integers");
+	EXPECT_TRUE(parseHtkLabels("0 864000000000 sil\n", "day.lab")); // exactly 24 hours
 	// The line number is in the message.
 	auto r = parseHtkLabels("0 100 aa\n\n100 50 bb\n", "f.lab");
 	ASSERT_FALSE(r);

@@ -94,6 +94,8 @@ TEST(LandmarksCsv, RejectsMalformed)
 	expectCorrupt("frame,x0,y0\n-1,1,2\n", "non-negative");
 	expectCorrupt("frame,x0,y0\n0,1,2\n\n1,1,2\n", "blank"); // hole in the table
 	expectCorrupt("frame,x0,y0,confidence\n0,1,2,x\n", "confidence");
+	expectCorrupt("frame,x0,y0\n0,1e308,2\n", "a million pixels"); // finite, but no image's
+	expectCorrupt("frame,x0,y0\n0,1,-1000001\n", "a million pixels");
 	// The line number of the fault is given.
 	expectCorrupt("frame,x0,y0\n0,1,2\n1,1,2\n2,1\n", ":4:");
 }

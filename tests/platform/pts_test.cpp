@@ -62,6 +62,10 @@ TEST(Pts, RejectsMalformed)
 	expectCorrupt("version: 1\n{\n1 2\n}\n", "no n_points");
 	expectCorrupt("version: 1\nn_points: 1\n{\n1 2\n}\nmore\n", "after the closing");
 	expectCorrupt("", "no \"{\"");
+	// Coordinates no image has: refused before a triangulation or warp sizes by them.
+	expectCorrupt("version: 1\nn_points: 1\n{\n1e308 2\n}\n", "a million pixels");
+	expectCorrupt("version: 1\nn_points: 1\n{\n1 -2000000\n}\n", "a million pixels");
+	expectCorrupt("version: 1\nn_points: 1\n{\n1 inf\n}\n", "expected a point");
 }
 
 TEST(Pts, ToleratesSpacingAndCrlf)

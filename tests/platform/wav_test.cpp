@@ -1,4 +1,7 @@
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <sndfile.h>
@@ -200,6 +203,84 @@ TEST(Wav, StreamingReaderAndWriter)
 	EXPECT_EQ(*n, 100u);
 	EXPECT_EQ(buf[0], clip.samples[2000]);
 	EXPECT_FALSE((*r)->seek(5000));
+}
+
+// A 16-bit mono PCM header with the given fmt fields and 100 samples.
+std::string wavWithFormat(uint16_t tag, uint16_t channels, uint32_t rate, uint16_t bits)
+{
+	std::string w = "RIFF";
+	auto u32 = [&](uint32_t v) { w.append(reinterpret_cast<const char *>(&v), 4); };
+	auto u16 = [&](uint16_t v) { w.append(reinterpret_cast<const char *>(&v), 2); };
+	u32(36 + 200);
+	w += "WAVEfmt ";
+	u32(16);
+	u16(tag);
+	u16(channels);
+	u32(rate);
+	u32(rate * 2);
+	u16(2);
+	u16(bits);
+	w += "data";
+	u32(200);
+	w.append(200, '\0');
+	return w;
+}
+
+TEST(Wav, FormatFaultsAreNamedInPlainWords)
+{
+	test::TempDir dir;
+	const fs::path path = dir / "f.wav";
+	const std::vector<std::pair<std::string, std::string>> cases = {
+		{ wavWithFormat(1, 0, 16000, 16), "0 channels" },
+		{ wavWithFormat(1, 65, 16000, 16), "65 channels" },
+		{ wavWithFormat(1, 1, 0, 16), "a sample rate of 0 Hz" },
+		{ wavWithFormat(1, 1, 5000000, 16), "a sample rate of 5000000 Hz" },
+		{ wavWithFormat(1, 1, 16000, 0), "0 bits a sample" },
+		{ wavWithFormat(1, 1, 16000, 12), "12 bits a sample" },
+		{ wavWithFormat(9, 1, 16000, 16), "format tag 9" },
+	};
+	for (const auto &[bytes, needle] : cases) {
+		test::writeText(path, bytes);
+		Result<AudioInfo> probed = probeWav(path);
+		Result<AudioClip> read = readWav(path);
+		ASSERT_FALSE(probed) << needle;
+		ASSERT_FALSE(read) << needle;
+		EXPECT_EQ(probed.error().message().rfind(path.string() + ": " + needle, 0), 0u)
+		        << probed.error().message();
+		EXPECT_EQ(read.error().message().rfind(path.string() + ": " + needle, 0), 0u)
+		        << read.error().message();
+	}
+	test::writeText(path, wavWithFormat(1, 1, 16000, 16));
+	Result<AudioInfo> ok = probeWav(path);
+	ASSERT_TRUE(ok) << ok.error().message();
+	EXPECT_EQ(ok->encoding, "pcm_s16");
+}
+
+TEST(Wav, ProbeTellsHowSamplesAreStored)
+{
+	test::TempDir dir;
+	const AudioClip clip = sineClip(8000, 1, 800);
+	for (const auto &[format, name] :
+	     { std::pair{ SF_FORMAT_PCM_U8, "pcm_u8" }, std::pair{ SF_FORMAT_PCM_16, "pcm_s16" },
+	       std::pair{ SF_FORMAT_PCM_24, "pcm_s24" }, std::pair{ SF_FORMAT_PCM_32, "pcm_s32" },
+	       std::pair{ SF_FORMAT_FLOAT, "float" }, std::pair{ SF_FORMAT_DOUBLE, "double" } }) {
+		const fs::path path = dir / (std::string(name) + ".wav");
+		SF_INFO info{};
+		info.samplerate = clip.sampleRate;
+		info.channels = 1;
+		info.format = SF_FORMAT_WAV | format;
+		SNDFILE *f = sf_open(path.c_str(), SFM_WRITE, &info);
+		ASSERT_NE(f, nullptr);
+		sf_write_short(f, clip.samples.data(),
+		               static_cast<sf_count_t>(clip.samples.size()));
+		sf_close(f);
+		Result<AudioInfo> probed = probeWav(path);
+		ASSERT_TRUE(probed) << probed.error().message();
+		EXPECT_EQ(probed->encoding, name);
+		Result<AudioClip> back = readWav(path);
+		ASSERT_TRUE(back) << back.error().message();
+		EXPECT_EQ(back->samples.size(), clip.samples.size()) << name;
+	}
 }
 
 } // namespace
