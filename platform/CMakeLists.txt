@@ -4,6 +4,7 @@ th_module(platform
 		clock.cpp
 		error.cpp
 		file.cpp
+		output_set.cpp
 		json_limits.cpp
 		log.cpp
 		parallel.cpp

@@ -16,6 +16,7 @@ th_test(platform_array_file_test
 th_test(platform_file_test
 	SOURCES
 		file_test.cpp
+		output_set_test.cpp
 	LIBS th::platform)
 
 th_test(platform_bounded_queue_test
