@@ -37,6 +37,7 @@ th_module(capture
 		corpus_check.cpp
 		take_import.cpp
 		take_list.cpp
+		image_file.cpp
 		frame_decoder.cpp
 		v4l2_device.cpp
 		v4l2_frame_source.cpp

@@ -5,8 +5,7 @@
 #include <cctype>
 #include <cmath>
 
-#include <opencv2/imgcodecs.hpp>
-
+#include "capture/image_file.h"
 #include "platform/clock.h"
 #include "platform/log.h"
 
@@ -77,6 +76,9 @@ Result<std::unique_ptr<FileFrameSource>> FileFrameSource::open(const fs::path &p
 		return src;
 	}
 
+	// A FIFO or a device would block OpenCV's open until a writer appears.
+	if (Status s = checkInputFile(path); !s)
+		return s.error();
 	try {
 		if (!src->capture_.open(path.string(), cv::CAP_FFMPEG))
 			return Error{ ErrorCode::Corrupt,
@@ -108,21 +110,9 @@ Result<bool> FileFrameSource::readImage(Frame &frame)
 	if (next_ >= static_cast<int64_t>(images_.size()))
 		return false;
 	const fs::path &file = images_[static_cast<size_t>(next_)];
-	// Read the bytes and decode into frame.image: cv::imread would allocate a
-	// new image every time.
-	Result<std::string> bytes = readFile(file, uint64_t{ 256 } << 20);
-	if (!bytes)
-		return bytes.error();
-	try {
-		const cv::Mat raw(1, static_cast<int>(bytes->size()), CV_8UC1, bytes->data());
-		cv::imdecode(raw, cv::IMREAD_COLOR, &frame.image);
-	} catch (const cv::Exception &e) {
-		return Error{ ErrorCode::Corrupt,
-			      file.string() + ": cannot read image: " + e.what() };
-	}
-	if (frame.image.empty())
-		return Error{ ErrorCode::Corrupt,
-			      file.string() + ": not an image OpenCV can read" };
+	// Decoded into frame.image: cv::imread would allocate a new image every time.
+	if (Status s = readImageFile(file, frame.image); !s)
+		return s.error();
 	if (format_.width > 0 &&
 	    (frame.image.cols != format_.width || frame.image.rows != format_.height))
 		return Error{ ErrorCode::Corrupt,

@@ -4,9 +4,8 @@
 #include <map>
 #include <sstream>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "capture/corpus.h"
+#include "capture/image_file.h"
 #include "capture/source_factory.h"
 #include "platform/landmarks_csv.h"
 #include "platform/log.h"
@@ -49,16 +48,15 @@ Result<TrainingSet> loadImageFolder(const fs::path &images, const fs::path &land
 				      pts.string() + ": has " + std::to_string(xy->size() / 2) +
 				              " points, but " + firstPts.string() + " has " +
 				              std::to_string(set.shapes.front().size() / 2) };
-		cv::Mat img = cv::imread(f.string(), cv::IMREAD_COLOR);
-		if (img.empty())
-			return Error{ ErrorCode::Corrupt,
-				      f.string() + ": cannot decode the image" };
+		Result<cv::Mat> img = readImageFile(f);
+		if (!img)
+			return img.error();
 		if (set.shapes.empty())
 			firstPts = pts;
 		set.shapes.push_back(Eigen::Map<Eigen::VectorXd>(
 		                             xy->data(), static_cast<Eigen::Index>(xy->size())) *
 		                     scale);
-		set.images.push_back(img);
+		set.images.push_back(std::move(*img));
 		set.names.push_back(f.stem().string());
 	}
 	if (set.images.empty())
