@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <unordered_set>
 
 #include <nlohmann/json.hpp>
 
@@ -311,6 +312,10 @@ Result<Corpus> Corpus::open(const fs::path &dir)
 	if (const nlohmann::json *takes = r.find("takes", true)) {
 		if (!takes->is_array())
 			r.fail("takes", "must be an array of take ids");
+		// A set for the duplicate test: a list of 200,000 takes took minutes
+		// with a linear search each.
+		std::unordered_set<std::string> seen;
+		seen.reserve(takes->size());
 		for (size_t i = 0; !r.error() && i < takes->size(); i++) {
 			const nlohmann::json &t = (*takes)[i];
 			if (!t.is_string() || !isValidTakeId(t.get<std::string>())) {
@@ -319,8 +324,7 @@ Result<Corpus> Corpus::open(const fs::path &dir)
 				break;
 			}
 			std::string id = t.get<std::string>();
-			if (std::find(info.takes.begin(), info.takes.end(), id) !=
-			    info.takes.end()) {
+			if (!seen.insert(id).second) {
 				r.fail("takes", "lists \"" + id + "\" twice");
 				break;
 			}

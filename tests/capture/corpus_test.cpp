@@ -68,6 +68,27 @@ void expectOpenFails(const std::string &json, ErrorCode code, const std::string 
 	EXPECT_NE(c.error().message().find(needle), std::string::npos) << c.error().message();
 }
 
+TEST(Corpus, OpensALongTakeListAndFindsADuplicateAtItsEnd)
+{
+	// 200,000 takes: the duplicate test used to search the list for each.
+	std::string takes;
+	for (int i = 0; i < 200000; i++)
+		takes += (i ? ",\"t" : "\"t") + std::to_string(i) + "\"";
+	const std::string head = R"({"format":"talkinghead-corpus","version":1,"width":64,
+		"height":48,"fps":25,"audio_rate":8000,"audio_channels":1,"speaker":"s","takes":[)";
+	TempDir dir;
+	fs::create_directories(dir / "c" / "takes");
+	test::writeText(dir / "c" / "corpus.json", head + takes + "]}");
+	Result<Corpus> c = Corpus::open(dir / "c");
+	ASSERT_TRUE(c) << c.error().message();
+	EXPECT_EQ(c->info().takes.size(), 200000u);
+	test::writeText(dir / "c" / "corpus.json", head + takes + ",\"t123456\"]}");
+	c = Corpus::open(dir / "c");
+	ASSERT_FALSE(c);
+	EXPECT_NE(c.error().message().find("lists \"t123456\" twice"), std::string::npos)
+	        << c.error().message();
+}
+
 TEST(Corpus, OpenValidates)
 {
 	const std::string good = R"({"format":"talkinghead-corpus","version":1,"width":64,
