@@ -10,6 +10,8 @@
 #include "capture/take_import.h"
 #include "capture/take_list.h"
 #include "platform/htk_label.h"
+#include "synth/speech/phone_set.h"
+#include "tracking/corpus_tracking.h"
 
 namespace th::cli {
 
@@ -17,7 +19,14 @@ namespace {
 
 int runCheck(const std::string &dir)
 {
-	std::vector<CheckFault> faults = checkCorpus(dir);
+	// The phone set is synth's and the tracking files tracking's: capture's
+	// check learns their rules from here.
+	CorpusCheckOptions options;
+	options.knownPhone = [](std::string_view name) {
+		return static_cast<bool>(phoneFromName(name));
+	};
+	options.takeChecks.push_back(checkTakeTrajectory);
+	std::vector<CheckFault> faults = checkCorpus(dir, options);
 	for (const CheckFault &f : faults)
 		std::fprintf(stderr, "%s: %s\n", f.file.string().c_str(), f.fault.c_str());
 	if (!faults.empty()) {

@@ -18,7 +18,9 @@ namespace {
 class Checker
 {
 public:
-	explicit Checker(std::vector<CheckFault> &faults) : faults_(faults) {}
+	Checker(std::vector<CheckFault> &faults, const CorpusCheckOptions &options)
+	        : faults_(faults), options_(options)
+	{}
 
 	void fault(const fs::path &file, std::string what)
 	{
@@ -48,6 +50,7 @@ private:
 	void checkVideo(const fs::path &file, const CorpusInfo &ci, int64_t frameCount);
 
 	std::vector<CheckFault> &faults_;
+	const CorpusCheckOptions &options_;
 };
 
 void Checker::checkVideo(const fs::path &file, const CorpusInfo &ci, int64_t frameCount)
@@ -127,6 +130,18 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 		}
 	}
 
+	// The tracker's landmarks: rows of frames of this take (the tracker may
+	// leave out frames it lost).
+	const fs::path track = dir / "track.csv";
+	if (fs::exists(track, ec)) {
+		if (Result<LandmarkTable> t = readLandmarksCsv(track); !t)
+			fault(track, t.error());
+		else if (!t->frame.empty() && t->frame.back() >= frames)
+			fault(track, "a row for frame " + std::to_string(t->frame.back()) +
+			                     ", past the take's " + std::to_string(frames) +
+			                     " frames");
+	}
+
 	// The time the labels must fit into: the audio, or the video when silent.
 	double availableSeconds = videoSeconds;
 	int64_t availableHtk = htkEndOf(frames, ci.fps);
@@ -141,6 +156,9 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 		} else {
 			availableSeconds = ai->seconds();
 			availableHtk = htkEndOf(ai->frames, ai->sampleRate);
+			if (ai->encoding != "pcm_s16")
+				fault(audio, "samples are " + ai->encoding +
+				                     "; a take's audio is 16-bit PCM (pcm_s16)");
 			if (ai->sampleRate != ci.audioRate || ai->channels != ci.audioChannels)
 				fault(audio, std::to_string(ai->sampleRate) + " Hz, " +
 				                     std::to_string(ai->channels) +
@@ -159,7 +177,18 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 	if (fs::exists(phones, ec)) {
 		if (Result<std::vector<Label>> labels = readHtkLabels(phones); !labels) {
 			fault(phones, labels.error());
+		} else if (labels->empty()) {
+			fault(phones, "no labels");
 		} else {
+			if (options_.knownPhone)
+				for (size_t i = 0; i < labels->size(); i++)
+					if (!options_.knownPhone((*labels)[i].name)) {
+						fault(phones,
+						      "label " + std::to_string(i + 1) + " is \"" +
+						              (*labels)[i].name +
+						              "\", not a phone of the phone set");
+						break;
+					}
 			for (size_t i = 1; i < labels->size(); i++)
 				if ((*labels)[i].start != (*labels)[i - 1].end) {
 					fault(phones,
@@ -188,14 +217,17 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 		if (t != take->transcript)
 			fault(transcript, "differs from the transcript in take.json");
 	}
+
+	for (const CorpusCheckOptions::TakeCheck &check : options_.takeChecks)
+		check(dir, *take, faults_);
 }
 
 } // namespace
 
-std::vector<CheckFault> checkCorpus(const fs::path &dir)
+std::vector<CheckFault> checkCorpus(const fs::path &dir, const CorpusCheckOptions &options)
 {
 	std::vector<CheckFault> faults;
-	Checker checker(faults);
+	Checker checker(faults, options);
 	Result<Corpus> corpus = Corpus::open(dir);
 	if (!corpus) {
 		checker.fault(dir / "corpus.json", corpus.error());

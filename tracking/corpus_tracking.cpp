@@ -120,4 +120,30 @@ Result<TrackStats> trackCorpus(const FaceModel &model, const fs::path &corpusDir
 	return total;
 }
 
+void checkTakeTrajectory(const fs::path &takeDir, const TakeInfo &take,
+                         std::vector<CheckFault> &faults)
+{
+	const fs::path file = takeDir / "track.params";
+	std::error_code ec;
+	if (!fs::exists(file, ec))
+		return;
+	Result<FaceTrajectory> t = readFaceTrajectory(file);
+	if (!t) {
+		std::string m = t.error().message();
+		if (m.rfind(file.string() + ": ", 0) == 0)
+			m.erase(0, file.string().size() + 2);
+		faults.push_back({ file, m });
+		return;
+	}
+	for (size_t r = 0; r < t->frames(); ++r)
+		if (t->frame[r] < 0 || t->frame[r] >= take.frameCount ||
+		    (r > 0 && t->frame[r] <= t->frame[r - 1])) {
+			faults.push_back({ file, "row " + std::to_string(r) + " is frame " +
+			                                 std::to_string(t->frame[r]) +
+			                                 ": not a later frame of the take's " +
+			                                 std::to_string(take.frameCount) });
+			return;
+		}
+}
+
 } // namespace th

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "capture/corpus.h"
+#include "capture/corpus_check.h"
 #include "platform/error.h"
 #include "platform/file.h"
 #include "platform/landmarks_csv.h"
@@ -39,5 +40,12 @@ Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
 // track.csv and track.params into each take. Progress: (done, all, take id).
 Result<TrackStats> trackCorpus(const FaceModel &model, const fs::path &corpus, int threads,
                                const TakeProgress &progress);
+
+// `corpus check`'s look at a take's track.params, the file trackCorpus
+// writes (CorpusCheckOptions::takeChecks): when present it must read (magic,
+// version, checksum, sizes) and hold rows of frames of the take, in order.
+// Which model it was made with is not checked: the corpus does not name one.
+void checkTakeTrajectory(const fs::path &takeDir, const TakeInfo &take,
+                         std::vector<CheckFault> &faults);
 
 } // namespace th

@@ -14,7 +14,8 @@ th_test(capture_test
 		mjpeg_decoder_test.cpp
 		frame_decoder_test.cpp
 		v4l2_frame_source_test.cpp
-	LIBS th_fake_v4l2 th::capture th::platform
+		image_file_test.cpp
+	LIBS th_fake_v4l2 th::capture th::platform PkgConfig::SNDFILE
 	LABELS threads)
 
 # Recording and registering takes on a full disk, and videos whose headers

@@ -1,6 +1,11 @@
+#include <string_view>
+#include <utility>
+
 #include <gtest/gtest.h>
+#include <sndfile.h>
 
 #include "capture/corpus_check.h"
+#include "platform/landmarks_csv.h"
 #include "platform/wav.h"
 #include "synthetic_take.h"
 
@@ -18,9 +23,10 @@ std::string describe(const std::vector<CheckFault> &faults)
 }
 
 // Exactly one fault, about `file`, saying `needle`.
-void expectOneFault(const fs::path &corpus, const fs::path &file, const std::string &needle)
+void expectOneFault(const fs::path &corpus, const fs::path &file, const std::string &needle,
+                    const CorpusCheckOptions &options = {})
 {
-	const std::vector<CheckFault> faults = checkCorpus(corpus);
+	const std::vector<CheckFault> faults = checkCorpus(corpus, options);
 	ASSERT_EQ(faults.size(), 1u) << describe(faults);
 	EXPECT_EQ(faults[0].file, file) << describe(faults);
 	EXPECT_NE(faults[0].fault.find(needle), std::string::npos) << describe(faults);
@@ -205,6 +211,81 @@ TEST_F(CorpusCheck, EveryFaultIsReported)
 	ASSERT_EQ(faults.size(), 2u) << describe(faults);
 	EXPECT_EQ(faults[0].file, corpus_->takeDir("t1") / "transcript.txt");
 	EXPECT_EQ(faults[1].file, take_ / "landmarks.csv");
+}
+
+TEST_F(CorpusCheck, EmptyOrUnknownPhoneLabels)
+{
+	CorpusCheckOptions options;
+	options.knownPhone = [](std::string_view name) {
+		return name == "sil" || name == "hh" || name == "ay";
+	};
+	EXPECT_TRUE(checkCorpus(corpus_->dir(), options).empty());
+	const fs::path phones = take_ / "phones.lab";
+	const std::string good = test::readText(phones);
+	std::string bad = good;
+	bad.replace(bad.find(" hh"), 3, " zz");
+	test::writeText(phones, bad);
+	expectOneFault(corpus_->dir(), phones, "label 2 is \"zz\", not a phone", options);
+	// Without a phone set the names are not judged.
+	EXPECT_TRUE(checkCorpus(corpus_->dir()).empty());
+	test::writeText(phones, "");
+	expectOneFault(corpus_->dir(), phones, "no labels");
+	test::writeText(phones, "\n\n");
+	expectOneFault(corpus_->dir(), phones, "no labels");
+}
+
+TEST_F(CorpusCheck, AudioThatIsNot16BitPcm)
+{
+	const fs::path wav = take_ / "audio.wav";
+	Result<AudioClip> clip = readWav(wav);
+	ASSERT_TRUE(clip);
+	// The same sound as 8-bit, 24-bit and float samples (libsndfile writes them).
+	for (const auto &[format, name] :
+	     { std::pair{ SF_FORMAT_PCM_U8, "pcm_u8" }, std::pair{ SF_FORMAT_PCM_24, "pcm_s24" },
+	       std::pair{ SF_FORMAT_FLOAT, "float" } }) {
+		SF_INFO info{};
+		info.samplerate = clip->sampleRate;
+		info.channels = clip->channels;
+		info.format = SF_FORMAT_WAV | format;
+		SNDFILE *f = sf_open(wav.c_str(), SFM_WRITE, &info);
+		ASSERT_NE(f, nullptr);
+		sf_write_short(f, clip->samples.data(),
+		               static_cast<sf_count_t>(clip->samples.size()));
+		sf_close(f);
+		expectOneFault(corpus_->dir(), wav, std::string("samples are ") + name);
+	}
+}
+
+TEST_F(CorpusCheck, TrackerLandmarksOfFramesTheTakeDoesNotHave)
+{
+	const fs::path track = take_ / "track.csv";
+	LandmarkTable t;
+	t.numPoints = 2;
+	for (int64_t f : { 0, 3, 12 }) { // the take has 10 frames
+		t.frame.push_back(f);
+		for (double v : { 1.0, 2.0, 3.0, 4.0 })
+			t.xy.push_back(v);
+		t.confidence.push_back(0.9);
+	}
+	ASSERT_TRUE(writeLandmarksCsv(track, t));
+	expectOneFault(corpus_->dir(), track, "frame 12, past the take's 10 frames");
+	std::string text = test::readText(track);
+	test::writeText(track, text.substr(0, text.size() / 2));
+	expectOneFault(corpus_->dir(), track, "columns");
+}
+
+TEST_F(CorpusCheck, TakeChecksOfOtherModulesRunOnEveryTake)
+{
+	CorpusCheckOptions options;
+	std::vector<std::string> seen;
+	options.takeChecks.push_back(
+	        [&](const fs::path &dir, const TakeInfo &take, std::vector<CheckFault> &faults) {
+		        seen.push_back(take.id);
+		        if (take.id == "t2")
+			        faults.push_back({ dir / "track.params", "made up" });
+	        });
+	expectOneFault(corpus_->dir(), take_ / "track.params", "made up", options);
+	EXPECT_EQ(seen, (std::vector<std::string>{ "t1", "t2" }));
 }
 
 } // namespace

@@ -3,6 +3,7 @@
 #include "huge_claims.h"
 #include "synthetic_face.h"
 #include "temp_dir.h"
+#include "tracking/corpus_tracking.h"
 #include "tracking/face_trajectory.h"
 #include "write_faults.h"
 
@@ -120,6 +121,42 @@ TEST(FaceTrajectory, AFileClaimingGigabytesIsRefusedBeforeAllocating)
 		auto loaded = readFaceTrajectory(p);
 		return loaded ? Status() : Status(loaded.error());
 	});
+}
+
+TEST(FaceTrajectory, CorpusCheckReadsATakesTrajectory)
+{
+	test::TempDir dir;
+	const FaceTrajectory t = sampleTrajectory(test::syntheticModel()); // frames 3, 5, .. 11
+	TakeInfo take;
+	take.id = "t1";
+	take.frameCount = 12;
+	std::vector<CheckFault> faults;
+	checkTakeTrajectory(dir.path(), take, faults); // none: nothing to check
+	EXPECT_TRUE(faults.empty());
+
+	const fs::path file = dir / "track.params";
+	ASSERT_TRUE(writeFaceTrajectory(file, t));
+	checkTakeTrajectory(dir.path(), take, faults);
+	EXPECT_TRUE(faults.empty()) << faults[0].fault;
+
+	take.frameCount = 10;
+	checkTakeTrajectory(dir.path(), take, faults);
+	ASSERT_EQ(faults.size(), 1u);
+	EXPECT_EQ(faults[0].file, file);
+	EXPECT_NE(faults[0].fault.find("row 4 is frame 11"), std::string::npos) << faults[0].fault;
+
+	faults.clear();
+	const std::string bytes = test::readText(file);
+	test::writeText(file, bytes.substr(0, bytes.size() - 9));
+	checkTakeTrajectory(dir.path(), take, faults);
+	ASSERT_EQ(faults.size(), 1u);
+	EXPECT_NE(faults[0].fault.find("checksum"), std::string::npos) << faults[0].fault;
+
+	faults.clear();
+	test::writeText(file, std::string(300, '\x5a'));
+	checkTakeTrajectory(dir.path(), take, faults);
+	ASSERT_EQ(faults.size(), 1u);
+	EXPECT_NE(faults[0].fault.find("not a"), std::string::npos) << faults[0].fault;
 }
 
 } // namespace
