@@ -22,6 +22,12 @@ Result<Triangulation> Triangulation::delaunay(const ShapeVector &shape)
 		minY = std::min(minY, shape[2 * i + 1]);
 		maxY = std::max(maxY, shape[2 * i + 1]);
 	}
+	// Subdiv2D works in float and an int rectangle of 21 extents: a shape that
+	// spans more than a face in any image could is refused before it throws.
+	constexpr double kMaxExtent = 100000;
+	if (!shape.allFinite() || maxX - minX > kMaxExtent || maxY - minY > kMaxExtent)
+		return Error{ ErrorCode::InvalidArgument,
+			      "the shape is not finite or spans more than 100000 pixels" };
 	// Subdiv2D starts from a triangle of outer vertices about three rect sizes out,
 	// and we drop the triangles that touch them. A thin triangle on the hull (nearly
 	// collinear jaw or brow points) has a circumcircle large enough to hold an outer

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -117,6 +118,17 @@ TEST(Triangulation, RefusesDegeneratePointSets)
 	ASSERT_FALSE(dup);
 	EXPECT_NE(dup.error().message().find("points 1 and 3 coincide"), std::string::npos)
 	        << dup.error().message();
+	// Spans OpenCV's Subdiv2D cannot hold (it threw on them), and non-finite points.
+	for (double far : { 1e308, 2e5, -3e5 }) {
+		Result<Triangulation> t = Triangulation::delaunay(points({ 0, 0, 5, 0, far, 5 }));
+		ASSERT_FALSE(t) << far;
+		EXPECT_NE(t.error().message().find("spans more than 100000 pixels"),
+		          std::string::npos)
+		        << t.error().message();
+	}
+	EXPECT_FALSE(Triangulation::delaunay(
+	        points({ 0, 0, 5, 0, std::numeric_limits<double>::quiet_NaN(), 5 })));
+	EXPECT_TRUE(Triangulation::delaunay(points({ 0, 0, 9e4, 0, 0, 9e4 })));
 }
 
 TEST(Triangulation, FromTrianglesChecksIndices)
