@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/cli.h"
+#include "platform/output_set.h"
 #include "platform/wav.h"
 #include "render/avatar_video.h"
 #include "render/video_writer.h"
@@ -33,6 +34,21 @@ int runRender(const RenderArgs &args)
 		return rc;
 	if (args.out.empty() && args.framesOut.empty())
 		return fail("render needs --out or --frames-out", kExitUsage);
+	// Written beside their targets, renamed into place when both are whole.
+	OutputSet outputs;
+	fs::path videoOut, framesOut;
+	if (!args.out.empty()) {
+		Result<fs::path> p = outputs.stageFile(args.out);
+		if (!p)
+			return fail(p.error());
+		videoOut = *p;
+	}
+	if (!args.framesOut.empty()) {
+		Result<fs::path> p = outputs.stageFolder(args.framesOut, isFrameFileName);
+		if (!p)
+			return fail(p.error());
+		framesOut = *p;
+	}
 	Result<FaceModel> model = FaceModel::load(args.model);
 	if (!model)
 		return fail(model.error());
@@ -58,21 +74,18 @@ int runRender(const RenderArgs &args)
 		return fail(video.error());
 
 	std::unique_ptr<Mp4Writer> mp4;
-	if (!args.out.empty()) {
+	if (!videoOut.empty()) {
 		VideoFileFormat format;
 		format.width = (*video)->size().width;
 		format.height = (*video)->size().height;
 		format.fps = track->fps;
 		format.audioRate = audio.sampleRate;
 		format.audioChannels = audio.channels;
-		Result<std::unique_ptr<Mp4Writer>> w = Mp4Writer::open(args.out, format);
+		Result<std::unique_ptr<Mp4Writer>> w = Mp4Writer::open(videoOut, format);
 		if (!w)
-			return fail(w.error());
+			return fail(outputs.explain(w.error()));
 		mp4 = std::move(*w);
 	}
-	if (!args.framesOut.empty())
-		if (Status c = createDirectories(args.framesOut); !c)
-			return fail(c.error());
 
 	Eigen::VectorXd bs, ba;
 	cv::Mat texture, frame;
@@ -88,21 +101,20 @@ int runRender(const RenderArgs &args)
 			return fail(s.error().withContext("frame " + std::to_string(f)));
 		if (mp4)
 			if (Status w = mp4->writeFrame(frame); !w)
-				return fail(w.error());
-		if (!args.framesOut.empty()) {
-			char name[32];
-			std::snprintf(name, sizeof(name), "frame_%05zu.png", f);
-			if (Status w = writePng(fs::path(args.framesOut) / name, frame); !w)
-				return fail(w.error());
-		}
+				return fail(outputs.explain(w.error()));
+		if (!framesOut.empty())
+			if (Status w = writePng(framesOut / frameFileName(f), frame); !w)
+				return fail(outputs.explain(w.error()));
 	}
 	if (mp4) {
 		if (audio.sampleRate > 0)
 			if (Status w = mp4->writeAudio(audio.samples); !w)
-				return fail(w.error());
+				return fail(outputs.explain(w.error()));
 		if (Status w = mp4->close(); !w)
-			return fail(w.error());
+			return fail(outputs.explain(w.error()));
 	}
+	if (Status c = outputs.commit(); !c)
+		return fail(c.error());
 	if (!args.quiet)
 		std::printf("%zu frames at %g fps on the avatar (%s pose), %s\n", track->frames(),
 		            track->fps, tracked ? "tracked" : "swept",

@@ -9,13 +9,14 @@
 #include <memory>
 #include <sstream>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "app/cli.h"
+#include "capture/image_file.h"
 #include "platform/htk_label.h"
 #include "platform/landmarks_csv.h"
 #include "platform/log.h"
+#include "platform/output_set.h"
 #include "platform/wav.h"
 #include "render/avatar_video.h"
 #include "render/video_writer.h"
@@ -155,6 +156,30 @@ int runSynth(const SynthArgs &args)
 		return rc;
 	if (args.textGiven == !args.phones.empty())
 		return fail("synth needs --text or --phones (one of them)", kExitUsage);
+	if (!args.audioOut.empty() && !args.textGiven)
+		return fail("--audio-out needs --text (a label file brings no sound)", kExitUsage);
+	// Every output is written beside its target and renamed into place only
+	// when all of them are written: a failure part-way replaces nothing.
+	OutputSet outputs;
+	fs::path paramsOut, landmarksOut, phonesOut, audioOut, framesOut, videoOut;
+	for (auto [target, staged] :
+	     { std::pair{ &args.paramsOut, &paramsOut },
+	       std::pair{ &args.landmarksOut, &landmarksOut },
+	       std::pair{ &args.phonesOut, &phonesOut }, std::pair{ &args.audioOut, &audioOut },
+	       std::pair{ &args.out, &videoOut } }) {
+		if (target->empty())
+			continue;
+		Result<fs::path> p = outputs.stageFile(*target);
+		if (!p)
+			return fail(p.error());
+		*staged = *p;
+	}
+	if (!args.framesOut.empty()) {
+		Result<fs::path> p = outputs.stageFolder(args.framesOut, isFrameFileName);
+		if (!p)
+			return fail(p.error());
+		framesOut = *p;
+	}
 	if (args.textGiven && args.text.find_first_not_of(" \t\r\n") == std::string::npos)
 		return fail("--text is empty: nothing to say", kExitUsage);
 	Result<Codebook> codebook = Codebook::load(args.codebook);
@@ -210,31 +235,35 @@ int runSynth(const SynthArgs &args)
 	if (!renderer)
 		return fail(renderer.error().withContext(args.model));
 
-	if (!args.paramsOut.empty())
-		if (Status w = writeFileAtomic(args.paramsOut,
+	if (!paramsOut.empty())
+		if (Status w = writeFileAtomic(paramsOut,
 		                               parameterCsv(s.times, s.params, s.shapeParams));
 		    !w)
-			return fail(w.error());
-	if (!args.landmarksOut.empty())
-		if (Status w = writeLandmarksCsv(args.landmarksOut, renderer->landmarks(s)); !w)
-			return fail(w.error());
-	if (!args.phonesOut.empty())
-		if (Status w = writeHtkLabels(args.phonesOut, phones); !w)
-			return fail(w.error());
-	if (!args.audioOut.empty()) {
-		if (speech.sampleRate == 0)
-			return fail("--audio-out needs --text (a label file brings no sound)",
-			            kExitUsage);
+			return fail(outputs.explain(w.error()));
+	if (!landmarksOut.empty())
+		if (Status w = writeLandmarksCsv(landmarksOut, renderer->landmarks(s)); !w)
+			return fail(outputs.explain(w.error()));
+	if (!phonesOut.empty())
+		if (Status w = writeHtkLabels(phonesOut, phones); !w)
+			return fail(outputs.explain(w.error()));
+	if (!audioOut.empty()) {
 		AudioClip clip{ speech.sampleRate, 1, speech.audio };
-		if (Status w = writeWav(args.audioOut, clip); !w)
-			return fail(w.error());
+		if (Status w = writeWav(audioOut, clip); !w)
+			return fail(outputs.explain(w.error()));
 	}
 
 	cv::Mat background;
 	if (!args.background.empty()) {
-		background = cv::imread(args.background, cv::IMREAD_COLOR);
-		if (background.empty())
-			return fail(args.background + ": cannot read the image");
+		Result<cv::Mat> image = readImageFile(args.background);
+		if (!image)
+			return fail(image.error());
+		background = std::move(*image);
+		// The video's frame size, bounded as --width and --height are.
+		if (background.cols > 4096 || background.rows > 4096)
+			return fail(args.background + ": the background is " +
+			            std::to_string(background.cols) + "x" +
+			            std::to_string(background.rows) +
+			            " pixels; the frame may be at most 4096x4096");
 	} else {
 		background = cv::Mat(args.height, args.width, CV_8UC3, cv::Scalar(96, 96, 96));
 	}
@@ -251,19 +280,15 @@ int runSynth(const SynthArgs &args)
 	FrameComposer composer(*renderer, background, avatar.get(), layout == "side-by-side",
 	                       synth->fps());
 	cv::Mat frame;
-	if (!args.framesOut.empty()) {
-		if (Status c = createDirectories(args.framesOut); !c)
-			return fail(c.error());
+	if (!framesOut.empty()) {
 		for (size_t f = 0; f < s.frames(); ++f) {
 			if (Status r = composer.compose(s, f, frame); !r)
 				return fail(r.error());
-			char name[32];
-			std::snprintf(name, sizeof(name), "frame_%05zu.png", f);
-			if (Status w = writePng(fs::path(args.framesOut) / name, frame); !w)
-				return fail(w.error());
+			if (Status w = writePng(framesOut / frameFileName(f), frame); !w)
+				return fail(outputs.explain(w.error()));
 		}
 	}
-	if (!args.out.empty()) {
+	if (!videoOut.empty()) {
 		// Section 5's output: the synthesised face, with the speech it says (a
 		// label file brings no sound: the video then has no audio stream).
 		VideoFileFormat format;
@@ -272,21 +297,23 @@ int runSynth(const SynthArgs &args)
 		format.fps = synth->fps();
 		format.audioRate = speech.sampleRate;
 		format.audioChannels = speech.sampleRate > 0 ? 1 : 0;
-		Result<std::unique_ptr<Mp4Writer>> video = Mp4Writer::open(args.out, format);
+		Result<std::unique_ptr<Mp4Writer>> video = Mp4Writer::open(videoOut, format);
 		if (!video)
-			return fail(video.error());
+			return fail(outputs.explain(video.error()));
 		for (size_t f = 0; f < s.frames(); ++f) {
 			if (Status r = composer.compose(s, f, frame); !r)
 				return fail(r.error());
 			if (Status w = (*video)->writeFrame(frame); !w)
-				return fail(w.error());
+				return fail(outputs.explain(w.error()));
 		}
 		if (speech.sampleRate > 0)
 			if (Status w = (*video)->writeAudio(speech.audio); !w)
-				return fail(w.error());
+				return fail(outputs.explain(w.error()));
 		if (Status w = (*video)->close(); !w)
-			return fail(w.error());
+			return fail(outputs.explain(w.error()));
 	}
+	if (Status c = outputs.commit(); !c)
+		return fail(c.error());
 
 	if (!args.quiet) {
 		int fallbacks = 0;
@@ -333,14 +360,16 @@ void addSynthCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--background", args->background,
 	                "Image the face is drawn on (sets the frame size)");
 	cmd->add_option("--width", args->width, "Frame width without --background")
-	        ->capture_default_str();
+	        ->capture_default_str()
+	        ->check(CLI::Range(16, 4096));
 	cmd->add_option("--height", args->height, "Frame height without --background")
-	        ->capture_default_str();
+	        ->capture_default_str()
+	        ->check(CLI::Range(16, 4096));
 	cmd->add_option("--voice", args->voice, "espeak-ng voice")->capture_default_str();
 	addSynthesisOptions(*cmd, args->synthesis);
 	cmd->add_option("--fps", args->synthesis.fps, "Output frame rate (0: the codebook's)")
 	        ->capture_default_str()
-	        ->check(CLI::NonNegativeNumber);
+	        ->check(CLI::Range(0.0, 240.0));
 	addAvatarOptions(*cmd, args->avatar);
 	cmd->add_option("--layout", args->layout,
 	                "auto (avatar with --avatar, else 2d), 2d, avatar, or side-by-side (the 2D "

@@ -20,6 +20,31 @@ struct TrainArgs {
 
 int runTrain(TrainArgs &args)
 {
+	// Every file training reads: the model must replace none of them.
+	std::vector<std::string> inputs{ args.frames };
+	auto addFiles = [&](const std::string &dir, bool recursive) {
+		if (dir.empty())
+			return;
+		std::error_code ec;
+		if (recursive) {
+			for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end;
+			     it.increment(ec))
+				inputs.push_back(it->path().string());
+		} else {
+			for (fs::directory_iterator it(dir, ec), end; !ec && it != end;
+			     it.increment(ec))
+				inputs.push_back(it->path().string());
+		}
+	};
+	addFiles(args.images, false);
+	addFiles(args.landmarks, false);
+	if (!args.corpus.empty()) {
+		inputs.push_back((fs::path(args.corpus) / "corpus.json").string());
+		addFiles((fs::path(args.corpus) / "takes").string(), true);
+	}
+	if (int rc = refuseOutputsThatAreInputs({ args.out }, inputs))
+		return rc;
+
 	Result<TrainingSet> set = Error{ ErrorCode::InvalidArgument, "" };
 	if (!args.corpus.empty()) {
 		Result<std::vector<TakeFrame>> frames = Error{ ErrorCode::InvalidArgument, "" };

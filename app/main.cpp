@@ -4,6 +4,8 @@
 
 #include <csignal>
 #include <cstdio>
+#include <exception>
+#include <new>
 
 #include "app/cli.h"
 #include "platform/log.h"
@@ -52,6 +54,18 @@ int main(int argc, char **argv)
 	} catch (const CLI::ParseError &e) {
 		app.exit(e);
 		return th::cli::kExitUsage;
+	} catch (const std::bad_alloc &) {
+		// The commands bound every size they read before allocating; this is
+		// the last line, for what slipped through, so that a user sees a
+		// message and an exit code instead of an abort.
+		std::fprintf(stderr,
+		             "talkinghead: out of memory: the input asks for more than this "
+		             "machine can hold\n");
+		return th::cli::kExitFailure;
+	} catch (const std::exception &e) {
+		std::fprintf(stderr, "talkinghead: internal error (please report it): %s\n",
+		             e.what());
+		return th::cli::kExitFailure;
 	}
 	return exitCode;
 }

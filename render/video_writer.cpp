@@ -101,10 +101,12 @@ Result<std::unique_ptr<Mp4Writer>> Mp4Writer::open(const fs::path &path,
 		             where + "a 4:2:0 video needs an even size up to 8192, not " +
 		                     std::to_string(format.width) + "x" +
 		                     std::to_string(format.height));
-	if (!std::isfinite(format.fps) || format.fps <= 0 || format.fps > 240)
+	// Below 1 fps av_d2q's rational (and so the encoder's time base) rounds to
+	// zero, which FFmpeg reports only as "timebase is not set".
+	if (!std::isfinite(format.fps) || format.fps < 1 || format.fps > 240)
 		return Error(ErrorCode::InvalidArgument, where + "frame rate " +
 		                                                 std::to_string(format.fps) +
-		                                                 " out of (0, 240]");
+		                                                 " fps is outside [1, 240]");
 	if (format.audioRate < 0 ||
 	    (format.audioRate > 0 && format.audioChannels != 1 && format.audioChannels != 2))
 		return Error(ErrorCode::InvalidArgument,

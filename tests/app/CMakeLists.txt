@@ -28,3 +28,7 @@ add_test(NAME app.corpus_add_cli
 	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/corpus_add_cli_test.sh $<TARGET_FILE:talkinghead>
 		 $<TARGET_FILE:take_to_mp4> ${PROJECT_SOURCE_DIR}/fixtures/corpus)
 set_tests_properties(app.corpus_add_cli PROPERTIES TIMEOUT 900)
+add_test(NAME app.hostile_cli
+	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hostile_cli_test.sh $<TARGET_FILE:talkinghead>
+		 ${PROJECT_SOURCE_DIR}/fixtures/corpus)
+set_tests_properties(app.hostile_cli PROPERTIES TIMEOUT 900)

@@ -6,9 +6,7 @@ th=$1
 corpus=$2
 . "$(dirname "$0")/common.sh"
 
-cp -a "$corpus" "$tmp/c"
-"$th" train --corpus "$tmp/c" --count 12 --out "$tmp/model" >/dev/null || fail "train failed"
-"$th" track --model "$tmp/model" --corpus "$tmp/c" -q >/dev/null || fail "track --corpus failed"
+prepare_tracked_corpus "$th" "$corpus"
 takes=$(ls "$tmp/c/takes" | wc -l)
 
 # A full build.

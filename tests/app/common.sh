@@ -14,3 +14,15 @@ expect_error() { # description, text the message must contain, command...
 	[ $rc -lt 128 ] || fail "$what: crashed (exit $rc): $out"
 	echo "$out" | grep -qF -- "$needle" || fail "$what: message does not mention '$needle': $out"
 }
+# The fixture corpus copied to $tmp/c, a model trained on 12 of its frames
+# ($tmp/model) and every take tracked with it; with "codebook", also the
+# codebook of the tracked takes ($tmp/cb).
+prepare_tracked_corpus() { # talkinghead, corpus folder, [codebook]
+	cp -a "$2" "$tmp/c"
+	"$1" train --corpus "$tmp/c" --count 12 --out "$tmp/model" >/dev/null || fail "train failed"
+	"$1" track --model "$tmp/model" --corpus "$tmp/c" -q >/dev/null || fail "track --corpus failed"
+	if [ "${3:-}" = codebook ]; then
+		"$1" codebook --corpus "$tmp/c" --model "$tmp/model" --out "$tmp/cb" >/dev/null ||
+			fail "codebook failed"
+	fi
+}

@@ -8,11 +8,7 @@ th=$1
 corpus=$2
 . "$(dirname "$0")/common.sh"
 
-cp -a "$corpus" "$tmp/c"
-"$th" train --corpus "$tmp/c" --count 12 --out "$tmp/model" >/dev/null || fail "train failed"
-"$th" track --model "$tmp/model" --corpus "$tmp/c" -q >/dev/null || fail "track --corpus failed"
-"$th" codebook --corpus "$tmp/c" --model "$tmp/model" --out "$tmp/cb" >/dev/null ||
-	fail "codebook failed"
+prepare_tracked_corpus "$th" "$corpus" codebook
 text="Charlie brought his dog out."
 
 # 2D synthesis: the video as long as the audio, the trajectories beside it.
