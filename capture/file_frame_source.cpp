@@ -123,6 +123,49 @@ Result<bool> FileFrameSource::readImage(Frame &frame)
 	return true;
 }
 
+Result<bool> FileFrameSource::readVideo(Frame &frame)
+{
+	try {
+		// OpenCV cannot tell the end of a file from a frame that does not
+		// decode: while the container lists more frames, read on past it (a
+		// few seconds' worth at most) rather than end the video there.
+		int failures = 0;
+		while (!capture_.read(frame.image)) {
+			const bool more = frameCount_ > 0 && next_ + failures < frameCount_ - 1;
+			if (!more || ++failures > kMaxUndecodableRun) {
+				if (frameCount_ > 0 && next_ < frameCount_)
+					TH_LOG(FileFrameSource, Warning)
+					        << uri_ << ": the video ends after frame "
+					        << next_ - 1 << " of the " << frameCount_
+					        << " its container lists";
+				return false;
+			}
+		}
+		// The frame's own time (its presentation time stamp) gives its index,
+		// so a frame that did not decode leaves a gap and the frames after it
+		// keep their times, against the audio too, instead of moving up.
+		const double ms = capture_.get(cv::CAP_PROP_POS_MSEC);
+		int64_t index = next_;
+		if (std::isfinite(ms) && ms >= 0) {
+			if (firstMs_ < 0)
+				firstMs_ = ms;
+			index = std::max<int64_t>(
+			        next_, std::llround((ms - firstMs_) * format_.fps / 1000.0));
+		}
+		if (index > next_) {
+			skipped_ += index - next_;
+			TH_LOG(FileFrameSource, Warning)
+			        << uri_ << ": frames " << next_ << " to " << index - 1
+			        << " do not decode; the frames after keep their times";
+		}
+		frame.index = index;
+		return true;
+	} catch (const cv::Exception &e) {
+		return Error{ ErrorCode::Corrupt, uri_ + ": decoding frame " +
+			                                  std::to_string(next_) + ": " + e.what() };
+	}
+}
+
 Result<bool> FileFrameSource::read(Frame &frame)
 {
 	frame.encoded.clear();
@@ -131,15 +174,12 @@ Result<bool> FileFrameSource::read(Frame &frame)
 		if (!got || !*got)
 			return got;
 	} else {
-		try {
-			// OpenCV cannot tell the end of a file from a decoding failure.
-			if (!capture_.read(frame.image))
-				return false;
-		} catch (const cv::Exception &e) {
-			return Error{ ErrorCode::Corrupt, uri_ + ": decoding frame " +
-				                                  std::to_string(next_) + ": " +
-				                                  e.what() };
-		}
+		Result<bool> got = readVideo(frame);
+		if (!got || !*got)
+			return got;
+		frame.timestampNs = frameTimeNs(frame.index, format_.fps);
+		next_ = frame.index + 1;
+		return true;
 	}
 	frame.index = next_;
 	frame.timestampNs = frameTimeNs(next_, format_.fps);

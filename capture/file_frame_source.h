@@ -27,16 +27,24 @@ public:
 	Result<bool> read(Frame &frame) override;
 	int64_t frameCount() const override { return frameCount_; }
 	const std::string &uri() const override { return uri_; }
+	// Frames of a video that did not decode (each left as a gap in the indices).
+	int64_t framesSkipped() const { return skipped_; }
 
 private:
 	FileFrameSource() = default;
 	Result<bool> readImage(Frame &frame);
+	Result<bool> readVideo(Frame &frame);
+
+	// Frames in a row that may fail to decode before the video is taken to end.
+	static constexpr int kMaxUndecodableRun = 250;
 
 	fs::path path_;
 	std::string uri_;
 	FrameFormat format_;
 	int64_t frameCount_ = -1;
 	int64_t next_ = 0;
+	double firstMs_ = -1; // the first frame's presentation time
+	int64_t skipped_ = 0; // frames that did not decode
 	cv::VideoCapture capture_;
 	std::vector<fs::path> images_; // image-folder mode when not empty
 };

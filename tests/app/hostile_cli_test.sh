@@ -83,6 +83,24 @@ expect_error "a frames folder holding other files" "notes.txt" "${synth[@]}" --t
 "${synth[@]}" --text "Don’t say “hello,world” — ok" --params-out "$tmp/t.csv" -q ||
 	fail "synth refused typographic punctuation"
 
+# --- A video with a frame that does not decode: the frames after it keep
+# their numbers (and so their times against the audio).
+python3 - "$take/video.avi" "$tmp/bad.avi" <<'PY' || fail "could not spoil the video"
+import sys
+d = bytearray(open(sys.argv[1], 'rb').read())
+at = d.find(b'movi')
+for k in range(10):
+    at = d.find(b'00dc', at + 4)
+size = int.from_bytes(d[at + 4:at + 8], 'little')
+d[at + 8:at + 8 + size] = bytes(size)  # frame 9
+open(sys.argv[2], 'wb').write(d)
+PY
+"$th" track --model "$tmp/model" --video "$tmp/bad.avi" --out "$tmp/bad.csv" -q 2>/dev/null ||
+	fail "track --video on a damaged video failed"
+frames=$(cut -d, -f1 "$tmp/bad.csv" | tail -n +2 | tr '\n' ' ')
+echo "$frames" | grep -q ' 8 10 ' || fail "frame 9 should be missing, not renumbered: $frames"
+[ "$(tail -1 "$tmp/bad.csv" | cut -d, -f1)" = 41 ] || fail "the last frame is not 41: $frames"
+
 # --- corpus check reads every file of a take.
 check_fault() { # description, file to spoil (a command on it), text of the fault
 	local what=$1 needle=$3

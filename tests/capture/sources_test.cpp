@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -352,6 +353,48 @@ TEST(FileFrameSource, VideoFileTimesFromItsFrameRate)
 		n++;
 	}
 	EXPECT_EQ(n, 10);
+}
+
+TEST(FileFrameSource, AFrameThatDoesNotDecodeLeavesAGapNotARenumbering)
+{
+	TempDir dir;
+	test::SyntheticSpec spec;
+	spec.frames = 12;
+	Corpus corpus = test::makeSyntheticCorpus(dir, spec);
+	const fs::path video = corpus.takeDir("t1") / "video.avi";
+	// Frames 4 and 5 lose their JPEG data (the chunks keep their sizes).
+	std::string avi = test::readText(video);
+	size_t at = avi.find("movi"); // the frames' chunks follow it, in order
+	ASSERT_NE(at, std::string::npos);
+	for (int k = 0; k <= 5; ++k) {
+		at = avi.find("00dc", at + 4);
+		ASSERT_NE(at, std::string::npos);
+		if (k >= 4) {
+			uint32_t size = 0;
+			std::memcpy(&size, avi.data() + at + 4, 4);
+			std::fill_n(avi.begin() + static_cast<std::ptrdiff_t>(at + 8), size, '\0');
+		}
+	}
+	test::writeText(video, avi);
+	auto src = FileFrameSource::open(video);
+	ASSERT_TRUE(src) << src.error().message();
+	Frame frame;
+	std::vector<int64_t> indices;
+	for (;;) {
+		Result<bool> got = (*src)->read(frame);
+		ASSERT_TRUE(got) << got.error().message();
+		if (!*got)
+			break;
+		indices.push_back(frame.index);
+		// Each frame is the one its index says, at its own time.
+		EXPECT_EQ(frame.timestampNs, frame.index * 20'000'000);
+		EXPECT_NEAR(
+		        test::squarePosition(frame.image),
+		        test::squarePosition(test::syntheticImage(static_cast<int>(frame.index))),
+		        1);
+	}
+	EXPECT_EQ(indices, (std::vector<int64_t>{ 0, 1, 2, 3, 6, 7, 8, 9, 10, 11 }));
+	EXPECT_EQ((*src)->framesSkipped(), 2);
 }
 
 TEST(FileFrameSource, FgnetWebm)
