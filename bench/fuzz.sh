@@ -2,9 +2,10 @@
 # Builds the libFuzzer targets (tests/fuzz; clang with AddressSanitizer and
 # UBSan) into build-fuzz/ and runs each for SECONDS (default 600) from its seed
 # corpus, then prints a line per target: executions, coverage (edges), corpus
-# size and crashes. A crash's input is kept in build-fuzz/crashes/TARGET/; fix
-# the reader and commit the input under tests/fuzz/regressions/TARGET/, where the
-# ordinary test suite replays it. Exits non-zero when any target crashed.
+# size and faults found (crashes, leaks, timeouts, running out of memory). A
+# fault's input is kept in build-fuzz/crashes/TARGET/; fix the reader and
+# commit the input under tests/fuzz/regressions/TARGET/, where the ordinary
+# test suite replays it. Exits non-zero when any target found one.
 #   bench/fuzz.sh [-j JOBS] [SECONDS] [TARGET...]
 # -j runs that many targets at once (default 1: one core each, so that the
 # figures of a long run compare); scripts/test.sh runs every target briefly
@@ -68,7 +69,9 @@ fuzz_one() {
 	execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
 	edges=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo 0)
 	size=$(find "$corpus" -type f | wc -l)
-	found=$(find "$crashes" -type f | wc -l)
+	# slow-unit-* files are libFuzzer's note of an input slower than 10 s, not
+	# a fault; crash-, leak-, timeout- and oom- files are faults.
+	found=$(find "$crashes" -type f ! -name 'slow-unit-*' | wc -l)
 	printf '%-16s %12s %8s %8s %8s\n' "$name" "${execs:-0}" "${edges:-0}" "$size" "$found" \
 		>"$build/fuzz-$name.row"
 	if ((status != 0 || found > 0)); then
