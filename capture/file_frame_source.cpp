@@ -142,8 +142,9 @@ Result<bool> FileFrameSource::readVideo(Frame &frame)
 			}
 		}
 		// The frame's own time (its presentation time stamp) gives its index,
-		// so a frame that did not decode leaves a gap and the frames after it
-		// keep their times, against the audio too, instead of moving up.
+		// so a frame that did not decode, or that an edited or variable-rate
+		// video does not have, leaves a gap and the frames after it keep their
+		// times, against the audio too, instead of moving up.
 		const double ms = capture_.get(cv::CAP_PROP_POS_MSEC);
 		int64_t index = next_;
 		if (std::isfinite(ms) && ms >= 0) {
@@ -155,8 +156,11 @@ Result<bool> FileFrameSource::readVideo(Frame &frame)
 		if (index > next_) {
 			skipped_ += index - next_;
 			TH_LOG(FileFrameSource, Warning)
-			        << uri_ << ": frames " << next_ << " to " << index - 1
-			        << " do not decode; the frames after keep their times";
+			        << uri_ << ": no frame " << next_
+			        << (index - 1 > next_ ? " to " : "")
+			        << (index - 1 > next_ ? std::to_string(index - 1) : std::string())
+			        << " (the video's time stamps skip it, or it does not decode); the "
+			           "frames after keep their times";
 		}
 		frame.index = index;
 		return true;

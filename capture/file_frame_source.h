@@ -27,7 +27,8 @@ public:
 	Result<bool> read(Frame &frame) override;
 	int64_t frameCount() const override { return frameCount_; }
 	const std::string &uri() const override { return uri_; }
-	// Frames of a video that did not decode (each left as a gap in the indices).
+	// Frame slots of a video with no frame: frames that did not decode, or that
+	// its time stamps skip (an edited clip); each is a gap in the indices.
 	int64_t framesSkipped() const { return skipped_; }
 
 private:

@@ -24,9 +24,18 @@ public:
 		std::unique_lock lock(mutex);
 		++calls;
 		lastWidth = image.cols;
+		cv.notify_all(); // for widthSeenOnCall()
 		cv.wait(lock, [&] { return released > 0; });
 		--released;
 		return { FaceBox{ 10, 20, 30, 40, 1.0 } };
+	}
+	// The width of the frame of the n-th call, once the side thread has made
+	// it: read under the lock the side thread writes it under.
+	int widthSeenOnCall(int n)
+	{
+		std::unique_lock lock(mutex);
+		cv.wait(lock, [&] { return calls >= n; });
+		return lastWidth;
 	}
 	void release()
 	{
@@ -70,7 +79,7 @@ TEST(AsyncFaceDetector, NeverWaitsAndGivesTheNewestFinishedDetection)
 	ASSERT_EQ(boxes.size(), 1u);
 	EXPECT_DOUBLE_EQ(boxes[0].width, 30);
 	EXPECT_EQ(d.submitted(), 2u);
-	EXPECT_EQ(held->lastWidth, 64); // the side thread saw the frame
+	EXPECT_EQ(held->widthSeenOnCall(2), 64); // the side thread saw the frame
 	held->release();
 	d.waitIdle();
 }
