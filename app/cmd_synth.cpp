@@ -150,7 +150,8 @@ Status checkWords(const std::string &text)
 int runSynth(const SynthArgs &args)
 {
 	if (int rc = refuseOutputsThatAreInputs(
-	            { args.out, args.paramsOut, args.landmarksOut },
+	            { args.out, args.paramsOut, args.landmarksOut, args.phonesOut, args.audioOut,
+	              args.framesOut },
 	            { args.codebook, args.model, args.phones,
 	              args.avatar.avatar == "default" ? "" : args.avatar.avatar }))
 		return rc;

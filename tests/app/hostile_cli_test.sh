@@ -64,6 +64,10 @@ expect_error "synth with a bad avatar" "bad.glb" "${synth[@]}" --text hello \
 [ "$(cat "$tmp/keep.csv")" = "keep me" ] || fail "a failed synth replaced --params-out"
 [ ! -e "$tmp/keep.mp4" ] || fail "a failed synth left --out"
 ls -a "$tmp" | grep -q '\.stage-' && fail "a failed synth left a staged output: $(ls -a "$tmp")"
+cp "$tmp/big.lab" "$tmp/big.keep"
+expect_error "--phones-out the --phones input" "is also an input" "${synth[@]}" \
+	--phones "$tmp/big.lab" --phones-out "$tmp/big.lab"
+cmp -s "$tmp/big.lab" "$tmp/big.keep" || fail "synth --phones-out replaced its input"
 # A frames folder is replaced whole: no stale frame of a longer run survives.
 "${synth[@]}" --text "Charlie brought his dog out." --frames-out "$tmp/fr" --width 64 --height 48 -q ||
 	fail "synth --frames-out failed"
