@@ -5,6 +5,7 @@
 
 #include "app/cli.h"
 #include "capture/source_factory.h"
+#include "platform/output_set.h"
 #include "tracking/contact_sheet.h"
 #include "tracking/corpus_tracking.h"
 
@@ -87,13 +88,26 @@ int runTrack(const TrackArgs &args)
 	        trackSource(*model, args.video, marks, args.paramsOut.empty() ? nullptr : &traj);
 	if (!s)
 		return fail(s.error());
-	Status w = writeLandmarksCsv(args.out, marks);
-	if (w && !args.paramsOut.empty())
-		w = writeFaceTrajectory(args.paramsOut, traj);
-	if (w && !args.sheet.empty())
-		w = writeTrackSheet(args.video, marks, args.sheetFrames, args.sheet);
+	// The outputs are committed together: a failure in the last leaves the
+	// earlier files of these names as they were.
+	OutputSet outputs;
+	Result<fs::path> out = outputs.stageFile(args.out);
+	if (!out)
+		return fail(out.error());
+	Status w = writeLandmarksCsv(*out, marks);
+	if (w && !args.paramsOut.empty()) {
+		Result<fs::path> p = outputs.stageFile(args.paramsOut);
+		w = p ? writeFaceTrajectory(*p, traj) : Status(p.error());
+	}
+	if (w && !args.sheet.empty()) {
+		Result<fs::path> p = outputs.stageFile(args.sheet);
+		w = p ? writeTrackSheet(args.video, marks, args.sheetFrames, *p)
+		      : Status(p.error());
+	}
+	if (w)
+		w = outputs.commit();
 	if (!w)
-		return fail(w.error());
+		return fail(outputs.explain(w.error()));
 	report(*s);
 	return kExitOk;
 }
