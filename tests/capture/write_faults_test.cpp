@@ -13,29 +13,14 @@
 #include "capture/corpus.h"
 #include "limited_child.h"
 #include "synthetic_take.h"
+#include "write_faults.h"
 
 namespace th {
 namespace {
 
-using test::ChildLimits;
 using test::ChildOutcome;
+using test::fileSizeLimit;
 using test::runLimited;
-
-std::map<std::string, std::string> snapshot(const fs::path &dir)
-{
-	std::map<std::string, std::string> entries;
-	for (const auto &e : fs::recursive_directory_iterator(dir))
-		entries[fs::relative(e.path(), dir).string()] =
-		        e.is_regular_file() ? test::readText(e.path()) : std::string();
-	return entries;
-}
-
-ChildLimits fileSizeLimit(uint64_t bytes)
-{
-	ChildLimits limits;
-	limits.fileSize = bytes;
-	return limits;
-}
 
 // Records take `id` until `frames` frames or the first fault, then commits.
 Status record(Corpus &corpus, const std::string &id, int frames)
@@ -64,7 +49,7 @@ TEST(TakeWriterFaults, AFullDiskWhileRecordingKeepsWhatWasCaptured)
 {
 	test::TempDir dir;
 	Corpus corpus = test::makeSyntheticCorpus(dir);
-	const auto before = snapshot(corpus.dir());
+	const auto before = test::snapshotFolder(corpus.dir());
 	const std::string fault = std::strerror(EFBIG);
 
 	// Each frame is a JPEG of about 1 KB: the video fills 20 KB after 20 or so.
@@ -77,7 +62,7 @@ TEST(TakeWriterFaults, AFullDiskWhileRecordingKeepsWhatWasCaptured)
 
 	// The take was not registered nor renamed into place; the corpus and t1 are as they were.
 	EXPECT_FALSE(fs::exists(corpus.takeDir("t2")));
-	auto after = snapshot(corpus.dir());
+	auto after = test::snapshotFolder(corpus.dir());
 	std::map<std::string, std::string> partial;
 	for (auto it = after.begin(); it != after.end();) {
 		if (it->first.rfind("takes/.t2.partial", 0) == 0) {
@@ -114,7 +99,7 @@ TEST(CorpusFaults, RegisteringATakeOnAFullDiskChangesNothing)
 	ASSERT_NE(id, std::string::npos) << json;
 	json.replace(id, 11, "\"id\": \"t2\"");
 	test::writeText(corpus.takeDir("t2") / "take.json", json);
-	const auto before = snapshot(corpus.dir());
+	const auto before = test::snapshotFolder(corpus.dir());
 	const std::string fault = std::strerror(EFBIG);
 	for (uint64_t limit : { uint64_t{ 0 }, uint64_t{ 64 } }) {
 		SCOPED_TRACE("writes limited to " + std::to_string(limit) + " bytes");
@@ -125,7 +110,7 @@ TEST(CorpusFaults, RegisteringATakeOnAFullDiskChangesNothing)
 		          std::string::npos)
 		        << out.message;
 		EXPECT_NE(out.message.find(fault), std::string::npos) << out.message;
-		EXPECT_EQ(snapshot(corpus.dir()), before);
+		EXPECT_EQ(test::snapshotFolder(corpus.dir()), before);
 	}
 }
 

@@ -109,6 +109,13 @@ void writeAll(int fd, const std::string &text)
 
 } // namespace
 
+ChildLimits fileSizeLimit(uint64_t bytes)
+{
+	ChildLimits limits;
+	limits.fileSize = bytes;
+	return limits;
+}
+
 bool addressSpaceLimitAvailable()
 {
 #if defined(TH_SHADOW_MEMORY)

@@ -40,6 +40,9 @@ struct ChildOutcome {
 	std::string describe() const;
 };
 
+// Limits with only RLIMIT_FSIZE set, to `bytes`.
+ChildLimits fileSizeLimit(uint64_t bytes);
+
 // Forks; the child sets the limits, runs `body`, reports its Status (or the
 // exception that escaped it) through a pipe and ends with _exit.
 ChildOutcome runLimited(const ChildLimits &limits, const std::function<Status()> &body);

@@ -16,24 +16,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Every entry under `dir` (recursively) with its contents ("" for a folder).
-std::map<std::string, std::string> snapshot(const fs::path &dir)
-{
-	std::map<std::string, std::string> entries;
-	for (const auto &e : fs::recursive_directory_iterator(dir)) {
-		const std::string name = fs::relative(e.path(), dir).string();
-		entries[name] = e.is_regular_file() ? readText(e.path()) : std::string();
-	}
-	return entries;
-}
-
-ChildLimits fileSizeLimit(uint64_t bytes)
-{
-	ChildLimits limits;
-	limits.fileSize = bytes;
-	return limits;
-}
-
 uint64_t sizeOf(const fs::path &path)
 {
 	if (!fs::is_directory(path))
@@ -47,6 +29,16 @@ uint64_t sizeOf(const fs::path &path)
 }
 
 } // namespace
+
+std::map<std::string, std::string> snapshotFolder(const fs::path &dir)
+{
+	std::map<std::string, std::string> entries;
+	for (const auto &e : fs::recursive_directory_iterator(dir)) {
+		const std::string name = fs::relative(e.path(), dir).string();
+		entries[name] = e.is_regular_file() ? readText(e.path()) : std::string();
+	}
+	return entries;
+}
 
 void checkWriteFaults(const fs::path &target, const std::function<Status(const fs::path &)> &write,
                       OutputKind kind)
@@ -72,7 +64,7 @@ void checkWriteFaults(const fs::path &target, const std::function<Status(const f
 	} else {
 		writeText(target, "earlier contents\n");
 	}
-	const auto before = snapshot(dir);
+	const auto before = snapshotFolder(dir);
 	const std::string fault = std::strerror(EFBIG);
 
 	for (uint64_t limit : { uint64_t{ 0 }, size / 2, size - 1 }) {
@@ -85,7 +77,7 @@ void checkWriteFaults(const fs::path &target, const std::function<Status(const f
 		        << "the message does not name " << target << ": " << out.message;
 		EXPECT_NE(out.message.find(fault), std::string::npos)
 		        << "the message does not name the fault (" << fault << "): " << out.message;
-		EXPECT_EQ(snapshot(dir), before)
+		EXPECT_EQ(snapshotFolder(dir), before)
 		        << "the earlier output was changed, or something was left beside it";
 	}
 
@@ -93,7 +85,7 @@ void checkWriteFaults(const fs::path &target, const std::function<Status(const f
 	const ChildOutcome out =
 	        runLimited(fileSizeLimit(size + 65536), [&] { return write(target); });
 	EXPECT_TRUE(out.ok()) << out.describe();
-	EXPECT_NE(snapshot(dir), before) << "the successful write changed nothing";
+	EXPECT_NE(snapshotFolder(dir), before) << "the successful write changed nothing";
 }
 
 } // namespace th::test

@@ -8,10 +8,16 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
+#include <string>
 
 #include "platform/error.h"
 
 namespace th::test {
+
+// Every entry under `dir` (recursively, by relative path) with its contents
+// ("" for a folder): what a fault must leave unchanged.
+std::map<std::string, std::string> snapshotFolder(const std::filesystem::path &dir);
 
 // `write(path)` writes the output to `path`. `target` is made to hold earlier
 // contents first (a file, or for a writer of folders a folder with a file in
