@@ -4,6 +4,7 @@
 
 #include "app/cli.h"
 #include "fixtures/fixture_generator.h"
+#include "platform/output_set.h"
 #include "tracking/contact_sheet.h"
 
 namespace th::cli {
@@ -20,7 +21,37 @@ struct FixtureArgs {
 
 int runFixture(FixtureArgs &args)
 {
-	args.options.out = args.out;
+	// The corpus and its contact sheet are written beside their targets and
+	// renamed into place together once both exist (issue 15): a failure or an
+	// interrupt part-way leaves no half corpus behind. The corpus folder must
+	// be new or empty, as for `corpus create`.
+	std::error_code ec;
+	if (fs::is_directory(args.out, ec) && !fs::is_empty(args.out, ec))
+		return fail(args.out + ": folder is not empty (" +
+		            (fs::exists(fs::path(args.out) / "corpus.json", ec)
+		                     ? "a corpus is already there"
+		                     : "refusing to mix a corpus with other files") +
+		            ")");
+	OutputSet outputs;
+	Result<fs::path> corpusDir =
+	        outputs.stageFolder(args.out, [](const std::string &) { return false; });
+	if (!corpusDir)
+		return fail(corpusDir.error());
+	fs::path sheetFile;
+	if (!args.contactSheet.empty()) {
+		if (fs::path(args.contactSheet)
+		            .lexically_normal()
+		            .string()
+		            .starts_with(fs::path(args.out).lexically_normal().string() + "/"))
+			return fail(args.contactSheet +
+			            ": the contact sheet cannot go inside the corpus folder");
+		Result<fs::path> sheet = outputs.stageFile(args.contactSheet);
+		if (!sheet)
+			return fail(sheet.error());
+		sheetFile = *sheet;
+	}
+
+	args.options.out = *corpusDir;
 	FixtureProgress progress;
 	if (!args.quiet)
 		progress = [](int done, int all, const std::string &id) {
@@ -29,22 +60,23 @@ int runFixture(FixtureArgs &args)
 			if (done == all)
 				std::fprintf(stderr, "\n");
 		};
-	Status s = generateFixtureCorpus(args.options, progress);
-	if (!s)
-		return fail(s.error());
+	if (Status s = generateFixtureCorpus(args.options, progress); !s)
+		return fail(outputs.explain(s.error()));
+
+	if (!sheetFile.empty()) {
+		Result<std::vector<SheetTile>> tiles =
+		        sampleCorpusTiles(*corpusDir, args.sheetFrames);
+		if (!tiles)
+			return fail(outputs.explain(tiles.error()));
+		if (Status w = writePng(sheetFile, composeContactSheet(*tiles, 4)); !w)
+			return fail(outputs.explain(w.error()));
+	}
+	if (Status c = outputs.commit(); !c)
+		return fail(c.error());
 	std::printf("fixture corpus written to %s (%d takes, seed %llu)\n", args.out.c_str(),
 	            args.options.takes, static_cast<unsigned long long>(args.options.seed));
-
-	if (!args.contactSheet.empty()) {
-		Result<std::vector<SheetTile>> tiles =
-		        sampleCorpusTiles(args.out, args.sheetFrames);
-		if (!tiles)
-			return fail(tiles.error());
-		Status w = writePng(args.contactSheet, composeContactSheet(*tiles, 4));
-		if (!w)
-			return fail(w.error());
+	if (!sheetFile.empty())
 		std::printf("contact sheet written to %s\n", args.contactSheet.c_str());
-	}
 	return kExitOk;
 }
 

@@ -1,16 +1,15 @@
 // talkinghead label: pick the frames to hand-label and propose their landmarks.
 
 #include <cstdio>
+#include <set>
 #include <vector>
-
-#include <opencv2/imgcodecs.hpp>
 
 #include "app/cli.h"
 #include "capture/source_factory.h"
-#include "platform/pts.h"
 #include "tracking/contact_sheet.h"
 #include "tracking/face_detector.h"
 #include "tracking/frame_selection.h"
+#include "tracking/labelling_folder.h"
 #include "tracking/landmark_predictor.h"
 
 namespace th::cli {
@@ -23,13 +22,6 @@ struct LabelArgs {
 	int count = 30;
 	bool proposals = true;
 };
-
-std::string stemFor(int64_t index)
-{
-	char s[32];
-	std::snprintf(s, sizeof(s), "frame_%06lld", static_cast<long long>(index));
-	return s;
-}
 
 int runLabel(const LabelArgs &args)
 {
@@ -58,9 +50,9 @@ int runLabel(const LabelArgs &args)
 		             "whole frames\n",
 		             selector.facesFound(), selector.frames());
 
-	Status s = createDirectories(args.out);
-	if (!s)
-		return fail(s.error());
+	Result<std::unique_ptr<LabellingFolder>> folder = LabellingFolder::open(args.out);
+	if (!folder)
+		return fail(folder.error());
 
 	std::unique_ptr<DlibFaceDetector> detector;
 	std::unique_ptr<LandmarkPredictor> predictor;
@@ -72,57 +64,71 @@ int runLabel(const LabelArgs &args)
 		detector = DlibFaceDetector::create(1);
 	}
 
-	// Pass 2: write the chosen frames and their proposals.
+	// Pass 2: the chosen frames and their proposals, and the frames an earlier
+	// run left in the folder (to tell its untouched proposals from corrected ones).
 	src = openFrameSource(args.video);
 	if (!src)
 		return fail(src.error());
+	const std::set<int> wanted(chosen.begin(), chosen.end());
 	std::vector<SheetTile> tiles;
-	size_t next = 0;
 	int proposed = 0;
-	while (next < chosen.size()) {
+	for (;;) {
 		Result<bool> got = (*src)->read(frame);
 		if (!got)
 			return fail(got.error());
 		if (!*got)
 			break;
-		if (frame.index != chosen[next])
+		const bool isChosen = wanted.count(static_cast<int>(frame.index)) != 0;
+		if (!isChosen && !(*folder)->hasEarlier(frame.index))
 			continue;
-		++next;
-		const std::string stem = stemFor(frame.index);
-		std::vector<uint8_t> png;
-		cv::imencode(".png", frame.image, png);
-		s = writeFileAtomic(
-		        fs::path(args.out) / (stem + ".png"),
-		        std::string_view(reinterpret_cast<const char *>(png.data()), png.size()));
-		if (!s)
-			return fail(s.error());
-		SheetTile tile{ frame.image.clone(), {}, stem };
+		ShapeVector shape;
+		bool faceFound = false;
 		if (predictor) {
 			std::vector<FaceBox> boxes = detector->detect(frame.image);
-			if (boxes.empty()) {
-				tile.caption += " (no face found)";
-			} else {
-				const ShapeVector shape =
-				        predictor->predict(frame.image, boxes.front());
-				s = writePts(
-				        fs::path(args.out) / (stem + ".pts"),
-				        std::span(shape.data(), static_cast<size_t>(shape.size())));
-				if (!s)
-					return fail(s.error());
-				tile.xy.assign(shape.data(), shape.data() + shape.size());
-				++proposed;
+			if (!boxes.empty()) {
+				shape = predictor->predict(frame.image, boxes.front());
+				faceFound = true;
 			}
 		}
+		Result<std::vector<double>> label = (*folder)->addFrame(
+		        frame.index, frame.image, isChosen, predictor != nullptr,
+		        std::span(shape.data(), static_cast<size_t>(shape.size())));
+		if (!label)
+			return fail(label.error());
+		if (!isChosen)
+			continue;
+		const bool kept = !std::equal(label->begin(), label->end(), shape.data(),
+		                              shape.data() + shape.size());
+		SheetTile tile{ frame.image.clone(), std::move(*label),
+			        labelFrameStem(frame.index) };
+		if (kept)
+			tile.caption += " (your label, kept)";
+		else if (predictor && !faceFound)
+			tile.caption += " (no face found)";
+		else if (faceFound)
+			++proposed;
 		tiles.push_back(std::move(tile));
 	}
-	const fs::path sheet = fs::path(args.out) / "contact_sheet.png";
-	s = writePng(sheet, composeContactSheet(tiles, 6));
-	if (!s)
-		return fail(s.error());
+	if (Status c = (*folder)->commit(composeContactSheet(tiles, 6)); !c)
+		return fail(c.error());
+	const LabellingFolder &f = **folder;
+	for (const std::string &name : f.kept())
+		std::fprintf(stderr, "label: kept %s: %s\n", name.c_str(),
+		             args.proposals ? "it is not dlib's proposal (corrected?)"
+		                            : "an earlier label, never replaced without proposals");
+	for (const std::string &name : f.unvisited())
+		std::fprintf(stderr,
+		             "label: left %s of an earlier run: the video has no such frame\n",
+		             name.c_str());
+	for (const std::string &name : f.notRemoved())
+		std::fprintf(stderr, "label: could not remove %s of an earlier run\n",
+		             name.c_str());
 	std::printf(
 	        "%zu of %d frames (a face found in %d) chosen to cover the face's appearance; "
-	        "%d with proposed landmarks (dlib, iBUG 68, to be reviewed); contact sheet %s\n",
-	        tiles.size(), selector.frames(), selector.facesFound(), proposed, sheet.c_str());
+	        "%d with proposed landmarks (dlib, iBUG 68, to be reviewed), %zu earlier labels "
+	        "kept, %d files of an earlier run removed; contact sheet %s\n",
+	        tiles.size(), selector.frames(), selector.facesFound(), proposed, f.kept().size(),
+	        f.removed(), (f.dir() / "contact_sheet.png").c_str());
 	return kExitOk;
 }
 
@@ -140,7 +146,12 @@ void addLabelCommand(CLI::App &app, int &exitCode)
 	        "frames), written as PNG with dlib's 68-point proposals as iBUG .pts files beside\n"
 	        "them and a contact sheet (contact_sheet.png) for review. Corrected .pts files "
 	        "from\n"
-	        "any annotation tool are then used by `talkinghead train` as they are.");
+	        "any annotation tool are then used by `talkinghead train` as they are.\n"
+	        "A rerun into the same folder keeps every .pts that is not exactly dlib's "
+	        "proposal\n"
+	        "(a corrected one), with its frame, and removes the untouched proposals of "
+	        "frames\n"
+	        "no longer chosen; a folder of another video's frames is refused.");
 	cmd->add_option("--video", args->video, "Source: a file: or take: URI, or a path")
 	        ->required();
 	cmd->add_option("--count", args->count, "Frames to pick")

@@ -1,6 +1,11 @@
 #include "capture/take_list.h"
 
+#include <unordered_set>
+
 #include <nlohmann/json.hpp>
+
+#include "capture/corpus.h"
+#include "platform/text_fields.h"
 
 namespace th {
 
@@ -101,6 +106,64 @@ Result<std::vector<TakeListEntry>> readTakeList(const fs::path &file)
 		return Error{ ErrorCode::InvalidArgument,
 			      file.string() + ": no recordings listed" };
 	return entries;
+}
+
+Result<std::vector<Prompt>> parsePromptList(std::string_view text, const std::string &source)
+{
+	std::vector<Prompt> prompts;
+	std::unordered_set<std::string> ids;
+	LineCursor cursor(text);
+	for (std::string_view row; cursor.next(row);) {
+		if (row.find_first_not_of(" \t\r\v\f") == std::string_view::npos ||
+		    row.front() == '#')
+			continue;
+		const std::string where = source + ":" + std::to_string(cursor.lineNumber()) + ": ";
+		if (prompts.size() == kMaxPrompts)
+			return Error{ ErrorCode::InvalidArgument,
+				      where + "more than " + std::to_string(kMaxPrompts) +
+				              " prompts" };
+		const std::string line(row);
+		if (!isUtf8(line))
+			return Error{ ErrorCode::InvalidArgument,
+				      where + "the line is not UTF-8 text" };
+		Prompt p;
+		p.line = static_cast<int>(cursor.lineNumber());
+		const size_t tab = line.find('\t');
+		std::string said = line;
+		if (tab != std::string::npos) {
+			p.id = std::string(trimSpaces(std::string_view(line).substr(0, tab)));
+			said = line.substr(tab + 1);
+			if (!isValidTakeId(p.id))
+				return Error{
+					ErrorCode::InvalidArgument,
+					where + "\"" + p.id.substr(0, 80) +
+					        "\" is not a take id (1-64 of A-Z a-z 0-9 _ - .)"
+				};
+			if (!ids.insert(p.id).second)
+				return Error{ ErrorCode::InvalidArgument,
+					      where + "take " + p.id + " is prompted twice" };
+		}
+		p.text = normaliseTranscript(said);
+		if (p.text.empty())
+			return Error{ ErrorCode::InvalidArgument, where + "the prompt is empty" };
+		if (p.text.size() > kMaxPromptBytes)
+			return Error{ ErrorCode::InvalidArgument,
+				      where + "the prompt is longer than " +
+				              std::to_string(kMaxPromptBytes) +
+				              " bytes: more than one take can hold" };
+		prompts.push_back(std::move(p));
+	}
+	if (prompts.empty())
+		return Error{ ErrorCode::InvalidArgument, source + ": no prompts" };
+	return prompts;
+}
+
+Result<std::vector<Prompt>> readPromptList(const fs::path &file)
+{
+	Result<std::string> text = readFile(file, kMaxPromptListBytes);
+	if (!text)
+		return text.error();
+	return parsePromptList(*text, file.string());
 }
 
 } // namespace th

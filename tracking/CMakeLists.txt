@@ -13,6 +13,7 @@ th_module(tracking
 		face_trajectory.cpp
 		frame_selection.cpp
 		image_pyramid.cpp
+		labelling_folder.cpp
 		landmark_predictor.cpp
 		parameter_track.cpp
 		pca.cpp

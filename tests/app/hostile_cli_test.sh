@@ -83,6 +83,30 @@ expect_error "a frames folder holding other files" "notes.txt" "${synth[@]}" --t
 	--frames-out "$tmp/fr" --width 64 --height 48
 [ "$(cat "$tmp/fr/notes.txt")" = "mine" ] || fail "a refused synth touched the user's file"
 
+# A fixture that fails at its last output (a contact sheet in a missing
+# folder) leaves no half corpus behind.
+expect_error "fixture with a sheet nowhere" "$tmp/nowhere/sheet.png" "$th" fixture --takes 1 \
+	--out "$tmp/fx" --contact-sheet "$tmp/nowhere/sheet.png" -q
+[ ! -e "$tmp/fx" ] || fail "a failed fixture left a corpus: $(ls -a "$tmp/fx")"
+ls -a "$tmp" | grep -q '\.stage-' && fail "a failed fixture left a staged output: $(ls -a "$tmp")"
+
+# A rerun of label never replaces a corrected .pts; it removes only its own
+# untouched proposals; a folder of another video's frames is refused.
+"$th" label --video "take:$tmp/c/s0001" --count 5 --out "$tmp/lab" >/dev/null || fail "label failed"
+[ "$(ls "$tmp/lab"/*.pts | wc -l)" -eq 5 ] || fail "label proposed $(ls "$tmp/lab" | tr '\n' ' ')"
+mine=$(ls "$tmp/lab"/*.pts | head -1)
+sed -i '4s/^/1/' "$mine" && cp "$mine" "$tmp/mine.pts"
+echo "mine" >"$tmp/lab/notes.txt"
+out=$("$th" label --video "take:$tmp/c/s0001" --count 3 --out "$tmp/lab" 2>&1) || fail "label rerun failed: $out"
+cmp -s "$mine" "$tmp/mine.pts" || fail "label replaced a corrected .pts"
+echo "$out" | grep -qF "kept $(basename "$mine")" || fail "label did not say it kept $(basename "$mine"): $out"
+[ "$(ls "$tmp/lab"/*.pts | wc -l)" -le 4 ] || fail "label left untouched proposals: $(ls "$tmp/lab" | tr '\n' ' ')"
+[ "$(cat "$tmp/lab/notes.txt")" = "mine" ] || fail "label touched the user's notes"
+before=$(cd "$tmp/lab" && md5sum ./*)
+expect_error "label into another video's folder" "labels another video" "$th" label \
+	--video "take:$tmp/c/s0007" --count 3 --out "$tmp/lab"
+[ "$(cd "$tmp/lab" && md5sum ./*)" = "$before" ] || fail "a refused label changed the folder"
+
 # --- Text as people type it.
 "${synth[@]}" --text "Don’t say “hello,world” — ok" --params-out "$tmp/t.csv" -q ||
 	fail "synth refused typographic punctuation"

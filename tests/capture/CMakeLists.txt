@@ -15,6 +15,7 @@ th_test(capture_test
 		frame_decoder_test.cpp
 		v4l2_frame_source_test.cpp
 		image_file_test.cpp
+		take_list_test.cpp
 	LIBS th_fake_v4l2 th::capture th::platform PkgConfig::SNDFILE
 	LABELS threads)
 

@@ -66,3 +66,5 @@ th_fuzz(obj LIBS th::render_mesh th::platform)
 th_fuzz(avatar_sidecar LIBS th::render_mesh th::platform)
 th_fuzz(transcript LIBS th::capture th::synth_text th::platform
 	SEEDS ${PROJECT_SOURCE_DIR}/fixtures/sentences/sentences.txt)
+th_fuzz(prompt_list LIBS th::capture th::platform
+	SEEDS ${PROJECT_SOURCE_DIR}/fixtures/sentences/sentences.txt)
