@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "app/cli.h"
+#include "capture/corpus_layout.h"
 #include "synth/speech/corpus_alignment.h"
 
 namespace th::cli {
@@ -12,7 +13,7 @@ namespace {
 
 struct AlignArgs {
 	std::string corpus;
-	std::string labels = "phones.lab";
+	std::string labels = corpus_file::kPhones;
 	ForcedAlignerOptions aligner;
 	int threads = 0;
 	bool force = false;
@@ -23,8 +24,7 @@ int runAlign(const AlignArgs &args)
 {
 	// A take's own recording and metadata are never label files, whatever --force
 	// says: replacing them would destroy the take.
-	for (const char *own : { "video.avi", "audio.wav", "frames.csv", "take.json",
-	                         "transcript.txt", "landmarks.csv", "track.csv", "track.params" })
+	for (const char *own : corpus_file::kNotLabels)
 		if (args.labels == own)
 			return fail("--labels " + args.labels +
 			                    ": that is a take's own file, not a label file; choose "

@@ -7,6 +7,7 @@
 #include "app/cli.h"
 #include "capture/corpus.h"
 #include "capture/corpus_check.h"
+#include "capture/corpus_layout.h"
 #include "capture/take_import.h"
 #include "capture/take_list.h"
 #include "platform/htk_label.h"
@@ -60,7 +61,7 @@ int runInfo(const std::string &dir)
 		seconds += take->duration;
 		incomplete += take->complete ? 0 : 1;
 		Result<std::vector<Label>> labels =
-		        readHtkLabels(corpus->takeDir(id) / "phones.lab");
+		        readHtkLabels(corpus->takeDir(id) / corpus_file::kPhones);
 		if (!labels)
 			continue; // not yet aligned: the summary says so below
 		for (size_t i = 0; i < labels->size(); ++i) {

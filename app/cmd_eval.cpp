@@ -10,6 +10,7 @@
 
 #include "app/cli.h"
 #include "capture/corpus.h"
+#include "capture/corpus_layout.h"
 #include "capture/source_factory.h"
 #include "platform/landmarks_csv.h"
 #include "platform/pts.h"
@@ -231,12 +232,12 @@ int runCorpus(const EvalTrackArgs &args)
 	nlohmann::json perTake = nlohmann::json::object();
 	for (const std::string &id : held) {
 		Result<LandmarkTable> truth =
-		        readLandmarksCsv(corpus->takeDir(id) / "landmarks.csv");
+		        readLandmarksCsv(corpus->takeDir(id) / corpus_file::kLandmarks);
 		if (!truth)
 			return fail(truth.error());
 		LandmarkTable marks;
 		Result<TrackStats> s =
-		        trackSource(*model, "take:" + args.corpus + "/" + id, marks, nullptr);
+		        trackSource(*model, takeUri(args.corpus, id), marks, nullptr);
 		if (!s)
 			return fail(s.error());
 		total.add(*s);

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/cli.h"
+#include "capture/corpus_layout.h"
 #include "synth/speech/alignment_error.h"
 #include "synth/speech/corpus_alignment.h"
 
@@ -16,7 +17,7 @@ namespace {
 
 struct EvalAlignArgs {
 	std::string corpus, json;
-	std::string truth = "phones.lab";
+	std::string truth = corpus_file::kPhones;
 	ForcedAlignerOptions aligner;
 	int threads = 0;
 	bool quiet = false;

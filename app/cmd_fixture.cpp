@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "app/cli.h"
+#include "capture/corpus_layout.h"
 #include "fixtures/fixture_generator.h"
 #include "platform/output_set.h"
 #include "tracking/contact_sheet.h"
@@ -28,7 +29,7 @@ int runFixture(FixtureArgs &args)
 	std::error_code ec;
 	if (fs::is_directory(args.out, ec) && !fs::is_empty(args.out, ec))
 		return fail(args.out + ": folder is not empty (" +
-		            (fs::exists(fs::path(args.out) / "corpus.json", ec)
+		            (fs::exists(fs::path(args.out) / corpus_file::kCorpusJson, ec)
 		                     ? "a corpus is already there"
 		                     : "refusing to mix a corpus with other files") +
 		            ")");

@@ -4,6 +4,7 @@
 
 #include "app/cli.h"
 #include "capture/corpus.h"
+#include "capture/corpus_layout.h"
 #include "tracking/training_set.h"
 
 namespace th::cli {
@@ -39,8 +40,8 @@ int runTrain(TrainArgs &args)
 	addFiles(args.images, false);
 	addFiles(args.landmarks, false);
 	if (!args.corpus.empty()) {
-		inputs.push_back((fs::path(args.corpus) / "corpus.json").string());
-		addFiles((fs::path(args.corpus) / "takes").string(), true);
+		inputs.push_back((fs::path(args.corpus) / corpus_file::kCorpusJson).string());
+		addFiles((fs::path(args.corpus) / corpus_file::kTakesDir).string(), true);
 	}
 	if (int rc = refuseOutputsThatAreInputs({ args.out }, inputs))
 		return rc;

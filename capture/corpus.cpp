@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "capture/corpus_layout.h"
 #include "platform/json_limits.h"
 #include "platform/log.h"
 
@@ -269,15 +270,15 @@ Result<Corpus> Corpus::create(const fs::path &dir, const CorpusInfo &info)
 			return Error{
 				ErrorCode::InvalidArgument,
 				dir.string() + ": folder is not empty (" +
-				        (fs::exists(dir / "corpus.json", ec)
+				        (fs::exists(dir / corpus_file::kCorpusJson, ec)
 				                 ? "a corpus is already there"
 				                 : "refusing to mix a corpus with other files") +
 				        ")"
 			};
 	}
-	if (Status s = createDirectories(dir / "takes"); !s)
+	if (Status s = createDirectories(dir / corpus_file::kTakesDir); !s)
 		return s.error();
-	if (Status s = writeFileAtomic(dir / "corpus.json", corpusJson(info)); !s)
+	if (Status s = writeFileAtomic(dir / corpus_file::kCorpusJson, corpusJson(info)); !s)
 		return s.error();
 	TH_LOG(Corpus, Info) << "created corpus " << dir.string();
 	return Corpus(dir, info);
@@ -285,7 +286,7 @@ Result<Corpus> Corpus::create(const fs::path &dir, const CorpusInfo &info)
 
 Result<Corpus> Corpus::open(const fs::path &dir)
 {
-	const fs::path file = dir / "corpus.json";
+	const fs::path file = dir / corpus_file::kCorpusJson;
 	Result<nlohmann::json> j = readJsonObject(file);
 	if (!j)
 		return j.error();
@@ -341,7 +342,7 @@ Result<TakeInfo> Corpus::readTake(const std::string &id) const
 	if (!isValidTakeId(id))
 		return Error{ ErrorCode::InvalidArgument,
 			      dir_.string() + ": invalid take id \"" + id + "\"" };
-	const fs::path file = takeDir(id) / "take.json";
+	const fs::path file = takeDir(id) / corpus_file::kTakeJson;
 	Result<TakeInfo> take = readTakeJson(file);
 	if (!take)
 		return take;
@@ -359,12 +360,12 @@ Status Corpus::registerTake(const std::string &id)
 	if (std::find(info_.takes.begin(), info_.takes.end(), id) != info_.takes.end())
 		return {};
 	std::error_code ec;
-	if (!fs::is_regular_file(takeDir(id) / "take.json", ec))
+	if (!fs::is_regular_file(takeDir(id) / corpus_file::kTakeJson, ec))
 		return Error{ ErrorCode::NotFound,
 			      takeDir(id).string() + ": no take to register (no take.json)" };
 	CorpusInfo updated = info_;
 	updated.takes.push_back(id);
-	if (Status s = writeFileAtomic(dir_ / "corpus.json", corpusJson(updated)); !s)
+	if (Status s = writeFileAtomic(dir_ / corpus_file::kCorpusJson, corpusJson(updated)); !s)
 		return s;
 	// Only the list changes: writers on other threads may be reading the format fields.
 	info_.takes.push_back(id);

@@ -26,6 +26,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "capture/corpus_layout.h"
 #include "platform/error.h"
 #include "platform/file.h"
 #include "platform/htk_label.h"
@@ -85,7 +86,7 @@ public:
 
 	const CorpusInfo &info() const { return info_; }
 	const fs::path &dir() const { return dir_; }
-	fs::path takesDir() const { return dir_ / "takes"; }
+	fs::path takesDir() const { return dir_ / corpus_file::kTakesDir; }
 	fs::path takeDir(const std::string &id) const { return takesDir() / id; }
 	fs::path partialTakeDir(const std::string &id) const
 	{

@@ -6,6 +6,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "capture/corpus.h"
+#include "capture/corpus_layout.h"
 #include "platform/frames_csv.h"
 #include "platform/htk_label.h"
 #include "platform/landmarks_csv.h"
@@ -88,7 +89,7 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 	if (!fs::is_directory(dir, ec))
 		return fault(dir, "take listed in corpus.json has no folder");
 
-	const fs::path takeJson = dir / "take.json";
+	const fs::path takeJson = dir / corpus_file::kTakeJson;
 	Result<TakeInfo> take = corpus.readTake(id);
 	if (!take)
 		return fault(takeJson, take.error());
@@ -104,20 +105,20 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 	if (take->videoCodec != "MJPG")
 		fault(takeJson, "video_codec \"" + take->videoCodec + "\" is not MJPG");
 
-	const fs::path video = dir / "video.avi";
+	const fs::path video = dir / corpus_file::kVideo;
 	if (!fs::exists(video, ec))
 		fault(video, "missing");
 	else
 		checkVideo(video, ci, frames);
 
-	const fs::path framesCsv = dir / "frames.csv";
+	const fs::path framesCsv = dir / corpus_file::kFrames;
 	if (Result<std::vector<int64_t>> ts = readFramesCsv(framesCsv); !ts)
 		fault(framesCsv, ts.error());
 	else if (static_cast<int64_t>(ts->size()) != frames)
 		fault(framesCsv, std::to_string(ts->size()) + " rows, take.json says " +
 		                         std::to_string(frames) + " frames");
 
-	const fs::path landmarks = dir / "landmarks.csv";
+	const fs::path landmarks = dir / corpus_file::kLandmarks;
 	if (fs::exists(landmarks, ec)) {
 		if (Result<LandmarkTable> t = readLandmarksCsv(landmarks); !t) {
 			fault(landmarks, t.error());
@@ -132,7 +133,7 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 
 	// The tracker's landmarks: rows of frames of this take (the tracker may
 	// leave out frames it lost).
-	const fs::path track = dir / "track.csv";
+	const fs::path track = dir / corpus_file::kTrack;
 	if (fs::exists(track, ec)) {
 		if (Result<LandmarkTable> t = readLandmarksCsv(track); !t)
 			fault(track, t.error());
@@ -145,7 +146,7 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 	// The time the labels must fit into: the audio, or the video when silent.
 	double availableSeconds = videoSeconds;
 	int64_t availableHtk = htkEndOf(frames, ci.fps);
-	const fs::path audio = dir / "audio.wav";
+	const fs::path audio = dir / corpus_file::kAudio;
 	const bool audioPresent = fs::exists(audio, ec);
 	if (ci.audioRate > 0 && !audioPresent)
 		fault(audio,
@@ -173,7 +174,7 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 		}
 	}
 
-	const fs::path phones = dir / "phones.lab";
+	const fs::path phones = dir / corpus_file::kPhones;
 	if (fs::exists(phones, ec)) {
 		if (Result<std::vector<Label>> labels = readHtkLabels(phones); !labels) {
 			fault(phones, labels.error());
@@ -207,7 +208,7 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 		}
 	}
 
-	const fs::path transcript = dir / "transcript.txt";
+	const fs::path transcript = dir / corpus_file::kTranscript;
 	if (Result<std::string> text = readFile(transcript, uint64_t{ 1 } << 20); !text) {
 		fault(transcript, text.error());
 	} else {
@@ -230,7 +231,7 @@ std::vector<CheckFault> checkCorpus(const fs::path &dir, const CorpusCheckOption
 	Checker checker(faults, options);
 	Result<Corpus> corpus = Corpus::open(dir);
 	if (!corpus) {
-		checker.fault(dir / "corpus.json", corpus.error());
+		checker.fault(dir / corpus_file::kCorpusJson, corpus.error());
 		return faults;
 	}
 	for (const std::string &id : corpus->info().takes)

@@ -1,5 +1,7 @@
 #include "capture/take_audio_source.h"
 
+#include "capture/corpus_layout.h"
+
 namespace th {
 
 TakeAudioSource::TakeAudioSource(std::unique_ptr<WavReader> reader, TakeInfo take, std::string uri)
@@ -13,7 +15,7 @@ TakeAudioSource::open(const Corpus &corpus, const std::string &id, const std::st
 	Result<TakeInfo> take = corpus.readTake(id);
 	if (!take)
 		return take.error();
-	const fs::path wav = corpus.takeDir(id) / "audio.wav";
+	const fs::path wav = corpus.takeDir(id) / corpus_file::kAudio;
 	if (corpus.info().audioRate == 0)
 		return Error{ ErrorCode::NotFound,
 			      corpus.dir().string() + ": the corpus has no audio (audio_rate 0)" };
@@ -29,7 +31,7 @@ TakeAudioSource::open(const Corpus &corpus, const std::string &id, const std::st
 			              std::to_string(corpus.info().audioChannels) };
 	return std::unique_ptr<TakeAudioSource>(
 	        new TakeAudioSource(std::move(*reader), std::move(*take),
-	                            uri.empty() ? "take:" + (corpus.dir() / id).string() : uri));
+	                            uri.empty() ? takeUri(corpus.dir(), id) : uri));
 }
 
 } // namespace th

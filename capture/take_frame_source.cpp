@@ -1,5 +1,6 @@
 #include "capture/take_frame_source.h"
 
+#include "capture/corpus_layout.h"
 #include "capture/jpeg_header.h"
 #include "capture/mjpeg_decoder.h"
 #include "capture/video_packet_reader.h"
@@ -17,17 +18,17 @@ TakeFrameSource::open(const Corpus &corpus, const std::string &id, const std::st
 		return take.error();
 	const fs::path dir = corpus.takeDir(id);
 	std::unique_ptr<TakeFrameSource> src(new TakeFrameSource());
-	src->uri_ = uri.empty() ? "take:" + (corpus.dir() / id).string() : uri;
+	src->uri_ = uri.empty() ? takeUri(corpus.dir(), id) : uri;
 	src->take_ = std::move(*take);
-	src->videoPath_ = dir / "video.avi";
+	src->videoPath_ = dir / corpus_file::kVideo;
 
-	Result<std::vector<int64_t>> ts = readFramesCsv(dir / "frames.csv");
+	Result<std::vector<int64_t>> ts = readFramesCsv(dir / corpus_file::kFrames);
 	if (!ts)
 		return ts.error();
 	if (static_cast<int64_t>(ts->size()) != src->take_.frameCount)
 		return Error{ ErrorCode::Corrupt,
-			      (dir / "frames.csv").string() + ": " + std::to_string(ts->size()) +
-			              " rows, take.json says " +
+			      (dir / corpus_file::kFrames).string() + ": " +
+			              std::to_string(ts->size()) + " rows, take.json says " +
 			              std::to_string(src->take_.frameCount) + " frames" };
 	src->timestamps_ = std::move(*ts);
 

@@ -6,6 +6,7 @@
 #include <set>
 #include <vector>
 
+#include "capture/corpus_layout.h"
 #include "capture/take_list.h"
 
 extern "C" {
@@ -474,7 +475,7 @@ Result<Corpus> openOrCreateCorpus(const fs::path &dir, const CorpusInfo &info, b
 	std::error_code ec;
 	const bool exists = fs::exists(dir, ec);
 	if (exists && fs::is_directory(dir, ec) && !fs::is_empty(dir, ec)) {
-		if (!fs::exists(dir / "corpus.json", ec))
+		if (!fs::exists(dir / corpus_file::kCorpusJson, ec))
 			return Error{ ErrorCode::InvalidArgument,
 				      dir.string() +
 				              ": not a corpus (no corpus.json) and not empty; "
@@ -495,8 +496,8 @@ void removeCreatedCorpus(const fs::path &dir, bool dirExisted)
 		fs::remove_all(dir, ec);
 		return;
 	}
-	fs::remove_all(dir / "takes", ec);
-	fs::remove(dir / "corpus.json", ec);
+	fs::remove_all(dir / corpus_file::kTakesDir, ec);
+	fs::remove(dir / corpus_file::kCorpusJson, ec);
 }
 
 } // namespace

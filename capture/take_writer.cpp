@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "capture/corpus.h"
+#include "capture/corpus_layout.h"
 #include "capture/jpeg_header.h"
 #include "capture/mjpeg_avi_writer.h"
 #include "platform/frames_csv.h"
@@ -66,13 +67,13 @@ Result<std::unique_ptr<TakeWriter>> TakeWriter::begin(Corpus &corpus, TakeInfo i
 		fs::remove_all(w->partialDir_, rmEc);
 		return e;
 	};
-	auto video =
-	        MjpegAviWriter::create(w->partialDir_ / "video.avi", ci.width, ci.height, ci.fps);
+	auto video = MjpegAviWriter::create(w->partialDir_ / corpus_file::kVideo, ci.width,
+	                                    ci.height, ci.fps);
 	if (!video)
 		return abandon(video.error());
 	w->video_ = std::move(*video);
 	if (ci.audioRate > 0) {
-		auto audio = WavWriter::create(w->partialDir_ / "audio.wav", ci.audioRate,
+		auto audio = WavWriter::create(w->partialDir_ / corpus_file::kAudio, ci.audioRate,
 		                               ci.audioChannels);
 		if (!audio)
 			return abandon(audio.error());
@@ -254,16 +255,16 @@ Status TakeWriter::finishFiles(bool complete)
 		keep(video_->finish());
 	if (audio_)
 		keep(audio_->close());
-	keep(writeFramesCsv(partialDir_ / "frames.csv", timestamps_));
+	keep(writeFramesCsv(partialDir_ / corpus_file::kFrames, timestamps_));
 	if (!phones_.empty())
-		keep(writeHtkLabels(partialDir_ / "phones.lab", phones_));
+		keep(writeHtkLabels(partialDir_ / corpus_file::kPhones, phones_));
 	if (landmarks_.numPoints > 0)
-		keep(writeLandmarksCsv(partialDir_ / "landmarks.csv", landmarks_));
-	keep(writeFileAtomic(partialDir_ / "transcript.txt", info_.transcript + "\n"));
+		keep(writeLandmarksCsv(partialDir_ / corpus_file::kLandmarks, landmarks_));
+	keep(writeFileAtomic(partialDir_ / corpus_file::kTranscript, info_.transcript + "\n"));
 	info_.frameCount = frameCount();
 	info_.duration = static_cast<double>(info_.frameCount) / fps_;
 	info_.complete = complete && first.ok();
-	keep(writeTakeJson(partialDir_ / "take.json", info_));
+	keep(writeTakeJson(partialDir_ / corpus_file::kTakeJson, info_));
 	return first;
 }
 

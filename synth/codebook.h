@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 
 #include "capture/corpus.h"
+#include "capture/corpus_layout.h"
 #include "platform/error.h"
 #include "platform/file.h"
 #include "synth/hermite_trajectory.h"
@@ -32,8 +33,8 @@
 namespace th {
 
 struct CodebookOptions {
-	std::string labelsName = "phones.lab";   // label file in each take folder
-	std::string paramsName = "track.params"; // trajectory file in each take folder
+	std::string labelsName = corpus_file::kPhones;      // label file in each take folder
+	std::string paramsName = corpus_file::kTrackParams; // trajectory file in each take folder
 	// Frames the tracker fitted with less confidence than this are left out of the
 	// curve (the Hermite curve bridges them): by default the tracker's own threshold
 	// for a lost fit, so lost fits enter neither the codebook nor its references;

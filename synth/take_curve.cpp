@@ -2,6 +2,7 @@
 
 #include <vector>
 
+#include "capture/corpus_layout.h"
 #include "platform/frames_csv.h"
 #include "tracking/face_trajectory.h"
 
@@ -22,7 +23,7 @@ Result<TakeCurve> loadTakeCurve(const Corpus &corpus, const FaceModel &model, co
 	Result<TakeInfo> info = corpus.readTake(id);
 	if (!info)
 		return info.error();
-	const fs::path framesPath = dir / "frames.csv";
+	const fs::path framesPath = dir / corpus_file::kFrames;
 	Result<std::vector<int64_t>> stamps = readFramesCsv(framesPath);
 	if (!stamps)
 		return stamps.error();

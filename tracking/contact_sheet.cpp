@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "capture/corpus.h"
+#include "capture/corpus_layout.h"
 #include "capture/source_factory.h"
 #include "platform/htk_label.h"
 #include "platform/landmarks_csv.h"
@@ -64,10 +65,10 @@ Result<std::vector<SheetTile>> sampleCorpusTiles(const fs::path &corpusDir, int 
 		Result<TakeInfo> info = corpus->readTake(takes[k]);
 		if (!info)
 			return info.error();
-		Result<LandmarkTable> marks = readLandmarksCsv(dir / "landmarks.csv");
-		Result<std::vector<Label>> phones = readHtkLabels(dir / "phones.lab");
+		Result<LandmarkTable> marks = readLandmarksCsv(dir / corpus_file::kLandmarks);
+		Result<std::vector<Label>> phones = readHtkLabels(dir / corpus_file::kPhones);
 		Result<std::unique_ptr<FrameSource>> src =
-		        openFrameSource("take:" + corpusDir.string() + "/" + takes[k]);
+		        openFrameSource(takeUri(corpusDir, takes[k]));
 		if (!src)
 			return src.error();
 

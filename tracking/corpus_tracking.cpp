@@ -6,6 +6,7 @@
 #include <mutex>
 
 #include "capture/corpus.h"
+#include "capture/corpus_layout.h"
 #include "capture/source_factory.h"
 #include "platform/parallel.h"
 #include "tracking/face_tracker.h"
@@ -96,13 +97,13 @@ Result<TrackStats> trackCorpus(const FaceModel &model, const fs::path &corpusDir
 		const std::string &id = takes[i];
 		LandmarkTable marks;
 		FaceTrajectory traj;
-		Result<TrackStats> s =
-		        trackSource(model, "take:" + corpusDir.string() + "/" + id, marks, &traj,
-		                    detector ? detector->clone() : nullptr);
-		Status w =
-		        s ? writeLandmarksCsv(corpus->takeDir(id) / "track.csv", marks) : Status{};
+		Result<TrackStats> s = trackSource(model, takeUri(corpusDir, id), marks, &traj,
+		                                   detector ? detector->clone() : nullptr);
+		Status w = s ? writeLandmarksCsv(corpus->takeDir(id) / corpus_file::kTrack, marks)
+		             : Status{};
 		if (s && w)
-			w = writeFaceTrajectory(corpus->takeDir(id) / "track.params", traj);
+			w = writeFaceTrajectory(corpus->takeDir(id) / corpus_file::kTrackParams,
+			                        traj);
 		std::lock_guard lock(mutex);
 		if (!s)
 			errors.push_back(s.error().withContext(id));
@@ -123,7 +124,7 @@ Result<TrackStats> trackCorpus(const FaceModel &model, const fs::path &corpusDir
 void checkTakeTrajectory(const fs::path &takeDir, const TakeInfo &take,
                          std::vector<CheckFault> &faults)
 {
-	const fs::path file = takeDir / "track.params";
+	const fs::path file = takeDir / corpus_file::kTrackParams;
 	std::error_code ec;
 	if (!fs::exists(file, ec))
 		return;

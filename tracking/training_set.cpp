@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "capture/corpus.h"
+#include "capture/corpus_layout.h"
 #include "capture/image_file.h"
 #include "capture/source_factory.h"
 #include "platform/landmarks_csv.h"
@@ -79,11 +80,11 @@ Result<TrainingSet> loadCorpusFrames(const fs::path &corpusDir,
 	for (auto &[take, indices] : byTake) {
 		std::sort(indices.begin(), indices.end());
 		const fs::path dir = corpus->takeDir(take);
-		Result<LandmarkTable> marks = readLandmarksCsv(dir / "landmarks.csv");
+		Result<LandmarkTable> marks = readLandmarksCsv(dir / corpus_file::kLandmarks);
 		if (!marks)
 			return marks.error();
 		Result<std::unique_ptr<FrameSource>> src =
-		        openFrameSource("take:" + corpusDir.string() + "/" + take);
+		        openFrameSource(takeUri(corpusDir, take));
 		if (!src)
 			return src.error();
 		Frame frame;
@@ -100,7 +101,7 @@ Result<TrainingSet> loadCorpusFrames(const fs::path &corpusDir,
 				continue;
 			if (static_cast<size_t>(frame.index) >= marks->rows())
 				return Error{ ErrorCode::InvalidArgument,
-					      (dir / "landmarks.csv").string() +
+					      (dir / corpus_file::kLandmarks).string() +
 					              ": no row for frame " +
 					              std::to_string(frame.index) };
 			const double *row = marks->row(static_cast<size_t>(frame.index));
@@ -124,7 +125,7 @@ Result<std::vector<TakeFrame>> pickCorpusFrames(const fs::path &corpusDir,
 	std::vector<ShapeVector> shapes;
 	for (const std::string &take : takes) {
 		Result<LandmarkTable> marks =
-		        readLandmarksCsv(corpus->takeDir(take) / "landmarks.csv");
+		        readLandmarksCsv(corpus->takeDir(take) / corpus_file::kLandmarks);
 		if (!marks)
 			return marks.error();
 		for (size_t r = 0; r < marks->rows(); ++r) {

@@ -3,6 +3,7 @@
 #include <mutex>
 #include <optional>
 
+#include "capture/corpus_layout.h"
 #include "platform/parallel.h"
 #include "platform/wav.h"
 
@@ -12,16 +13,16 @@ Result<std::vector<Label>> alignTake(ForcedAligner &aligner, const Corpus &corpu
                                      const std::string &id)
 {
 	const fs::path dir = corpus.takeDir(id);
-	Result<std::string> transcript = readFile(dir / "transcript.txt", 1 << 20);
+	Result<std::string> transcript = readFile(dir / corpus_file::kTranscript, 1 << 20);
 	if (!transcript)
 		return transcript.error().withContext("take " + id);
-	Result<AudioClip> clip = readWav(dir / "audio.wav");
+	Result<AudioClip> clip = readWav(dir / corpus_file::kAudio);
 	if (!clip)
 		return clip.error().withContext("take " + id);
 	Result<std::vector<Label>> labels = aligner.align(*clip, *transcript);
 	if (!labels)
 		return labels.error().withContext("take " + id + " (" +
-		                                  (dir / "audio.wav").string() + ")");
+		                                  (dir / corpus_file::kAudio).string() + ")");
 	return labels;
 }
 
