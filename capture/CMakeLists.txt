@@ -33,6 +33,7 @@ th_module(capture
 		mjpeg_decoder.cpp
 		video_packet_reader.cpp
 		corpus.cpp
+		take_rules.cpp
 		take_writer.cpp
 		corpus_check.cpp
 		take_import.cpp

@@ -7,6 +7,7 @@
 
 #include "capture/corpus.h"
 #include "capture/corpus_layout.h"
+#include "capture/take_rules.h"
 #include "platform/frames_csv.h"
 #include "platform/htk_label.h"
 #include "platform/landmarks_csv.h"
@@ -120,15 +121,10 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 
 	const fs::path landmarks = dir / corpus_file::kLandmarks;
 	if (fs::exists(landmarks, ec)) {
-		if (Result<LandmarkTable> t = readLandmarksCsv(landmarks); !t) {
+		if (Result<LandmarkTable> t = readLandmarksCsv(landmarks); !t)
 			fault(landmarks, t.error());
-		} else if (static_cast<int64_t>(t->rows()) != frames) {
-			fault(landmarks, std::to_string(t->rows()) + " rows, take.json says " +
-			                         std::to_string(frames) + " frames");
-		} else if (!t->frame.empty() &&
-		           (t->frame.front() != 0 || t->frame.back() != frames - 1)) {
-			fault(landmarks, "rows are not frames 0.." + std::to_string(frames - 1));
-		}
+		else if (Status r = checkTakeLandmarks(*t, frames); !r)
+			fault(landmarks, r.error());
 	}
 
 	// The tracker's landmarks: rows of frames of this take (the tracker may
@@ -144,7 +140,6 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 	}
 
 	// The time the labels must fit into: the audio, or the video when silent.
-	double availableSeconds = videoSeconds;
 	int64_t availableHtk = htkEndOf(frames, ci.fps);
 	const fs::path audio = dir / corpus_file::kAudio;
 	const bool audioPresent = fs::exists(audio, ec);
@@ -155,7 +150,6 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 		if (Result<AudioInfo> ai = probeWav(audio); !ai) {
 			fault(audio, ai.error());
 		} else {
-			availableSeconds = ai->seconds();
 			availableHtk = htkEndOf(ai->frames, ai->sampleRate);
 			if (ai->encoding != "pcm_s16")
 				fault(audio, "samples are " + ai->encoding +
@@ -166,11 +160,10 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 				                     " channels; corpus.json says " +
 				                     std::to_string(ci.audioRate) + " Hz, " +
 				                     std::to_string(ci.audioChannels));
-			if (std::abs(ai->seconds() - videoSeconds) > frameSeconds + 1e-9)
-				fault(audio, "lasts " + std::to_string(ai->seconds()) +
-				                     " s, the video " +
-				                     std::to_string(videoSeconds) +
-				                     " s: more than one frame apart");
+			if (Status r = checkTakeAudioLength(ai->frames, ai->sampleRate, frames,
+			                                    ci.fps);
+			    !r)
+				fault(audio, r.error());
 		}
 	}
 
@@ -178,8 +171,6 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 	if (fs::exists(phones, ec)) {
 		if (Result<std::vector<Label>> labels = readHtkLabels(phones); !labels) {
 			fault(phones, labels.error());
-		} else if (labels->empty()) {
-			fault(phones, "no labels");
 		} else {
 			if (options_.knownPhone)
 				for (size_t i = 0; i < labels->size(); i++)
@@ -190,21 +181,10 @@ void Checker::checkTake(const Corpus &corpus, const std::string &id)
 						              "\", not a phone of the phone set");
 						break;
 					}
-			for (size_t i = 1; i < labels->size(); i++)
-				if ((*labels)[i].start != (*labels)[i - 1].end) {
-					fault(phones,
-					      "gap before label " + std::to_string(i + 1) + " (\"" +
-					              (*labels)[i].name + "\" at " +
-					              std::to_string((*labels)[i].start) + ")");
-					break;
-				}
-			const int64_t limit = availableHtk;
-			if (!labels->empty() && labels->back().end > limit)
-				fault(phones, "last label ends at " +
-				                      std::to_string(labels->back().endSeconds()) +
-				                      " s, after the end of the " +
-				                      (audioPresent ? "audio" : "video") + " at " +
-				                      std::to_string(availableSeconds) + " s");
+			if (Status r = checkTakePhones(*labels, availableHtk,
+			                               audioPresent ? "audio" : "video");
+			    !r)
+				fault(phones, r.error());
 		}
 	}
 

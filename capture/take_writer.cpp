@@ -9,6 +9,7 @@
 #include "capture/corpus_layout.h"
 #include "capture/jpeg_header.h"
 #include "capture/mjpeg_avi_writer.h"
+#include "capture/take_rules.h"
 #include "platform/frames_csv.h"
 #include "platform/log.h"
 #include "platform/wav.h"
@@ -188,53 +189,36 @@ Status TakeWriter::writeAudio(std::span<const int16_t> interleaved)
 
 Status TakeWriter::validateForCommit() const
 {
-	const std::string where = partialDir_.string() + ": ";
+	const std::string where = partialDir_.string() + "/";
 	const int64_t frames = frameCount();
 	if (frames == 0)
-		return Error{ ErrorCode::InvalidArgument, where + "no frames to commit" };
-	if (landmarks_.numPoints > 0) {
-		if (static_cast<int64_t>(landmarks_.rows()) != frames)
-			return Error{ ErrorCode::InvalidArgument,
-				      where + "landmarks have " +
-				              std::to_string(landmarks_.rows()) + " rows for " +
-				              std::to_string(frames) + " frames" };
-		for (size_t r = 0; r < landmarks_.rows(); r++)
-			if (landmarks_.frame[r] != static_cast<int64_t>(r))
-				return Error{ ErrorCode::InvalidArgument,
-					      where + "landmark row " + std::to_string(r) +
-					              " is for frame " +
-					              std::to_string(landmarks_.frame[r]) };
-	}
-	if (landmarks_.numPoints > 0) {
-		if (landmarks_.xy.size() !=
-		            landmarks_.rows() * 2 * static_cast<size_t>(landmarks_.numPoints) ||
-		    (!landmarks_.confidence.empty() &&
-		     landmarks_.confidence.size() != landmarks_.rows()))
-			return Error{ ErrorCode::InvalidArgument,
-				      where + "landmark table sizes do not agree" };
-		for (double v : landmarks_.xy)
-			if (!std::isfinite(v))
-				return Error{ ErrorCode::InvalidArgument,
-					      where + "landmarks must be finite" };
-	}
+		return Error{ ErrorCode::InvalidArgument,
+			      partialDir_.string() + ": no frames to commit" };
+	// The rules corpus check applies (take_rules.h), so that no take is
+	// committed that the check would then refuse.
+	auto named = [&where](const char *file, const Status &s) -> Status {
+		if (s)
+			return s;
+		return Error{ s.error().code(), where + file + ": " + s.error().message() };
+	};
+	if (landmarks_.numPoints > 0)
+		if (Status s =
+		            named(corpus_file::kLandmarks, checkTakeLandmarks(landmarks_, frames));
+		    !s)
+			return s;
+	if (audio_)
+		if (Status s =
+		            named(corpus_file::kAudio,
+		                  checkTakeAudioLength(audio_->frames(), audioRate_, frames, fps_));
+		    !s)
+			return s;
 	if (!phones_.empty()) {
-		// Ordered, non-overlapping, one-word names: exactly what the reader takes.
-		if (Result<std::vector<Label>> back = parseHtkLabels(
-		            formatHtkLabels(phones_), partialDir_.string() + "/phones.lab");
-		    !back || back->size() != phones_.size())
-			return Error{ ErrorCode::InvalidArgument,
-				      back ? where + "a phone name is not one word"
-				           : back.error().message() };
-		// Labels must lie inside the audio (or the video, for a silent corpus).
-		const int64_t limit =
+		const int64_t end =
 		        audio_ ? htkEndOf(audio_->frames(), audioRate_) : htkEndOf(frames, fps_);
-		if (phones_.back().end > limit)
-			return Error{ ErrorCode::InvalidArgument,
-				      where + "last label ends at " +
-				              std::to_string(phones_.back().end) +
-				              " (100 ns), after the end of the " +
-				              (audio_ ? "audio" : "video") + " at " +
-				              std::to_string(limit) };
+		if (Status s = named(corpus_file::kPhones,
+		                     checkTakePhones(phones_, end, audio_ ? "audio" : "video"));
+		    !s)
+			return s;
 	}
 	return {};
 }

@@ -381,11 +381,46 @@ TEST(TakeWriter, CommitValidatesLabelsAndLandmarks)
 	t.frame.push_back(4);
 	t.xy.assign(10, 1.0);
 	(*w)->setLandmarks(t);
+	// A gap between phones, which corpus check refuses, is refused here too.
+	(*w)->setPhones({ { 0, 500'000, "sil" }, { 600'000, 1'000'000, "aa" } });
+	s = (*w)->commit();
+	ASSERT_FALSE(s);
+	EXPECT_NE(s.error().message().find("phones.lab: gap before label 2"), std::string::npos)
+	        << s.error().message();
+	(*w)->setPhones({ { 0, 600'000, "sil" }, { 600'000, 1'000'000, "aa" } });
 	// After a refused commit the writer takes the fix and commits.
 	s = (*w)->commit();
 	ASSERT_TRUE(s) << s.error().message();
 	EXPECT_FALSE((*w)->commit());
 	EXPECT_TRUE(fs::exists(corpus->takeDir("v") / "phones.lab"));
+}
+
+// The audio must last as long as the video to within a frame, as corpus
+// check requires; a take whose audio is longer stays partial, nothing lost.
+TEST(TakeWriter, CommitRefusesAudioThatDoesNotLastAsLongAsTheVideo)
+{
+	TempDir dir;
+	auto corpus = Corpus::create(dir / "c", test::syntheticCorpusInfo({}));
+	ASSERT_TRUE(corpus);
+	for (int samples : { 1200, 400, 900 }) { // 0.15 s, 0.05 s, then 0.1125 s
+		TakeInfo info;
+		info.id = "a" + std::to_string(samples);
+		auto w = TakeWriter::begin(*corpus, info);
+		ASSERT_TRUE(w);
+		for (int i = 0; i < 5; i++) // 0.1 s at 50 fps
+			ASSERT_TRUE((*w)->writeFrame(test::syntheticImage(i), i * 20'000'000));
+		ASSERT_TRUE((*w)->writeAudio(std::vector<int16_t>(static_cast<size_t>(samples), 0)));
+		Status s = (*w)->commit();
+		if (samples == 900) {
+			EXPECT_TRUE(s) << s.error().message();
+			continue;
+		}
+		ASSERT_FALSE(s);
+		EXPECT_NE(s.error().message().find("audio.wav: lasts"), std::string::npos)
+		        << s.error().message();
+		EXPECT_TRUE(fs::exists(corpus->partialTakeDir(info.id) / "audio.wav"));
+	}
+	EXPECT_EQ(checkCorpus(corpus->dir()).size(), 2u) << "the two partial takes";
 }
 
 TEST(TakeWriter, LabelsMayEndWithinOneHtkUnitOfTheAudio)
