@@ -36,24 +36,6 @@ int refuseOutputsThatAreInputs(const std::vector<std::string> &outputs,
 	return 0;
 }
 
-std::string frameFileName(size_t index)
-{
-	char name[32];
-	std::snprintf(name, sizeof(name), "frame_%05zu.png", index);
-	return name;
-}
-
-bool isFrameFileName(const std::string &name)
-{
-	// frame_ and at least five digits, then .png
-	if (name.size() < 15 || name.rfind("frame_", 0) != 0 || !name.ends_with(".png"))
-		return false;
-	for (size_t i = 6; i + 4 < name.size(); ++i)
-		if (name[i] < '0' || name[i] > '9')
-			return false;
-	return true;
-}
-
 CLI::App *addCommand(CLI::App &parent, const std::string &name, const std::string &summary,
                      const std::string &details)
 {

@@ -30,12 +30,6 @@ enum ExitCode : int {
 int refuseOutputsThatAreInputs(const std::vector<std::string> &outputs,
                                const std::vector<std::string> &inputs);
 
-// The name of frame `index` in a --frames-out folder ("frame_00012.png"), and
-// whether a name is one: such a folder is replaced whole (OutputSet), and may
-// hold nothing else.
-std::string frameFileName(size_t index);
-bool isFrameFileName(const std::string &name);
-
 // Print "talkinghead: <message>" to stderr and return the exit code for it.
 int fail(const Error &error);
 int fail(const std::string &message, int code = kExitFailure);

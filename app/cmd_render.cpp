@@ -11,6 +11,7 @@
 #include "platform/output_set.h"
 #include "platform/wav.h"
 #include "render/avatar_video.h"
+#include "render/frame_sink.h"
 #include "render/video_writer.h"
 #include "tracking/contact_sheet.h"
 #include "tracking/face_model.h"
@@ -73,7 +74,7 @@ int runRender(const RenderArgs &args)
 	if (!video)
 		return fail(video.error());
 
-	std::unique_ptr<Mp4Writer> mp4;
+	FrameSinks sinks;
 	if (!videoOut.empty()) {
 		VideoFileFormat format;
 		format.width = (*video)->size().width;
@@ -84,7 +85,14 @@ int runRender(const RenderArgs &args)
 		Result<std::unique_ptr<Mp4Writer>> w = Mp4Writer::open(videoOut, format);
 		if (!w)
 			return fail(outputs.explain(w.error()));
-		mp4 = std::move(*w);
+		sinks.add(std::move(*w));
+	}
+	if (!framesOut.empty()) {
+		Result<std::unique_ptr<PngSequenceWriter>> pngs =
+		        PngSequenceWriter::open(framesOut);
+		if (!pngs)
+			return fail(outputs.explain(pngs.error()));
+		sinks.add(std::move(*pngs));
 	}
 
 	Eigen::VectorXd bs, ba;
@@ -99,20 +107,14 @@ int runRender(const RenderArgs &args)
 		        tracked ? (*video)->trackedPose(track->pose[f]) : (*video)->sweepPose(t);
 		if (Status s = (*video)->render(bs, texture, pose, frame); !s)
 			return fail(s.error().withContext("frame " + std::to_string(f)));
-		if (mp4)
-			if (Status w = mp4->writeFrame(frame); !w)
-				return fail(outputs.explain(w.error()));
-		if (!framesOut.empty())
-			if (Status w = writePng(framesOut / frameFileName(f), frame); !w)
-				return fail(outputs.explain(w.error()));
-	}
-	if (mp4) {
-		if (audio.sampleRate > 0)
-			if (Status w = mp4->writeAudio(audio.samples); !w)
-				return fail(outputs.explain(w.error()));
-		if (Status w = mp4->close(); !w)
+		if (Status w = sinks.writeFrame(frame); !w)
 			return fail(outputs.explain(w.error()));
 	}
+	if (audio.sampleRate > 0)
+		if (Status w = sinks.writeAudio(audio.samples); !w)
+			return fail(outputs.explain(w.error()));
+	if (Status w = sinks.close(); !w)
+		return fail(outputs.explain(w.error()));
 	if (Status c = outputs.commit(); !c)
 		return fail(c.error());
 	if (!args.quiet)

@@ -19,6 +19,7 @@
 #include "platform/output_set.h"
 #include "platform/wav.h"
 #include "render/avatar_video.h"
+#include "render/frame_sink.h"
 #include "render/video_writer.h"
 #include "synth/codebook.h"
 #include "synth/speech/cmu_dict.h"
@@ -280,14 +281,14 @@ int runSynth(const SynthArgs &args)
 	}
 	FrameComposer composer(*renderer, background, avatar.get(), layout == "side-by-side",
 	                       synth->fps());
-	cv::Mat frame;
+	// Each frame is composed once and written to every output asked for.
+	FrameSinks sinks;
 	if (!framesOut.empty()) {
-		for (size_t f = 0; f < s.frames(); ++f) {
-			if (Status r = composer.compose(s, f, frame); !r)
-				return fail(r.error());
-			if (Status w = writePng(framesOut / frameFileName(f), frame); !w)
-				return fail(outputs.explain(w.error()));
-		}
+		Result<std::unique_ptr<PngSequenceWriter>> pngs =
+		        PngSequenceWriter::open(framesOut);
+		if (!pngs)
+			return fail(outputs.explain(pngs.error()));
+		sinks.add(std::move(*pngs));
 	}
 	if (!videoOut.empty()) {
 		// Section 5's output: the synthesised face, with the speech it says (a
@@ -301,16 +302,20 @@ int runSynth(const SynthArgs &args)
 		Result<std::unique_ptr<Mp4Writer>> video = Mp4Writer::open(videoOut, format);
 		if (!video)
 			return fail(outputs.explain(video.error()));
+		sinks.add(std::move(*video));
+	}
+	if (!sinks.empty()) {
+		cv::Mat frame;
 		for (size_t f = 0; f < s.frames(); ++f) {
 			if (Status r = composer.compose(s, f, frame); !r)
 				return fail(r.error());
-			if (Status w = (*video)->writeFrame(frame); !w)
+			if (Status w = sinks.writeFrame(frame); !w)
 				return fail(outputs.explain(w.error()));
 		}
 		if (speech.sampleRate > 0)
-			if (Status w = (*video)->writeAudio(speech.audio); !w)
+			if (Status w = sinks.writeAudio(speech.audio); !w)
 				return fail(outputs.explain(w.error()));
-		if (Status w = (*video)->close(); !w)
+		if (Status w = sinks.close(); !w)
 			return fail(outputs.explain(w.error()));
 	}
 	if (Status c = outputs.commit(); !c)

@@ -1,29 +1,23 @@
 #include "live/frame_sinks.h"
 
 #include <chrono>
-#include <cstdio>
 #include <system_error>
 
 #include "platform/clock.h"
-#include "tracking/contact_sheet.h"
 
 namespace th {
 
 Result<std::unique_ptr<FramesSink>> FramesSink::open(const fs::path &dir)
 {
-	if (Status s = createDirectories(dir); !s)
-		return s.error();
-	return std::unique_ptr<FramesSink>(new FramesSink(dir));
+	Result<std::unique_ptr<PngSequenceWriter>> pngs = PngSequenceWriter::open(dir);
+	if (!pngs)
+		return pngs.error();
+	return std::unique_ptr<FramesSink>(new FramesSink(std::move(*pngs), dir));
 }
 
 Status FramesSink::consume(const OutputFrame &frame)
 {
-	char name[32];
-	std::snprintf(name, sizeof(name), "frame_%06lld.png", static_cast<long long>(written_));
-	if (Status s = writePng(dir_ / name, frame.image); !s)
-		return s;
-	++written_;
-	return {};
+	return pngs_->writeFrame(frame.image);
 }
 
 Status JsonSink::consume(const OutputFrame &frame)

@@ -15,6 +15,7 @@
 #include "live/v4l2_output.h"
 #include "live/vmc_sender.h"
 #include "platform/file.h"
+#include "render/frame_sink.h"
 
 namespace th {
 
@@ -25,15 +26,16 @@ public:
 	static Result<std::unique_ptr<FramesSink>> open(const fs::path &dir);
 
 	const std::string &name() const override { return name_; }
-	// frame_NNNNNN.png, numbered in the order written.
+	// frame_NNNNNN.png (render/frame_sink.h), numbered in the order written.
 	Status consume(const OutputFrame &frame) override;
 
 private:
-	FramesSink(fs::path dir) : dir_(std::move(dir)), name_("--frames " + dir_.string()) {}
+	FramesSink(std::unique_ptr<PngSequenceWriter> pngs, const fs::path &dir)
+	        : pngs_(std::move(pngs)), name_("--frames " + dir.string())
+	{}
 
-	fs::path dir_;
+	std::unique_ptr<PngSequenceWriter> pngs_;
 	std::string name_;
-	int64_t written_ = 0;
 };
 
 class JsonSink : public LiveSink

@@ -18,6 +18,7 @@
 
 #include "platform/error.h"
 #include "platform/file.h"
+#include "render/frame_sink.h"
 
 struct AVCodecContext;
 struct AVFormatContext;
@@ -38,7 +39,7 @@ struct VideoFileFormat {
 	int crf = 18;
 };
 
-class Mp4Writer
+class Mp4Writer : public FrameSink
 {
 public:
 	// Errors: InvalidArgument for a size that is not even and positive (at
@@ -49,19 +50,19 @@ public:
 	static Result<std::unique_ptr<Mp4Writer>> open(const fs::path &path,
 	                                               const VideoFileFormat &format);
 	// Without close(): the temporary file is removed, nothing appears at path.
-	~Mp4Writer();
+	~Mp4Writer() override;
 
 	Mp4Writer(const Mp4Writer &) = delete;
 	Mp4Writer &operator=(const Mp4Writer &) = delete;
 
 	// One BGR (CV_8UC3) frame of the file's size; frame k is shown at k / fps.
-	Status writeFrame(const cv::Mat &bgr);
+	Status writeFrame(const cv::Mat &bgr) override;
 	// Interleaved S16 samples at the file's rate and channel count, appended to
 	// the sound track (any number per call). InvalidArgument without audio.
-	Status writeAudio(std::span<const int16_t> interleaved);
+	Status writeAudio(std::span<const int16_t> interleaved) override;
 	// Flushes both encoders, finishes the MP4 and renames it into place.
 	// Calling it again is a no-op; writing afterwards is InvalidArgument.
-	Status close();
+	Status close() override;
 
 	const fs::path &path() const { return path_; }
 	const VideoFileFormat &format() const { return format_; }

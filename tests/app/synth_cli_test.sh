@@ -32,7 +32,7 @@ fi
 [ $rc -eq 0 ] || fail "render failed: $out"
 frames=$(($(wc -l <"$tmp/p.csv") - 1))
 [ "$(ls "$tmp/r" | wc -l)" -eq "$frames" ] || fail "render wrote $(ls "$tmp/r" | wc -l) frames for $frames rows"
-head -c 8 "$tmp/r/frame_00000.png" | od -An -c | grep -q 'P   N   G' || fail "render frames are not PNG"
+head -c 8 "$tmp/r/frame_000000.png" | od -An -c | grep -q 'P   N   G' || fail "render frames are not PNG"
 
 # The avatar beside the 2D frame, with the speech.
 out=$("$th" synth --codebook "$tmp/cb" --model "$tmp/model" --text "$text" --avatar default \

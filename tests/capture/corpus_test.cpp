@@ -409,7 +409,8 @@ TEST(TakeWriter, CommitRefusesAudioThatDoesNotLastAsLongAsTheVideo)
 		ASSERT_TRUE(w);
 		for (int i = 0; i < 5; i++) // 0.1 s at 50 fps
 			ASSERT_TRUE((*w)->writeFrame(test::syntheticImage(i), i * 20'000'000));
-		ASSERT_TRUE((*w)->writeAudio(std::vector<int16_t>(static_cast<size_t>(samples), 0)));
+		ASSERT_TRUE(
+		        (*w)->writeAudio(std::vector<int16_t>(static_cast<size_t>(samples), 0)));
 		Status s = (*w)->commit();
 		if (samples == 900) {
 			EXPECT_TRUE(s) << s.error().message();

@@ -4,8 +4,10 @@ pkg_check_modules(RENDER_TEST_AV REQUIRED IMPORTED_TARGET libavformat libavcodec
 th_test(render_test
 	SOURCES
 		video_writer_test.cpp
+		frame_sink_test.cpp
 	LIBS th_test_support th::render th::platform opencv_core opencv_imgproc
 		PkgConfig::RENDER_TEST_AV)
+target_include_directories(render_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
 
 # The avatar mesh, its files, the model binding, RBF deformation and the default avatar.
 th_test(render_mesh_test
