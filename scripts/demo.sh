@@ -11,7 +11,8 @@
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 "$top/scripts/install-deps.sh"
-"$top/scripts/build.sh" "$top/build"
+# The demo runs the command line only: the tests and benchmarks are not built.
+TH_BUILD_TARGETS=talkinghead "$top/scripts/build.sh" "$top/build"
 th="$top/build/app/talkinghead"
 out="$top/out"
 takes=${TH_DEMO_TAKES:-60}
