@@ -25,6 +25,8 @@ th_warnings(th_synth_text)
 th_module(synth
 	SOURCES
 		codebook.cpp
+		codebook_file.cpp
+		codebook_take.cpp
 		evaluation.cpp
 		hermite_trajectory.cpp
 		similarity_matrix.cpp
