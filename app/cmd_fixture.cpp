@@ -23,7 +23,7 @@ struct FixtureArgs {
 int runFixture(FixtureArgs &args)
 {
 	// The corpus and its contact sheet are written beside their targets and
-	// renamed into place together once both exist (issue 15): a failure or an
+	// renamed into place together once both exist: a failure or an
 	// interrupt part-way leaves no half corpus behind. The corpus folder must
 	// be new or empty, as for `corpus create`.
 	std::error_code ec;

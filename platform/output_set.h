@@ -1,6 +1,6 @@
 #pragma once
 
-// A command's outputs, committed together (issue 15). Each output is written
+// A command's outputs, committed together. Each output is written
 // to a temporary sibling, and only when the whole command has succeeded are
 // they renamed into place; a failure part-way (or an OutputSet destroyed
 // without commit) removes every temporary and leaves each earlier output as it

@@ -5,7 +5,7 @@
 // frame_NNNNNN.pts, and contact_sheet.png. It is the user's labelling
 // workspace as much as our output, so a rerun (another --count, another
 // video's folder by mistake, a newer dlib) must never replace a .pts that
-// someone has corrected (issue 15).
+// someone has corrected.
 //
 // The rule: an earlier .pts is ours to replace or remove only when it is
 // exactly the proposal this run makes for that frame, that is, a proposal

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The commands against careless or hostile input (issue 15): sizes nothing
+# The commands against careless or hostile input: sizes nothing
 # else bounds, files that claim too much, inputs that would block, outputs
 # that would destroy, typographic text. Each bad case is a clear message and a
 # non-zero exit, never a crash, a hang or damage; each ordinary one works.

@@ -1,4 +1,4 @@
-// A take's video whose headers claim a huge frame (issue 15): the take source
+// A take's video whose headers claim a huge frame: the take source
 // refuses it before decoding, in a child whose address space is capped (see
 // tests/support/limited_child.h).
 

@@ -1,5 +1,5 @@
 // The text readers of the corpus commands: transcripts, take lists and the
-// prompt lists `record` reads (issue 15: every reader bounded and its faults
+// prompt lists `record` reads (every reader bounded and its faults
 // named; the fuzz target transcript_fuzz runs the same readers).
 
 #include <fstream>

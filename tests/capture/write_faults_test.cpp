@@ -1,4 +1,4 @@
-// Recording onto a full disk (issue 15): the take being recorded fails with an
+// Recording onto a full disk: the take being recorded fails with an
 // error that names the file and the fault, what was captured before the fault
 // stays in the take's .partial folder, and the corpus and its other takes are
 // untouched.

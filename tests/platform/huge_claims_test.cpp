@@ -1,5 +1,5 @@
-// Headers that claim many gigabytes are refused before anything is allocated
-// (issue 15): each read runs in a child whose address space is capped at a
+// Headers that claim many gigabytes are refused before anything is allocated:
+// each read runs in a child whose address space is capped at a
 // GiB more than it has (under a sanitizer, which reserves its own address
 // space, a single allocation over a GiB is a failure instead).
 

@@ -1,4 +1,4 @@
-// Every platform writer survives a write that fails part-way (issue 15): the
+// Every platform writer survives a write that fails part-way: the
 // error names the file and the fault, the earlier file is intact and no
 // temporary file is left.
 

@@ -1,7 +1,7 @@
 #pragma once
 
 // Files whose headers claim sizes of many gigabytes, for the tests that such a
-// header is refused before anything is allocated (issue 15). Each is made from
+// header is refused before anything is allocated. Each is made from
 // a small valid file, so that everything but the claim is right (magic,
 // version, checksum).
 

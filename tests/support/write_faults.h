@@ -1,6 +1,6 @@
 #pragma once
 
-// The write-fault check every writer passes (issue 15): with the file size
+// The write-fault check every writer passes: with the file size
 // limited so that its writes fail part-way, the write reports an error naming
 // the file and the fault, the previous file is intact, and nothing is left
 // beside it.

@@ -1,4 +1,4 @@
-// The labelling folder's rule (issue 15): a rerun of `label` replaces or
+// The labelling folder's rule: a rerun of `label` replaces or
 // removes only its own untouched proposals, keeps every corrected .pts with its
 // frame, refuses a folder of another video's frames, and changes nothing when
 // it fails part-way.
