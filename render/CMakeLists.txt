@@ -29,7 +29,9 @@ th_module(render
 		avatar_generator.cpp
 		egl_context.cpp
 		face_texture.cpp
+		avatar_camera.cpp
 		avatar_renderer.cpp
+		seam_texcoords.cpp
 		face_avatar.cpp
 		avatar_video.cpp
 	PUBLIC_DEPS th::render_mesh th::platform th::tracking opencv_core glm::glm

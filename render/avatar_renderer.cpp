@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <limits>
 
 #include <GLES3/gl3.h>
 #include <glm/gtc/matrix_transform.hpp>
@@ -11,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "platform/log.h"
+#include "render/seam_texcoords.h"
 
 namespace th {
 
@@ -99,17 +99,17 @@ std::string glErrorText(GLenum e)
 	}
 }
 
-Result<GLuint> compile(GLenum type, const char *source)
+Result<GlShader> compile(GLenum type, const char *source)
 {
-	const GLuint shader = glCreateShader(type);
-	glShaderSource(shader, 1, &source, nullptr);
-	glCompileShader(shader);
+	GlShader shader(glCreateShader(type));
+	const GLuint name = shader.get();
+	glShaderSource(name, 1, &source, nullptr);
+	glCompileShader(name);
 	GLint ok = 0;
-	glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+	glGetShaderiv(name, GL_COMPILE_STATUS, &ok);
 	if (!ok) {
 		char log[1024] = {};
-		glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
-		glDeleteShader(shader);
+		glGetShaderInfoLog(name, sizeof(log), nullptr, log);
 		return Error(ErrorCode::Device,
 		             std::string("avatar renderer: compiling the ") +
 		                     (type == GL_VERTEX_SHADER ? "vertex" : "fragment") +
@@ -199,48 +199,9 @@ Status AvatarRenderer::setUp(const AvatarMesh &mesh, const std::vector<glm::vec2
 
 	numVertices_ = mesh.numVertices();
 	numIndices_ = mesh.indices.size();
+	camera_ = frameCamera(mesh, width, height, options_.fovYDegrees, options_.framing,
+	                      options_.closeUp);
 
-	// The camera frames the rest bounding box (or the face's, for a close-up);
-	// the pose turns the mesh about the centre of the whole box.
-	auto box = [&](bool faceOnly, glm::vec3 &lo, glm::vec3 &hi) {
-		lo = glm::vec3(std::numeric_limits<float>::max());
-		hi = glm::vec3(-std::numeric_limits<float>::max());
-		for (size_t v = 0; v < numVertices_; ++v)
-			if (!faceOnly || mesh.face[v]) {
-				lo = glm::min(lo, mesh.positions[v]);
-				hi = glm::max(hi, mesh.positions[v]);
-			}
-	};
-	glm::vec3 lo, hi;
-	box(false, lo, hi);
-	centre_ = 0.5f * (lo + hi);
-	const float radius = glm::length(0.5f * (hi - lo));
-	const bool closeUp = options_.closeUp &&
-	                     std::find(mesh.face.begin(), mesh.face.end(), 1) != mesh.face.end();
-	if (closeUp)
-		box(true, lo, hi);
-	const glm::vec3 target = 0.5f * (lo + hi);
-	const glm::vec3 half = glm::max(0.5f * (hi - lo), glm::vec3(1e-6f));
-	const float aspect = static_cast<float>(width) / static_cast<float>(height);
-	const float tanHalf = std::tan(glm::radians(options_.fovYDegrees) * 0.5f);
-	const float toFront =
-	        options_.framing * std::max(half.y / tanHalf, half.x / (tanHalf * aspect));
-	const float distance = toFront + half.z;
-	view_ = glm::lookAt(target + glm::vec3(0.0f, 0.0f, distance), target,
-	                    glm::vec3(0.0f, 1.0f, 0.0f));
-	// Depth range: the whole mesh, turned any way about its centre.
-	const float toCentre = glm::length(target + glm::vec3(0.0f, 0.0f, distance) - centre_);
-	const float nearPlane = std::max(0.01f * toCentre, toCentre - 2.0f * radius);
-	const float farPlane = toCentre + 4.0f * radius;
-	// Upside down, so that glReadPixels's bottom-up rows come out top first.
-	projection_ =
-	        glm::scale(glm::mat4(1.0f), glm::vec3(1.0f, -1.0f, 1.0f)) *
-	        glm::perspective(glm::radians(options_.fovYDegrees), aspect, nearPlane, farPlane);
-
-	// Per-vertex static attributes. A vertex that is not face but shares a
-	// triangle with face vertices takes their mean texture coordinate, so the
-	// seam triangles sample the face's edge rather than wherever its own
-	// (unused) coordinate points.
 	restNormals_ =
 	        mesh.normals.size() == numVertices_ ? mesh.normals : computeVertexNormals(mesh);
 	if (options_.recomputeNormals) {
@@ -249,91 +210,41 @@ Status AvatarRenderer::setUp(const AvatarMesh &mesh, const std::vector<glm::vec2
 		normalScratch_.resize(numVertices_);
 		normals_ = restNormals_;
 	}
-	std::vector<glm::vec2> uv(numVertices_, glm::vec2(0.0f));
-	std::vector<int> uvCount(numVertices_, 0);
-	for (size_t v = 0; v < numVertices_; ++v)
-		if (mesh.face[v])
-			uv[v] = faceTexcoords[v];
-	for (size_t t = 0; t + 2 < numIndices_; t += 3)
-		for (int a = 0; a < 3; ++a) {
-			const uint32_t v = mesh.indices[t + static_cast<size_t>(a)];
-			if (mesh.face[v])
-				continue;
-			for (int b = 0; b < 3; ++b) {
-				const uint32_t w = mesh.indices[t + static_cast<size_t>(b)];
-				if (mesh.face[w]) {
-					uv[v] += faceTexcoords[w];
-					++uvCount[v];
-				}
-			}
-		}
+	const std::vector<glm::vec2> uv = seamTexcoords(mesh, faceTexcoords);
 	std::vector<StaticVertex> attributes(numVertices_);
 	for (size_t v = 0; v < numVertices_; ++v) {
-		StaticVertex &s = attributes[v];
 		const glm::vec4 c = mesh.colours.size() == numVertices_
 		                            ? mesh.colours[v]
 		                            : glm::vec4(0.6f, 0.6f, 0.6f, 1.0f);
-		glm::vec2 t = uv[v];
-		if (!mesh.face[v])
-			t = uvCount[v] ? t / static_cast<float>(uvCount[v]) : glm::vec2(0.0f);
-		s = { { c.r, c.g, c.b, c.a }, { t.x, t.y }, mesh.face[v] ? 1.0f : 0.0f };
+		attributes[v] = { { c.r, c.g, c.b, c.a },
+			          { uv[v].x, uv[v].y },
+			          mesh.face[v] ? 1.0f : 0.0f };
 	}
 
 	glGetError();
-	// Shaders.
-	auto vs = compile(GL_VERTEX_SHADER, vertexShader);
-	if (!vs)
-		return vs.error();
-	auto fs = compile(GL_FRAGMENT_SHADER, fragmentShader);
-	if (!fs) {
-		glDeleteShader(*vs);
-		return fs.error();
-	}
-	program_ = glCreateProgram();
-	glAttachShader(program_, *vs);
-	glAttachShader(program_, *fs);
-	glLinkProgram(program_);
-	glDeleteShader(*vs);
-	glDeleteShader(*fs);
-	GLint linked = 0;
-	glGetProgramiv(program_, GL_LINK_STATUS, &linked);
-	if (!linked) {
-		char log[1024] = {};
-		glGetProgramInfoLog(program_, sizeof(log), nullptr, log);
-		return Error(ErrorCode::Device,
-		             std::string("avatar renderer: linking the shaders failed: ") + log);
-	}
-	uModel_ = glGetUniformLocation(program_, "uModel");
-	uProjection_ = glGetUniformLocation(program_, "uProjection");
-	uNormalMatrix_ = glGetUniformLocation(program_, "uNormalMatrix");
-	uLight_ = glGetUniformLocation(program_, "uLight");
-	uAmbient_ = glGetUniformLocation(program_, "uAmbient");
-	uFaceLighting_ = glGetUniformLocation(program_, "uFaceLighting");
-	uTexture_ = glGetUniformLocation(program_, "uTexture");
+	if (Status s = compileProgram(); !s)
+		return s;
 
 	// Geometry: positions change every frame (one buffer, allocated once,
 	// GL_DYNAMIC_DRAW), and so do normals when they are recomputed; the rest
 	// never changes.
-	GLuint names[4] = {};
-	glGenVertexArrays(1, names);
-	vertexArray_ = names[0];
-	glGenBuffers(4, names);
-	positionBuffer_ = names[0];
-	normalBuffer_ = names[1];
-	attributeBuffer_ = names[2];
-	indexBuffer_ = names[3];
-	glBindVertexArray(vertexArray_);
+	vertexArray_ = makeGlVertexArray();
+	positionBuffer_ = makeGlBuffer();
+	normalBuffer_ = makeGlBuffer();
+	attributeBuffer_ = makeGlBuffer();
+	indexBuffer_ = makeGlBuffer();
+	glBindVertexArray(vertexArray_.get());
 	const auto vec3Bytes = static_cast<GLsizeiptr>(numVertices_ * sizeof(glm::vec3));
-	glBindBuffer(GL_ARRAY_BUFFER, positionBuffer_);
+	glBindBuffer(GL_ARRAY_BUFFER, positionBuffer_.get());
 	glBufferData(GL_ARRAY_BUFFER, vec3Bytes, mesh.positions.data(), GL_DYNAMIC_DRAW);
 	glVertexAttribPointer(aPosition, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
 	glEnableVertexAttribArray(aPosition);
-	glBindBuffer(GL_ARRAY_BUFFER, normalBuffer_);
+	glBindBuffer(GL_ARRAY_BUFFER, normalBuffer_.get());
 	glBufferData(GL_ARRAY_BUFFER, vec3Bytes, restNormals_.data(),
 	             options_.recomputeNormals ? GL_DYNAMIC_DRAW : GL_STATIC_DRAW);
 	glVertexAttribPointer(aNormal, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
 	glEnableVertexAttribArray(aNormal);
-	glBindBuffer(GL_ARRAY_BUFFER, attributeBuffer_);
+	glBindBuffer(GL_ARRAY_BUFFER, attributeBuffer_.get());
 	glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(numVertices_ * sizeof(StaticVertex)),
 	             attributes.data(), GL_STATIC_DRAW);
 	const auto stride = static_cast<GLsizei>(sizeof(StaticVertex));
@@ -347,31 +258,76 @@ Status AvatarRenderer::setUp(const AvatarMesh &mesh, const std::vector<glm::vec2
 	                      offset(offsetof(StaticVertex, face)));
 	for (GLuint a : { aColour, aTexcoord, aFace })
 		glEnableVertexAttribArray(a);
-	glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, indexBuffer_);
+	glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, indexBuffer_.get());
 	glBufferData(GL_ELEMENT_ARRAY_BUFFER,
 	             static_cast<GLsizeiptr>(numIndices_ * sizeof(uint32_t)), mesh.indices.data(),
 	             GL_STATIC_DRAW);
 	glBindVertexArray(0);
 	glBindBuffer(GL_ARRAY_BUFFER, 0);
 
-	// Framebuffers: draw (multisampled or not) and, with multisampling, a
+	if (Status s = makeFramebuffers(); !s)
+		return s;
+	if (const GLenum e = glGetError(); e != GL_NO_ERROR)
+		return Error(ErrorCode::Device,
+		             "avatar renderer: setting up failed: " + glErrorText(e));
+	readBack_.create(height, width, CV_8UC4);
+	return {};
+}
+
+Status AvatarRenderer::compileProgram()
+{
+	Result<GlShader> vs = compile(GL_VERTEX_SHADER, vertexShader);
+	if (!vs)
+		return vs.error();
+	Result<GlShader> fs = compile(GL_FRAGMENT_SHADER, fragmentShader);
+	if (!fs)
+		return fs.error();
+	program_ = GlProgram(glCreateProgram());
+	const GLuint program = program_.get();
+	glAttachShader(program, vs->get());
+	glAttachShader(program, fs->get());
+	glLinkProgram(program);
+	GLint linked = 0;
+	glGetProgramiv(program, GL_LINK_STATUS, &linked);
+	if (!linked) {
+		char log[1024] = {};
+		glGetProgramInfoLog(program, sizeof(log), nullptr, log);
+		return Error(ErrorCode::Device,
+		             std::string("avatar renderer: linking the shaders failed: ") + log);
+	}
+	uModel_ = glGetUniformLocation(program, "uModel");
+	uProjection_ = glGetUniformLocation(program, "uProjection");
+	uNormalMatrix_ = glGetUniformLocation(program, "uNormalMatrix");
+	uLight_ = glGetUniformLocation(program, "uLight");
+	uAmbient_ = glGetUniformLocation(program, "uAmbient");
+	uFaceLighting_ = glGetUniformLocation(program, "uFaceLighting");
+	uTexture_ = glGetUniformLocation(program, "uTexture");
+	return {};
+}
+
+Status AvatarRenderer::makeFramebuffers()
+{
+	// The one drawn into (multisampled or not) and, with multisampling, a
 	// single-sampled one to resolve into and read back from.
-	auto framebuffer = [&](GLuint &fb, GLuint &colour, GLuint *depth, int samples) -> Status {
-		glGenFramebuffers(1, &fb);
-		glBindFramebuffer(GL_FRAMEBUFFER, fb);
-		glGenRenderbuffers(1, &colour);
-		glBindRenderbuffer(GL_RENDERBUFFER, colour);
-		glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples > 1 ? samples : 0,
-		                                 GL_RGBA8, width, height);
+	const int width = options_.width, height = options_.height;
+	auto framebuffer = [&](GlFramebuffer &fb, GlRenderbuffer &colour, GlRenderbuffer *depth,
+	                       int samples) -> Status {
+		const GLsizei storageSamples = samples > 1 ? samples : 0;
+		fb = makeGlFramebuffer();
+		glBindFramebuffer(GL_FRAMEBUFFER, fb.get());
+		colour = makeGlRenderbuffer();
+		glBindRenderbuffer(GL_RENDERBUFFER, colour.get());
+		glRenderbufferStorageMultisample(GL_RENDERBUFFER, storageSamples, GL_RGBA8, width,
+		                                 height);
 		glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
-		                          colour);
+		                          colour.get());
 		if (depth) {
-			glGenRenderbuffers(1, depth);
-			glBindRenderbuffer(GL_RENDERBUFFER, *depth);
-			glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples > 1 ? samples : 0,
+			*depth = makeGlRenderbuffer();
+			glBindRenderbuffer(GL_RENDERBUFFER, depth->get());
+			glRenderbufferStorageMultisample(GL_RENDERBUFFER, storageSamples,
 			                                 GL_DEPTH_COMPONENT24, width, height);
 			glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT,
-			                          GL_RENDERBUFFER, *depth);
+			                          GL_RENDERBUFFER, depth->get());
 		}
 		const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
 		if (status != GL_FRAMEBUFFER_COMPLETE)
@@ -383,70 +339,27 @@ Status AvatarRenderer::setUp(const AvatarMesh &mesh, const std::vector<glm::vec2
 			                     std::to_string(status));
 		return {};
 	};
-	GLuint fb = 0, colour = 0, depth = 0;
-	Status s = framebuffer(fb, colour, &depth, samples_);
-	framebuffer_ = fb;
-	colourBuffer_ = colour;
-	depthBuffer_ = depth;
-	if (!s)
+	if (Status s = framebuffer(framebuffer_, colourBuffer_, &depthBuffer_, samples_); !s)
 		return s;
-	if (samples_ > 1) {
-		GLuint rfb = 0, rcolour = 0;
-		s = framebuffer(rfb, rcolour, nullptr, 1);
-		resolveFramebuffer_ = rfb;
-		resolveBuffer_ = rcolour;
-		if (!s)
+	if (samples_ > 1)
+		if (Status s = framebuffer(resolveFramebuffer_, resolveBuffer_, nullptr, 1); !s)
 			return s;
-	}
 	glBindFramebuffer(GL_FRAMEBUFFER, 0);
 	glBindRenderbuffer(GL_RENDERBUFFER, 0);
-	if (const GLenum e = glGetError(); e != GL_NO_ERROR)
-		return Error(ErrorCode::Device,
-		             "avatar renderer: setting up failed: " + glErrorText(e));
-	readBack_.create(height, width, CV_8UC4);
 	return {};
 }
 
 AvatarRenderer::~AvatarRenderer()
 {
-	release();
-}
-
-void AvatarRenderer::release()
-{
-	// GL objects belong to the context: it has to be current to free them.
-	if (!context_.makeCurrent())
-		return;
-	texture_.reset();
-	if (program_)
-		glDeleteProgram(program_);
-	const GLuint vao = vertexArray_;
-	if (vao)
-		glDeleteVertexArrays(1, &vao);
-	const GLuint buffers[] = { positionBuffer_, normalBuffer_, attributeBuffer_, indexBuffer_ };
-	glDeleteBuffers(4, buffers); // zero names are ignored
-	const GLuint framebuffers[] = { framebuffer_, resolveFramebuffer_ };
-	glDeleteFramebuffers(2, framebuffers);
-	const GLuint renderbuffers[] = { colourBuffer_, depthBuffer_, resolveBuffer_ };
-	glDeleteRenderbuffers(3, renderbuffers);
-	program_ = vertexArray_ = 0;
-}
-
-glm::mat4 AvatarRenderer::model(const glm::mat4 &pose) const
-{
-	// Section 5.1: pose is applied to the mesh before rendering, about its centre.
-	return view_ * glm::translate(glm::mat4(1.0f), centre_) * pose *
-	       glm::translate(glm::mat4(1.0f), -centre_);
+	// GL objects belong to the context: it has to be current while the
+	// members free them. Should that fail, their deletes go to no context,
+	// which EGL's dispatch ignores, and the context's destruction frees them.
+	(void)context_.makeCurrent();
 }
 
 glm::vec3 AvatarRenderer::project(const glm::vec3 &meshPoint, const glm::mat4 &pose) const
 {
-	const glm::vec4 clip = projection_ * model(pose) * glm::vec4(meshPoint, 1.0f);
-	const glm::vec3 ndc = glm::vec3(clip) / clip.w;
-	// The projection's flip makes row 0 the top one, as read back.
-	return { (ndc.x * 0.5f + 0.5f) * static_cast<float>(options_.width) - 0.5f,
-		 (ndc.y * 0.5f + 0.5f) * static_cast<float>(options_.height) - 0.5f,
-		 ndc.z * 0.5f + 0.5f };
+	return camera_.project(meshPoint, pose, options_.width, options_.height);
 }
 
 Status AvatarRenderer::render(const float *positions, const cv::Mat &shapeNormalisedImage,
@@ -461,7 +374,7 @@ Status AvatarRenderer::render(const float *positions, const cv::Mat &shapeNormal
 
 	const int width = options_.width, height = options_.height;
 	const auto vec3Bytes = static_cast<GLsizeiptr>(numVertices_ * 3 * sizeof(float));
-	glBindBuffer(GL_ARRAY_BUFFER, positionBuffer_);
+	glBindBuffer(GL_ARRAY_BUFFER, positionBuffer_.get());
 	glBufferSubData(GL_ARRAY_BUFFER, 0, vec3Bytes, positions);
 	if (options_.recomputeNormals) {
 		// The deformed face's normals; the rest keep theirs (a file's normals
@@ -471,12 +384,12 @@ Status AvatarRenderer::render(const float *positions, const cv::Mat &shapeNormal
 		for (size_t v = 0; v < numVertices_; ++v)
 			if (face_[v])
 				normals_[v] = normalScratch_[v];
-		glBindBuffer(GL_ARRAY_BUFFER, normalBuffer_);
+		glBindBuffer(GL_ARRAY_BUFFER, normalBuffer_.get());
 		glBufferSubData(GL_ARRAY_BUFFER, 0, vec3Bytes, normals_.data());
 	}
 	glBindBuffer(GL_ARRAY_BUFFER, 0);
 
-	glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+	glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_.get());
 	glViewport(0, 0, width, height);
 	glClearColor(options_.background.r, options_.background.g, options_.background.b, 1.0f);
 	glClearDepthf(1.0f);
@@ -494,12 +407,12 @@ Status AvatarRenderer::render(const float *positions, const cv::Mat &shapeNormal
 	}
 	glDisable(GL_BLEND);
 
-	const glm::mat4 m = model(pose);
+	const glm::mat4 m = camera_.model(pose);
 	const glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(m)));
 	const glm::vec3 light = glm::normalize(options_.lightDirection);
-	glUseProgram(program_);
+	glUseProgram(program_.get());
 	glUniformMatrix4fv(uModel_, 1, GL_FALSE, glm::value_ptr(m));
-	glUniformMatrix4fv(uProjection_, 1, GL_FALSE, glm::value_ptr(projection_));
+	glUniformMatrix4fv(uProjection_, 1, GL_FALSE, glm::value_ptr(camera_.projection));
 	glUniformMatrix3fv(uNormalMatrix_, 1, GL_FALSE, glm::value_ptr(normalMatrix));
 	glUniform3f(uLight_, light.x, light.y, light.z);
 	glUniform1f(uAmbient_, options_.ambient);
@@ -507,16 +420,16 @@ Status AvatarRenderer::render(const float *positions, const cv::Mat &shapeNormal
 	glActiveTexture(GL_TEXTURE0);
 	glBindTexture(GL_TEXTURE_2D, texture_->texture());
 	glUniform1i(uTexture_, 0);
-	glBindVertexArray(vertexArray_);
+	glBindVertexArray(vertexArray_.get());
 	glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(numIndices_), GL_UNSIGNED_INT, nullptr);
 	glBindVertexArray(0);
 
 	if (resolveFramebuffer_) {
-		glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_);
-		glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolveFramebuffer_);
+		glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_.get());
+		glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolveFramebuffer_.get());
 		glBlitFramebuffer(0, 0, width, height, 0, 0, width, height, GL_COLOR_BUFFER_BIT,
 		                  GL_NEAREST);
-		glBindFramebuffer(GL_READ_FRAMEBUFFER, resolveFramebuffer_);
+		glBindFramebuffer(GL_READ_FRAMEBUFFER, resolveFramebuffer_.get());
 	}
 	glPixelStorei(GL_PACK_ALIGNMENT, 4);
 	glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, readBack_.data);
@@ -529,34 +442,6 @@ Status AvatarRenderer::render(const float *positions, const cv::Mat &shapeNormal
 	outBgr.create(height, width, CV_8UC3);
 	cv::cvtColor(readBack_, outBgr, cv::COLOR_RGBA2BGR);
 	return {};
-}
-
-glm::mat4 poseMatrix(double yawDeg, double pitchDeg, double rollDeg, glm::vec3 translation)
-{
-	const glm::mat4 yaw = glm::rotate(glm::mat4(1.0f), glm::radians(static_cast<float>(yawDeg)),
-	                                  glm::vec3(0.0f, 1.0f, 0.0f));
-	const glm::mat4 pitch =
-	        glm::rotate(glm::mat4(1.0f), glm::radians(static_cast<float>(pitchDeg)),
-	                    glm::vec3(1.0f, 0.0f, 0.0f));
-	const glm::mat4 roll =
-	        glm::rotate(glm::mat4(1.0f), glm::radians(static_cast<float>(rollDeg)),
-	                    glm::vec3(0.0f, 0.0f, 1.0f));
-	return glm::translate(glm::mat4(1.0f), translation) * yaw * pitch * roll;
-}
-
-glm::mat4 poseFromSimilarity(const Similarity &pose, const Similarity &mean,
-                             double meshUnitsPerPixel)
-{
-	const double meanScale = mean.scale();
-	const double scale = meanScale > 0 ? pose.scale() / meanScale : 1.0;
-	// Image angles turn clockwise on screen (y down); the mesh's roll is
-	// counter-clockwise as seen, hence the sign.
-	const double roll = -(pose.angle() - mean.angle());
-	const glm::vec3 shift(static_cast<float>((pose.tx - mean.tx) * meshUnitsPerPixel),
-	                      static_cast<float>(-(pose.ty - mean.ty) * meshUnitsPerPixel), 0.0f);
-	return glm::translate(glm::mat4(1.0f), shift) *
-	       glm::rotate(glm::mat4(1.0f), static_cast<float>(roll), glm::vec3(0.0f, 0.0f, 1.0f)) *
-	       glm::scale(glm::mat4(1.0f), glm::vec3(static_cast<float>(scale)));
 }
 
 } // namespace th

@@ -17,11 +17,10 @@
 // upload; RenderOptions::recomputeNormals does it for a more strongly lit face.
 // The static parts never deform, so their rest normals are exact.
 //
-// The camera looks down -z at the centre of the mesh's rest bounding box and
-// is placed to fit the box in the frame (a bust filling the picture), or the
-// face's box with RenderOptions::closeUp. The picture is drawn upside down (a
-// flip in the projection) so that glReadPixels delivers its rows top first,
-// with no flip pass; RGBA to BGR is one cvtColor into the caller's buffer.
+// The camera and the poses are plain geometry (render/avatar_camera.h), the
+// seam's texture coordinates too (render/seam_texcoords.h); this class owns
+// the GL objects (render/gl_objects.h) and draws. RGBA to BGR is one cvtColor
+// into the caller's buffer.
 
 #include <memory>
 #include <string>
@@ -31,9 +30,11 @@
 #include <opencv2/core.hpp>
 
 #include "platform/error.h"
+#include "render/avatar_camera.h"
 #include "render/avatar_mesh.h"
 #include "render/egl_context.h"
 #include "render/face_texture.h"
+#include "render/gl_objects.h"
 #include "tracking/similarity.h"
 
 namespace th {
@@ -111,24 +112,21 @@ public:
 	const std::string &renderer() const { return context_.renderer(); }
 	// Samples in use (1 without multisampling).
 	int samples() const { return samples_; }
-	glm::vec3 centre() const { return centre_; }
+	glm::vec3 centre() const { return camera_.centre; }
 
 private:
 	explicit AvatarRenderer(EglContext &context) : context_(context) {}
 	Status setUp(const AvatarMesh &mesh, const std::vector<glm::vec2> &faceTexcoords,
 	             const cv::Mat &faceMask);
-	glm::mat4 model(const glm::mat4 &pose) const;
-	void release();
+	Status compileProgram();
+	Status makeFramebuffers();
 
 	EglContext &context_;
 	RenderOptions options_;
 	size_t numVertices_ = 0;
 	size_t numIndices_ = 0;
 	int samples_ = 1;
-	glm::vec3 centre_{ 0.0f };
-	glm::mat4 view_{ 1.0f };
-	glm::mat4 projection_{ 1.0f };
-	std::unique_ptr<FaceTexture> texture_;
+	CameraFraming camera_;
 	cv::Mat readBack_; // RGBA, rows top first
 	std::vector<glm::vec3> restNormals_;
 	// With recomputeNormals: the triangles, face flags and per-frame normals.
@@ -137,17 +135,20 @@ private:
 	std::vector<glm::vec3> normals_;
 	std::vector<glm::vec3> normalScratch_;
 
-	unsigned program_ = 0;
-	unsigned vertexArray_ = 0;
-	unsigned positionBuffer_ = 0;
-	unsigned normalBuffer_ = 0;
-	unsigned attributeBuffer_ = 0;
-	unsigned indexBuffer_ = 0;
-	unsigned framebuffer_ = 0; // drawn into (multisampled when samples_ > 1)
-	unsigned colourBuffer_ = 0;
-	unsigned depthBuffer_ = 0;
-	unsigned resolveFramebuffer_ = 0; // single-sampled, read back
-	unsigned resolveBuffer_ = 0;
+	// GL objects, destroyed (in reverse order) while the destructor has the
+	// context current.
+	std::unique_ptr<FaceTexture> texture_;
+	GlProgram program_;
+	GlVertexArray vertexArray_;
+	GlBuffer positionBuffer_;
+	GlBuffer normalBuffer_;
+	GlBuffer attributeBuffer_;
+	GlBuffer indexBuffer_;
+	GlFramebuffer framebuffer_; // drawn into (multisampled when samples_ > 1)
+	GlRenderbuffer colourBuffer_;
+	GlRenderbuffer depthBuffer_;
+	GlFramebuffer resolveFramebuffer_; // single-sampled, read back
+	GlRenderbuffer resolveBuffer_;
 	int uModel_ = -1;
 	int uProjection_ = -1;
 	int uNormalMatrix_ = -1;
@@ -156,18 +157,5 @@ private:
 	int uFaceLighting_ = -1;
 	int uTexture_ = -1;
 };
-
-// A head pose: yaw about y (positive turns the face towards +x, the viewer's
-// right), pitch about x (positive looks down), roll about z (positive turns
-// counter-clockwise as the viewer sees it), applied in the order roll, pitch,
-// yaw; then the translation (mesh units).
-glm::mat4 poseMatrix(double yawDeg, double pitchDeg, double rollDeg, glm::vec3 translation);
-
-// The pose for live retargeting from the tracker's 2D similarity (Section 5.1):
-// the in-plane rotation relative to `mean` is the roll, the scale relative to
-// it a uniform scale, and the shift of the face (image pixels, y down) times
-// `meshUnitsPerPixel` the translation (y up). At the mean pose: identity.
-glm::mat4 poseFromSimilarity(const Similarity &pose, const Similarity &mean,
-                             double meshUnitsPerPixel);
 
 } // namespace th

@@ -107,10 +107,8 @@ Result<std::unique_ptr<FaceTexture>> FaceTexture::create(const cv::Mat &mask, in
 	t->staging_.setTo(cv::Scalar::all(0));
 
 	glGetError(); // clear what came before
-	GLuint name = 0;
-	glGenTextures(1, &name);
-	t->texture_ = name;
-	glBindTexture(GL_TEXTURE_2D, name);
+	t->texture_ = makeGlTexture();
+	glBindTexture(GL_TEXTURE_2D, t->texture_.get());
 	// Immutable storage, one level: the texture changes every frame, so no
 	// mipmaps (building them per frame would cost more than the face gains).
 	glTexStorage2D(GL_TEXTURE_2D, 1, GL_RGBA8, mask.cols, mask.rows);
@@ -128,13 +126,7 @@ Result<std::unique_ptr<FaceTexture>> FaceTexture::create(const cv::Mat &mask, in
 	return t;
 }
 
-FaceTexture::~FaceTexture()
-{
-	if (texture_) {
-		const GLuint name = texture_;
-		glDeleteTextures(1, &name);
-	}
-}
+FaceTexture::~FaceTexture() = default;
 
 Status FaceTexture::update(const cv::Mat &bgr)
 {
@@ -144,7 +136,7 @@ Status FaceTexture::update(const cv::Mat &bgr)
 		                     sizeText(size()) + ", not type " + std::to_string(bgr.type()) +
 		                     " " + sizeText(bgr.size()));
 	padding_.apply(bgr, staging_);
-	glBindTexture(GL_TEXTURE_2D, texture_);
+	glBindTexture(GL_TEXTURE_2D, texture_.get());
 	// RGBA rows are a multiple of 4 bytes, so the default unpack alignment (4)
 	// is right; set it anyway, as something else may have changed it.
 	glPixelStorei(GL_UNPACK_ALIGNMENT, 4);

@@ -19,6 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include "platform/error.h"
+#include "render/gl_objects.h"
 
 namespace th {
 
@@ -67,7 +68,7 @@ public:
 	Status update(const cv::Mat &bgr);
 
 	// The GL texture name (GL_TEXTURE_2D, bilinear, clamped to the edge).
-	unsigned texture() const { return texture_; }
+	unsigned texture() const { return texture_.get(); }
 	cv::Size size() const { return padding_.size(); }
 	const MaskPadding &padding() const { return padding_; }
 	// The last image uploaded (RGBA, padded).
@@ -78,7 +79,7 @@ private:
 
 	MaskPadding padding_;
 	cv::Mat staging_;
-	unsigned texture_ = 0;
+	GlTexture texture_;
 };
 
 } // namespace th

@@ -15,6 +15,7 @@ th_test(render_mesh_test
 		avatar_mesh_test.cpp
 		rbf_deformer_test.cpp
 		avatar_generator_test.cpp
+		avatar_camera_test.cpp
 	LIBS th_test_support th::render th::tracking th::fixture_face th::platform opencv_core opencv_imgproc)
 # temp_dir.h is shared with the platform tests.
 target_include_directories(render_mesh_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
