@@ -79,35 +79,32 @@ using GlRenderbuffer = GlObject<gl_detail::DeleteRenderbuffer>;
 using GlTexture = GlObject<gl_detail::DeleteTexture>;
 
 // A new object of each kind that has a glGen function.
-inline GlBuffer makeGlBuffer()
+template <typename Object>
+Object makeGlObject(decltype(&glGenBuffers) generate)
 {
 	GLuint n = 0;
-	glGenBuffers(1, &n);
-	return GlBuffer(n);
+	generate(1, &n);
+	return Object(n);
+}
+inline GlBuffer makeGlBuffer()
+{
+	return makeGlObject<GlBuffer>(glGenBuffers);
 }
 inline GlVertexArray makeGlVertexArray()
 {
-	GLuint n = 0;
-	glGenVertexArrays(1, &n);
-	return GlVertexArray(n);
+	return makeGlObject<GlVertexArray>(glGenVertexArrays);
 }
 inline GlFramebuffer makeGlFramebuffer()
 {
-	GLuint n = 0;
-	glGenFramebuffers(1, &n);
-	return GlFramebuffer(n);
+	return makeGlObject<GlFramebuffer>(glGenFramebuffers);
 }
 inline GlRenderbuffer makeGlRenderbuffer()
 {
-	GLuint n = 0;
-	glGenRenderbuffers(1, &n);
-	return GlRenderbuffer(n);
+	return makeGlObject<GlRenderbuffer>(glGenRenderbuffers);
 }
 inline GlTexture makeGlTexture()
 {
-	GLuint n = 0;
-	glGenTextures(1, &n);
-	return GlTexture(n);
+	return makeGlObject<GlTexture>(glGenTextures);
 }
 
 } // namespace th
