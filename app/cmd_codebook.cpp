@@ -18,7 +18,7 @@ namespace th::cli {
 
 namespace {
 
-// Similarity options given on the command line override the codebook's.
+// Similarity-matrix options given on the command line override the codebook's.
 struct SimilarityArgs {
 	std::string units, weight, variability;
 	double gamma = 0;
@@ -319,7 +319,8 @@ void addCodebookCommand(CLI::App &app, int &exitCode)
 	        app, "similarity", "Print each phone's most similar phones (Table 1)",
 	        "Print the phoneme similarity of a codebook as in Table 1: each phone, then its\n"
 	        "most similar phones with their scores S (Eq. 2). --png draws the whole matrix.\n"
-	        "Similarity options recompute the matrix from the codebook's observations.");
+	        "SimilarityTransform options recompute the matrix from the codebook's "
+	        "observations.");
 	sim->add_option("--codebook", sargs->codebook, "Codebook file")->required();
 	sim->add_option("--png", sargs->png, "Also draw the matrix as a heat map (PNG)");
 	sim->add_option("--phones", sargs->phones, "Only these phones, comma-separated (m,f,t,ch)");

@@ -619,7 +619,7 @@ void LivePipeline::Impl::trackLoop()
 	OneEuroFilter poseFilter(4, options.poseFilter);
 	OneEuroFilter shapeFilter(static_cast<size_t>(ns), options.shapeFilter);
 	std::array<double, 4> poseValues{};
-	Similarity heldPose = model.meanPose();
+	SimilarityTransform heldPose = model.meanPose();
 	std::vector<float> scratch;
 	FrameRef slot;
 	for (;;) {
@@ -644,8 +644,8 @@ void LivePipeline::Impl::trackLoop()
 				poseValues = { e.pose.scale(), e.pose.angle(), e.pose.tx,
 					       e.pose.ty };
 				poseFilter.filter(poseValues, slot->seconds);
-				e.pose = Similarity::fromScaleAngle(poseValues[0], poseValues[1],
-				                                    poseValues[2], poseValues[3]);
+				e.pose = SimilarityTransform::fromScaleAngle(
+				        poseValues[0], poseValues[1], poseValues[2], poseValues[3]);
 				shapeFilter.filter(
 				        std::span<double>(e.bs.data(), static_cast<size_t>(ns)),
 				        slot->seconds);

@@ -16,7 +16,7 @@
 
 #include "platform/error.h"
 #include "render/avatar_mesh.h"
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 namespace th {
 
@@ -68,8 +68,8 @@ private:
 	cv::Size size_;
 	// Acts on (x, -y) of a reference pixel: the frame's y axis points down, the
 	// mesh's up, and a similarity alone cannot reflect.
-	Similarity toMesh_;
-	Similarity toFlippedReference_;
+	SimilarityTransform toMesh_;
+	SimilarityTransform toFlippedReference_;
 	double residual_ = 0;
 	std::vector<glm::vec2> texCoords_;
 };

@@ -75,7 +75,7 @@ glm::mat4 poseMatrix(double yawDeg, double pitchDeg, double rollDeg, glm::vec3 t
 	return glm::translate(glm::mat4(1.0f), translation) * yaw * pitch * roll;
 }
 
-glm::mat4 poseFromSimilarity(const Similarity &pose, const Similarity &mean,
+glm::mat4 poseFromSimilarity(const SimilarityTransform &pose, const SimilarityTransform &mean,
                              double meshUnitsPerPixel)
 {
 	const double meanScale = mean.scale();

@@ -12,7 +12,7 @@
 #include <glm/glm.hpp>
 
 #include "render/avatar_mesh.h"
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 namespace th {
 
@@ -45,7 +45,7 @@ glm::mat4 poseMatrix(double yawDeg, double pitchDeg, double rollDeg, glm::vec3 t
 // the in-plane rotation relative to `mean` is the roll, the scale relative to
 // it a uniform scale, and the shift of the face (image pixels, y down) times
 // `meshUnitsPerPixel` the translation (y up). At the mean pose: identity.
-glm::mat4 poseFromSimilarity(const Similarity &pose, const Similarity &mean,
+glm::mat4 poseFromSimilarity(const SimilarityTransform &pose, const SimilarityTransform &mean,
                              double meshUnitsPerPixel);
 
 } // namespace th

@@ -33,7 +33,7 @@
 
 #include "platform/error.h"
 #include "render/avatar_mesh.h"
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 namespace th {
 

@@ -35,7 +35,7 @@
 #include "render/egl_context.h"
 #include "render/face_texture.h"
 #include "render/gl_objects.h"
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 namespace th {
 

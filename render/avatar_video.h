@@ -62,7 +62,10 @@ public:
 		return sweepPose(t, options_.yawDeg, options_.yawPeriod);
 	}
 	// Pose for retargeting a tracked face (FaceAvatar::trackedPose).
-	glm::mat4 trackedPose(const Similarity &pose) const { return avatar_->trackedPose(pose); }
+	glm::mat4 trackedPose(const SimilarityTransform &pose) const
+	{
+		return avatar_->trackedPose(pose);
+	}
 
 	const std::string &renderer() const { return context_->renderer(); }
 	cv::Size size() const { return { options_.render.width, options_.render.height }; }

@@ -96,7 +96,7 @@ Status FaceAvatar::render(const Eigen::VectorXd &bs, const cv::Mat &shapeNormali
 	return renderer_->render(positions_.data(), shapeNormalised, pose, out);
 }
 
-glm::mat4 FaceAvatar::trackedPose(const Similarity &pose) const
+glm::mat4 FaceAvatar::trackedPose(const SimilarityTransform &pose) const
 {
 	// Image pixels to mesh units: image -> model frame at the mean pose's scale,
 	// model frame -> reference frame, reference frame -> mesh.

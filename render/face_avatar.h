@@ -57,7 +57,7 @@ public:
 
 	// The avatar's pose for a tracked face: its similarity relative to the
 	// model's mean pose (Section 5.1: live retargeting).
-	glm::mat4 trackedPose(const Similarity &pose) const;
+	glm::mat4 trackedPose(const SimilarityTransform &pose) const;
 
 	const AvatarMesh &mesh() const { return mesh_; }
 	const AvatarBinding &binding() const { return binding_; }
@@ -74,7 +74,7 @@ private:
 	AvatarBinding binding_;
 	RbfDeformer deformer_;
 	std::unique_ptr<AvatarRenderer> renderer_;
-	Similarity modelToReference_;
+	SimilarityTransform modelToReference_;
 	ShapeVector shape_;     // model frame
 	ShapeVector reference_; // reference-frame pixels
 	std::vector<float> displacements_;

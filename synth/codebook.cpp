@@ -234,9 +234,9 @@ Phone Codebook::contextPhone(size_t segment, int offset) const
 	return segments_[static_cast<size_t>(t.firstSegment + at)].phone;
 }
 
-Similarity Codebook::meanPose() const
+SimilarityTransform Codebook::meanPose() const
 {
-	Similarity p;
+	SimilarityTransform p;
 	if (statFrames_ == 0)
 		return p;
 	const Eigen::Vector4d m = poseSum_ / static_cast<double>(statFrames_);

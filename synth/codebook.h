@@ -28,7 +28,7 @@
 #include "synth/speech/phone_set.h"
 #include "tracking/face_model.h"
 #include "tracking/face_tracker.h"
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 namespace th {
 
@@ -124,7 +124,7 @@ public:
 	int appearanceParams() const { return appearanceParams_; } // t_a
 	int dims() const { return shapeParams_ + appearanceParams_; }
 	// Mean pose over every frame of every take (a, b, tx, ty averaged).
-	Similarity meanPose() const;
+	SimilarityTransform meanPose() const;
 	// Per face-space dimension over every frame of every take (population).
 	Eigen::VectorXd mean() const;
 	Eigen::VectorXd stdDev() const;

@@ -4,7 +4,7 @@
 
 namespace th {
 
-SynthesisRenderer::SynthesisRenderer(const FaceModel &model, const Similarity &pose)
+SynthesisRenderer::SynthesisRenderer(const FaceModel &model, const SimilarityTransform &pose)
         : model_(model), pose_(pose)
 {}
 

@@ -29,8 +29,8 @@ public:
 	static Result<SynthesisRenderer> create(const FaceModel &model, const Codebook &codebook);
 
 	const FaceModel &model() const { return model_; }
-	const Similarity &pose() const { return pose_; }
-	void setPose(const Similarity &pose) { pose_ = pose; }
+	const SimilarityTransform &pose() const { return pose_; }
+	void setPose(const SimilarityTransform &pose) { pose_ = pose; }
 
 	// Landmarks of frame `frame` of `s` (image pixels, origin top left, under
 	// pose()), into `out` (resized to 2N once; allocation-free after that).
@@ -47,10 +47,10 @@ public:
 	void frame(const Synthesis &s, size_t frame, const cv::Mat &background, cv::Mat &out);
 
 private:
-	SynthesisRenderer(const FaceModel &model, const Similarity &pose);
+	SynthesisRenderer(const FaceModel &model, const SimilarityTransform &pose);
 
 	const FaceModel &model_;
-	Similarity pose_;
+	SimilarityTransform pose_;
 	Eigen::VectorXd b_;  // one frame's b_s or b_a
 	ShapeVector shape_;  // model frame
 	ShapeVector points_; // image pixels

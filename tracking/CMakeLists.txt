@@ -20,7 +20,7 @@ th_module(tracking
 		piecewise_affine_warp.cpp
 		project_out_ic.cpp
 		shape_model.cpp
-		similarity.cpp
+		similarity_transform.cpp
 		training_set.cpp
 		triangulation.cpp
 	PUBLIC_DEPS th::capture th::platform Eigen3::Eigen ${OpenCV_LIBS}

@@ -82,7 +82,7 @@ Result<BoxPrior> learnBoxPrior(FaceDetector &detector, const FaceModel &model,
 	double sumAngle = 0;
 	for (size_t i = 0; i < images.size() && i < shapes.size(); ++i) {
 		Eigen::VectorXd bs;
-		Similarity pose;
+		SimilarityTransform pose;
 		model.shape().project(shapes[i], bs, pose);
 		const Eigen::Vector2d c = shapeCentroid(shapes[i]);
 		// The box that holds the landmarks' centroid and is nearest in size.
@@ -118,9 +118,9 @@ Result<BoxPrior> learnBoxPrior(FaceDetector &detector, const FaceModel &model,
 ShapeVector shapeFromBox(const FaceModel &model, const BoxPrior &prior, const FaceBox &box)
 {
 	const double w = box.width;
-	const Similarity pose = Similarity::fromScaleAngle(prior.scale * w, prior.rotation,
-	                                                   box.x + w / 2 + prior.dx * w,
-	                                                   box.y + box.height / 2 + prior.dy * w);
+	const SimilarityTransform pose = SimilarityTransform::fromScaleAngle(
+	        prior.scale * w, prior.rotation, box.x + w / 2 + prior.dx * w,
+	        box.y + box.height / 2 + prior.dy * w);
 	// The model mean is centred on the origin, so the pose's translation is the centroid.
 	return pose.apply(model.shape().mean());
 }

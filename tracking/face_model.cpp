@@ -81,11 +81,11 @@ Result<FaceModel> FaceModel::train(const std::vector<cv::Mat> &images,
 	m.appearanceScale_ = options.appearanceScale;
 
 	double sumScale = 0;
-	Similarity meanPose;
+	SimilarityTransform meanPose;
 	meanPose.a = meanPose.b = 0;
 	for (const ShapeVector &s : shapes) {
 		Eigen::VectorXd bs;
-		Similarity pose;
+		SimilarityTransform pose;
 		m.shape_.project(s, bs, pose);
 		sumScale += pose.scale();
 		meanPose.a += pose.a;

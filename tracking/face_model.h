@@ -63,7 +63,7 @@ struct BoxPrior {
 
 // A face in face-space (Section 4): pose, b_s and b_a.
 struct FaceEncoding {
-	Similarity pose;
+	SimilarityTransform pose;
 	Eigen::VectorXd bs;
 	Eigen::VectorXd ba;
 };
@@ -89,7 +89,7 @@ public:
 	// Mean pose scale of the training shapes: pixels per model unit.
 	double meanScale() const { return meanScale_; }
 	// Mean pose of the training shapes (for initialisation without a detector).
-	const Similarity &meanPose() const { return meanPose_; }
+	const SimilarityTransform &meanPose() const { return meanPose_; }
 
 	const std::optional<BoxPrior> &boxPrior() const { return boxPrior_; }
 	void setBoxPrior(const BoxPrior &prior) { boxPrior_ = prior; }
@@ -122,7 +122,7 @@ private:
 	std::optional<BoxPrior> boxPrior_;
 	std::string pointScheme_;
 	double meanScale_ = 1;
-	Similarity meanPose_;
+	SimilarityTransform meanPose_;
 	double appearanceScale_ = 1;
 	uint32_t fingerprint_ = 0;
 };

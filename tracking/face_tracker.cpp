@@ -44,7 +44,7 @@ double FaceTracker::confidence(const ShapeVector &shape, double residual) const
 	// the model's pose for these wide bounds, and costs no allocation.
 	if (!shape.allFinite())
 		return 0;
-	const Similarity pose = alignSimilarity(model_.shape().mean(), shape);
+	const SimilarityTransform pose = alignSimilarity(model_.shape().mean(), shape);
 	const double scale = pose.scale() / model_.meanScale();
 	double turn = pose.angle() - model_.meanPose().angle();
 	turn = std::remainder(turn, 2 * std::numbers::pi);

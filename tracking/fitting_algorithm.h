@@ -6,7 +6,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 namespace th {
 

@@ -12,16 +12,16 @@
 #include "platform/error.h"
 #include "platform/file.h"
 #include "tracking/face_model.h"
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 namespace th {
 
 struct ParameterTrack {
 	double fps = 0;
-	std::vector<double> times;    // seconds, one per frame
-	Eigen::MatrixXd bs;           // frames x t_s
-	Eigen::MatrixXd ba;           // frames x t_a
-	std::vector<Similarity> pose; // empty, or one per frame (tracked)
+	std::vector<double> times;             // seconds, one per frame
+	Eigen::MatrixXd bs;                    // frames x t_s
+	Eigen::MatrixXd ba;                    // frames x t_a
+	std::vector<SimilarityTransform> pose; // empty, or one per frame (tracked)
 
 	size_t frames() const { return times.size(); }
 };

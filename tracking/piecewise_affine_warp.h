@@ -20,7 +20,7 @@
 #include <opencv2/core.hpp>
 
 #include "platform/error.h"
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 #include "tracking/triangulation.h"
 
 namespace th {

@@ -186,7 +186,7 @@ void ProjectOutInverseCompositional::constrain(ShapeVector &shape)
 	const Eigen::MatrixXd &p = shapeModel_.components();
 	const Eigen::VectorXd &var = shapeModel_.variances();
 	bs_.setZero();
-	Similarity pose;
+	SimilarityTransform pose;
 	for (int round = 0; round < 2; ++round) {
 		instance_.noalias() = p * bs_;
 		instance_ += mean;

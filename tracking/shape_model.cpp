@@ -110,12 +110,13 @@ ShapeVector ShapeModel::instance(const Eigen::VectorXd &bs) const
 	return mean_ + components_ * bs;
 }
 
-ShapeVector ShapeModel::instance(const Eigen::VectorXd &bs, const Similarity &pose) const
+ShapeVector ShapeModel::instance(const Eigen::VectorXd &bs, const SimilarityTransform &pose) const
 {
 	return pose.apply(instance(bs));
 }
 
-void ShapeModel::project(const ShapeVector &shape, Eigen::VectorXd &bs, Similarity &pose) const
+void ShapeModel::project(const ShapeVector &shape, Eigen::VectorXd &bs,
+                         SimilarityTransform &pose) const
 {
 	// Alternate pose and shape: align the current model instance to the target,
 	// then read b_s from the target brought back to the model frame. Two rounds

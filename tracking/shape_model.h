@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 
 #include "platform/error.h"
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 namespace th {
 
@@ -44,10 +44,11 @@ public:
 	// x̄ + P_s b_s, in the model frame.
 	ShapeVector instance(const Eigen::VectorXd &bs) const;
 	// pose(x̄ + P_s b_s), in image pixels.
-	ShapeVector instance(const Eigen::VectorXd &bs, const Similarity &pose) const;
+	ShapeVector instance(const Eigen::VectorXd &bs, const SimilarityTransform &pose) const;
 
 	// The pose and b_s that best reproduce an image shape.
-	void project(const ShapeVector &shape, Eigen::VectorXd &bs, Similarity &pose) const;
+	void project(const ShapeVector &shape, Eigen::VectorXd &bs,
+	             SimilarityTransform &pose) const;
 
 	// Mahalanobis distance of b_s, squared: how plausible a shape is.
 	double mahalanobis2(const Eigen::VectorXd &bs) const;

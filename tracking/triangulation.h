@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "platform/error.h"
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 namespace th {
 

@@ -122,7 +122,7 @@ void score(bool reconstruct, double &r, BlinkScore &blinks)
 	ASSERT_TRUE(estimator.ok()) << estimator.error().message();
 	std::vector<double> jaw;
 	Eigen::VectorXd bs;
-	Similarity pose;
+	SimilarityTransform pose;
 	for (size_t i = 0; i < t.shapes.size(); ++i) {
 		ShapeVector shape = t.shapes[i];
 		if (reconstruct) {

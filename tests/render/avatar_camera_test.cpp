@@ -78,12 +78,12 @@ TEST(AvatarCameraTest, PosesTurnTheWayTheirNamesSay)
 	const glm::vec4 down = poseMatrix(0, 90, 0, glm::vec3(0.0f)) * glm::vec4(0, 0, 1, 1);
 	EXPECT_NEAR(down.y, -1.0f, 1e-6f);
 
-	Similarity mean;
+	SimilarityTransform mean;
 	mean.a = 1.0; // scale 1 + a = 2
 	mean.tx = 100;
 	mean.ty = 50;
 	EXPECT_EQ(poseFromSimilarity(mean, mean, 0.01), glm::mat4(1.0f));
-	Similarity moved = mean;
+	SimilarityTransform moved = mean;
 	moved.a = 3.0; // twice the scale
 	moved.tx = 110;
 	moved.ty = 40; // up in the image

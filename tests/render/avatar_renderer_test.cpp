@@ -536,7 +536,7 @@ TEST(PoseMatrix, FollowsTheDocumentedAxesAndSigns)
 
 TEST(PoseFromSimilarity, IsRelativeToTheMeanPose)
 {
-	const Similarity mean = Similarity::fromScaleAngle(2.0, 0.1, 320, 240);
+	const SimilarityTransform mean = SimilarityTransform::fromScaleAngle(2.0, 0.1, 320, 240);
 	const glm::mat4 same = poseFromSimilarity(mean, mean, 0.01);
 	for (int c = 0; c < 4; ++c)
 		for (int k = 0; k < 4; ++k)
@@ -545,7 +545,8 @@ TEST(PoseFromSimilarity, IsRelativeToTheMeanPose)
 	// Twice the size, turned 10 degrees clockwise on screen (positive in image
 	// coordinates, y down), 50 pixels right and 20 up.
 	const double ten = 10.0 * M_PI / 180.0;
-	const Similarity moved = Similarity::fromScaleAngle(4.0, 0.1 + ten, 370, 220);
+	const SimilarityTransform moved =
+	        SimilarityTransform::fromScaleAngle(4.0, 0.1 + ten, 370, 220);
 	const glm::mat4 m = poseFromSimilarity(moved, mean, 0.01);
 	const glm::vec3 origin(m * glm::vec4(0, 0, 0, 1));
 	EXPECT_NEAR(origin.x, 0.5f, 1e-5f);

@@ -91,7 +91,7 @@ TEST_F(FaceAvatarTest, ConstrainedVerticesFollowTheShapeModelsLandmarks)
 	ASSERT_TRUE(a->render(bs, goldenTexture(model), glm::mat4(1.0f), out));
 
 	const ShapeVector instance = model.shape().instance(bs);
-	const Similarity toReference =
+	const SimilarityTransform toReference =
 	        alignSimilarity(model.shape().mean(), model.warp().reference());
 	const ShapeVector reference = toReference.apply(instance);
 	const AvatarMesh &mesh = a->mesh();

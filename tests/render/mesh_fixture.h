@@ -10,7 +10,7 @@
 
 #include "fixtures/face/face_geometry.h"
 #include "render/avatar_mesh.h"
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 namespace th::test {
 

@@ -3,7 +3,7 @@
 th_test(tracking_test
 	SOURCES
 		synthetic_face.cpp
-		similarity_test.cpp
+		similarity_transform_test.cpp
 		pca_test.cpp
 		shape_model_test.cpp
 		triangulation_test.cpp

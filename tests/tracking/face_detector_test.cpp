@@ -38,7 +38,7 @@ TEST(BoxPrior, LearnsWhereTheBoxPutsTheFace)
 	double angles = 0;
 	for (const ShapeVector &s : set.shapes) {
 		Eigen::VectorXd bs;
-		Similarity pose;
+		SimilarityTransform pose;
 		m.shape().project(s, bs, pose);
 		angles += pose.angle();
 		const Eigen::Vector2d c = shapeCentroid(s);

@@ -55,7 +55,7 @@ TEST(ParameterTrackTest, ReadsATrackedTakeWithItsPose)
 		FaceEncoding e;
 		e.bs = Eigen::VectorXd::Constant(ts, 0.1 * static_cast<double>(i));
 		e.ba = Eigen::VectorXd::Zero(ta);
-		e.pose = Similarity::fromScaleAngle(1.5, 0, 0, 0);
+		e.pose = SimilarityTransform::fromScaleAngle(1.5, 0, 0, 0);
 		traj.set(i, static_cast<int64_t>(i), 1.0f, e);
 	}
 	test::TempDir tmp;

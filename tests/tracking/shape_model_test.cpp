@@ -20,7 +20,7 @@ struct Generator {
 	ShapeVector base{ 2 * kPoints };
 	Eigen::MatrixXd modes{ 2 * kPoints, 2 };
 	std::vector<Eigen::Vector2d> b;
-	std::vector<Similarity> pose;
+	std::vector<SimilarityTransform> pose;
 	std::vector<ShapeVector> shapes;
 
 	Generator()
@@ -51,8 +51,8 @@ struct Generator {
 		for (int i = 0; i < kShapes; ++i) {
 			const double t = 2 * kPi * i / kShapes;
 			b.emplace_back(1.5 * std::cos(t), 0.6 * std::sin(t));
-			pose.push_back(Similarity::fromScaleAngle(20 + i, 0.05 * (i % 5) - 0.1,
-			                                          100 + 3 * i, 80 - 2 * i));
+			pose.push_back(SimilarityTransform::fromScaleAngle(
+			        20 + i, 0.05 * (i % 5) - 0.1, 100 + 3 * i, 80 - 2 * i));
 			shapes.push_back(pose.back().apply(base + modes * b.back()));
 		}
 	}
@@ -95,9 +95,10 @@ TEST(ShapeModel, TrainsTheGeneratorsModes)
 	EXPECT_LT((gram - Eigen::MatrixXd::Identity(2, 2)).norm(), 1e-10);
 	// The model's subspace is the generator's (seen through the mean's
 	// normalisation): each generator mode lies in span(mean frame, P_s).
-	const Similarity toModel = alignSimilarity(g.base, m.mean());
+	const SimilarityTransform toModel = alignSimilarity(g.base, m.mean());
 	for (int k = 0; k < 2; ++k) {
-		ShapeVector mode = Similarity{ toModel.a, toModel.b, 0, 0 }.apply(g.modes.col(k));
+		ShapeVector mode =
+		        SimilarityTransform{ toModel.a, toModel.b, 0, 0 }.apply(g.modes.col(k));
 		mode.normalize();
 		const ShapeVector inSpan = m.components() * (m.components().transpose() * mode);
 		EXPECT_GT(inSpan.norm(), 0.999) << "mode " << k;
@@ -111,10 +112,10 @@ TEST(ShapeModel, ProjectRecoversShapeParametersAndPose)
 	ASSERT_EQ(m.numParams(), 2);
 	// A shape the model can represent exactly: project() must give back its b_s and pose.
 	const Eigen::Vector2d bs(0.12, -0.07);
-	const Similarity pose = Similarity::fromScaleAngle(35, 0.3, 50, 60);
+	const SimilarityTransform pose = SimilarityTransform::fromScaleAngle(35, 0.3, 50, 60);
 	const ShapeVector x = m.instance(bs, pose);
 	Eigen::VectorXd b;
-	Similarity p;
+	SimilarityTransform p;
 	m.project(x, b, p);
 	ASSERT_EQ(b.size(), 2);
 	EXPECT_NEAR(b[0], bs[0], 1e-6);
@@ -131,7 +132,7 @@ TEST(ShapeModel, TrainingShapesRoundTripAndKeepTheirPoses)
 	const Generator g;
 	const ShapeModel m = trained(g);
 	std::vector<Eigen::VectorXd> bs(kShapes);
-	std::vector<Similarity> poses(kShapes);
+	std::vector<SimilarityTransform> poses(kShapes);
 	for (int i = 0; i < kShapes; ++i) {
 		m.project(g.shapes[static_cast<size_t>(i)], bs[static_cast<size_t>(i)],
 		          poses[static_cast<size_t>(i)]);
@@ -142,10 +143,10 @@ TEST(ShapeModel, TrainingShapesRoundTripAndKeepTheirPoses)
 		        << i;
 	}
 	// Poses relative to the first shape's are the generator's.
-	const Similarity first = poses[0].inverse(), genFirst = g.pose[0].inverse();
+	const SimilarityTransform first = poses[0].inverse(), genFirst = g.pose[0].inverse();
 	for (int i = 1; i < kShapes; ++i) {
-		const Similarity rel = poses[static_cast<size_t>(i)].compose(first);
-		const Similarity genRel = g.pose[static_cast<size_t>(i)].compose(genFirst);
+		const SimilarityTransform rel = poses[static_cast<size_t>(i)].compose(first);
+		const SimilarityTransform genRel = g.pose[static_cast<size_t>(i)].compose(genFirst);
 		EXPECT_NEAR(rel.scale() / genRel.scale(), 1.0, 2e-3) << i;
 		EXPECT_NEAR(rel.angle(), genRel.angle(), 2e-3) << i;
 	}

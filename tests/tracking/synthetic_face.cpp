@@ -190,7 +190,8 @@ const FaceModel &syntheticModel()
 ShapeVector perturb(const ShapeVector &shape, double scale, double degrees, double dx, double dy)
 {
 	const Eigen::Vector2d c = shapeCentroid(shape);
-	const Similarity about = Similarity::fromScaleAngle(scale, degrees * kPi / 180, 0, 0);
+	const SimilarityTransform about =
+	        SimilarityTransform::fromScaleAngle(scale, degrees * kPi / 180, 0, 0);
 	ShapeVector out(shape.size());
 	for (Eigen::Index i = 0; i < shape.size() / 2; ++i) {
 		const double x = shape[2 * i] - c.x(), y = shape[2 * i + 1] - c.y();

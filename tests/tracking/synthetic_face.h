@@ -12,7 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "tracking/face_model.h"
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 namespace th::test {
 

@@ -13,7 +13,7 @@ namespace th {
 // Shapes are 2N vectors, interleaved x0, y0, x1, y1, ...
 using ShapeVector = Eigen::VectorXd;
 
-struct Similarity {
+struct SimilarityTransform {
 	double a = 0;
 	double b = 0;
 	double tx = 0;
@@ -24,15 +24,15 @@ struct Similarity {
 
 	ShapeVector apply(const ShapeVector &shape) const;
 	void apply(const double *in, double *out, int points) const;
-	Similarity inverse() const;
+	SimilarityTransform inverse() const;
 	// (this ∘ other)(x) = this(other(x))
-	Similarity compose(const Similarity &other) const;
+	SimilarityTransform compose(const SimilarityTransform &other) const;
 
-	static Similarity fromScaleAngle(double scale, double angle, double tx, double ty);
+	static SimilarityTransform fromScaleAngle(double scale, double angle, double tx, double ty);
 };
 
 // Least-squares similarity that maps `from` onto `to` (both 2N, N >= 2).
-Similarity alignSimilarity(const ShapeVector &from, const ShapeVector &to);
+SimilarityTransform alignSimilarity(const ShapeVector &from, const ShapeVector &to);
 
 // Centroid and root-mean-square distance from it.
 Eigen::Vector2d shapeCentroid(const ShapeVector &shape);

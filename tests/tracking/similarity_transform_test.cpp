@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 namespace th {
 namespace {
@@ -24,22 +24,22 @@ void expectNear(const ShapeVector &a, const ShapeVector &b, double tol)
 	        << "a = " << a.transpose() << "\nb = " << b.transpose();
 }
 
-TEST(Similarity, ScaleAndAngleRoundTrip)
+TEST(SimilarityTransform, ScaleAndAngleRoundTrip)
 {
-	const Similarity s = Similarity::fromScaleAngle(2.5, 0.7, -3, 4);
+	const SimilarityTransform s = SimilarityTransform::fromScaleAngle(2.5, 0.7, -3, 4);
 	EXPECT_NEAR(s.scale(), 2.5, 1e-12);
 	EXPECT_NEAR(s.angle(), 0.7, 1e-12);
 	EXPECT_EQ(s.tx, -3);
 	EXPECT_EQ(s.ty, 4);
-	const Similarity identity;
+	const SimilarityTransform identity;
 	EXPECT_EQ(identity.scale(), 1);
 	EXPECT_EQ(identity.angle(), 0);
 }
 
-TEST(Similarity, ApplyMatchesTheMatrixForm)
+TEST(SimilarityTransform, ApplyMatchesTheMatrixForm)
 {
 	const double scale = 1.5, angle = kPi / 6;
-	const Similarity s = Similarity::fromScaleAngle(scale, angle, 10, -20);
+	const SimilarityTransform s = SimilarityTransform::fromScaleAngle(scale, angle, 10, -20);
 	const ShapeVector x = irregularShape();
 	const ShapeVector y = s.apply(x);
 	for (int i = 0; i < 6; ++i) {
@@ -55,13 +55,13 @@ TEST(Similarity, ApplyMatchesTheMatrixForm)
 	expectNear(z, y, 1e-15);
 }
 
-TEST(Similarity, InverseUndoesApply)
+TEST(SimilarityTransform, InverseUndoesApply)
 {
-	const Similarity s = Similarity::fromScaleAngle(0.8, -2.0, 5.5, 7.25);
+	const SimilarityTransform s = SimilarityTransform::fromScaleAngle(0.8, -2.0, 5.5, 7.25);
 	const ShapeVector x = irregularShape();
 	expectNear(s.inverse().apply(s.apply(x)), x, 1e-12);
 	expectNear(s.apply(s.inverse().apply(x)), x, 1e-12);
-	const Similarity id = s.compose(s.inverse());
+	const SimilarityTransform id = s.compose(s.inverse());
 	EXPECT_NEAR(id.a, 0, 1e-12);
 	EXPECT_NEAR(id.b, 0, 1e-12);
 	EXPECT_NEAR(id.tx, 0, 1e-12);
@@ -70,10 +70,10 @@ TEST(Similarity, InverseUndoesApply)
 	EXPECT_NEAR(s.inverse().angle(), 2.0, 1e-12);
 }
 
-TEST(Similarity, ComposeAppliesRightThenLeft)
+TEST(SimilarityTransform, ComposeAppliesRightThenLeft)
 {
-	const Similarity s1 = Similarity::fromScaleAngle(1.2, 0.3, 1, 2);
-	const Similarity s2 = Similarity::fromScaleAngle(0.5, 1.1, -4, 3);
+	const SimilarityTransform s1 = SimilarityTransform::fromScaleAngle(1.2, 0.3, 1, 2);
+	const SimilarityTransform s2 = SimilarityTransform::fromScaleAngle(0.5, 1.1, -4, 3);
 	const ShapeVector x = irregularShape();
 	expectNear(s1.compose(s2).apply(x), s1.apply(s2.apply(x)), 1e-12);
 	expectNear(s2.compose(s1).apply(x), s2.apply(s1.apply(x)), 1e-12);
@@ -81,16 +81,17 @@ TEST(Similarity, ComposeAppliesRightThenLeft)
 	EXPECT_NEAR(s1.compose(s2).scale(), 0.6, 1e-12);
 	EXPECT_NEAR(s1.compose(s2).angle(), 1.4, 1e-12);
 	// Associativity.
-	const Similarity s3 = Similarity::fromScaleAngle(3, -0.4, 0, 9);
+	const SimilarityTransform s3 = SimilarityTransform::fromScaleAngle(3, -0.4, 0, 9);
 	expectNear(s1.compose(s2).compose(s3).apply(x), s1.compose(s2.compose(s3)).apply(x), 1e-11);
 }
 
-TEST(Similarity, AlignRecoversAKnownTransformExactly)
+TEST(SimilarityTransform, AlignRecoversAKnownTransformExactly)
 {
 	const ShapeVector x = irregularShape();
 	for (double angle : { 0.0, 0.4, -2.5, kPi }) {
-		const Similarity t = Similarity::fromScaleAngle(3.7, angle, -12.5, 40);
-		const Similarity s = alignSimilarity(x, t.apply(x));
+		const SimilarityTransform t =
+		        SimilarityTransform::fromScaleAngle(3.7, angle, -12.5, 40);
+		const SimilarityTransform s = alignSimilarity(x, t.apply(x));
 		EXPECT_NEAR(s.a, t.a, 1e-12) << angle;
 		EXPECT_NEAR(s.b, t.b, 1e-12) << angle;
 		EXPECT_NEAR(s.tx, t.tx, 1e-11) << angle;
@@ -98,37 +99,37 @@ TEST(Similarity, AlignRecoversAKnownTransformExactly)
 	}
 }
 
-TEST(Similarity, AlignIsTheLeastSquaresFit)
+TEST(SimilarityTransform, AlignIsTheLeastSquaresFit)
 {
 	// With noise the fit is no longer exact, but no small change of it does better.
 	const ShapeVector x = irregularShape();
-	ShapeVector y = Similarity::fromScaleAngle(2, 0.5, 3, -1).apply(x);
+	ShapeVector y = SimilarityTransform::fromScaleAngle(2, 0.5, 3, -1).apply(x);
 	const double noise[12] = { 0.1, -0.2,  0.05,  0.3, -0.1, 0.0,
 		                   0.2, -0.15, -0.05, 0.1, 0.0,  -0.25 };
 	for (int i = 0; i < 12; ++i)
 		y[i] += noise[i];
-	const Similarity s = alignSimilarity(x, y);
+	const SimilarityTransform s = alignSimilarity(x, y);
 	const double best = (s.apply(x) - y).squaredNorm();
 	for (int k = 0; k < 4; ++k)
 		for (double d : { -1e-4, 1e-4 }) {
-			Similarity t = s;
+			SimilarityTransform t = s;
 			(k == 0 ? t.a : k == 1 ? t.b : k == 2 ? t.tx : t.ty) += d;
 			EXPECT_GT((t.apply(x) - y).squaredNorm(), best);
 		}
 }
 
-TEST(Similarity, AlignOfADegenerateShapeIsTheIdentity)
+TEST(SimilarityTransform, AlignOfADegenerateShapeIsTheIdentity)
 {
 	ShapeVector point(6);
 	point << 1, 1, 1, 1, 1, 1;
-	const Similarity s = alignSimilarity(point, irregularShape().head(6));
+	const SimilarityTransform s = alignSimilarity(point, irregularShape().head(6));
 	EXPECT_EQ(s.a, 0);
 	EXPECT_EQ(s.b, 0);
 	EXPECT_EQ(s.tx, 0);
 	EXPECT_EQ(s.ty, 0);
 }
 
-TEST(Similarity, CentroidAndRmsRadius)
+TEST(SimilarityTransform, CentroidAndRmsRadius)
 {
 	ShapeVector square(8);
 	square << 1, 1, 3, 1, 3, 3, 1, 3;
@@ -136,7 +137,7 @@ TEST(Similarity, CentroidAndRmsRadius)
 	EXPECT_DOUBLE_EQ(c.x(), 2);
 	EXPECT_DOUBLE_EQ(c.y(), 2);
 	EXPECT_DOUBLE_EQ(shapeRmsRadius(square), std::sqrt(2.0));
-	EXPECT_NEAR(shapeRmsRadius(Similarity::fromScaleAngle(4, 1, 7, 7).apply(square)),
+	EXPECT_NEAR(shapeRmsRadius(SimilarityTransform::fromScaleAngle(4, 1, 7, 7).apply(square)),
 	            4 * std::sqrt(2.0), 1e-12);
 }
 

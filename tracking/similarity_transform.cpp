@@ -1,20 +1,20 @@
-#include "tracking/similarity.h"
+#include "tracking/similarity_transform.h"
 
 #include <cmath>
 
 namespace th {
 
-double Similarity::scale() const
+double SimilarityTransform::scale() const
 {
 	return std::hypot(1 + a, b);
 }
 
-double Similarity::angle() const
+double SimilarityTransform::angle() const
 {
 	return std::atan2(b, 1 + a);
 }
 
-void Similarity::apply(const double *in, double *out, int points) const
+void SimilarityTransform::apply(const double *in, double *out, int points) const
 {
 	const double c = 1 + a;
 	for (int i = 0; i < points; ++i) {
@@ -24,19 +24,19 @@ void Similarity::apply(const double *in, double *out, int points) const
 	}
 }
 
-ShapeVector Similarity::apply(const ShapeVector &shape) const
+ShapeVector SimilarityTransform::apply(const ShapeVector &shape) const
 {
 	ShapeVector out(shape.size());
 	apply(shape.data(), out.data(), static_cast<int>(shape.size() / 2));
 	return out;
 }
 
-Similarity Similarity::inverse() const
+SimilarityTransform SimilarityTransform::inverse() const
 {
 	// [c -b; b c]^-1 = [c b; -b c] / (c^2 + b^2)
 	const double c = 1 + a, d = c * c + b * b;
 	const double ic = c / d, ib = -b / d;
-	Similarity s;
+	SimilarityTransform s;
 	s.a = ic - 1;
 	s.b = ib;
 	s.tx = -(ic * tx - ib * ty);
@@ -44,10 +44,10 @@ Similarity Similarity::inverse() const
 	return s;
 }
 
-Similarity Similarity::compose(const Similarity &o) const
+SimilarityTransform SimilarityTransform::compose(const SimilarityTransform &o) const
 {
 	const double c1 = 1 + a, c2 = 1 + o.a;
-	Similarity s;
+	SimilarityTransform s;
 	s.a = c1 * c2 - b * o.b - 1;
 	s.b = c1 * o.b + b * c2;
 	s.tx = c1 * o.tx - b * o.ty + tx;
@@ -55,9 +55,10 @@ Similarity Similarity::compose(const Similarity &o) const
 	return s;
 }
 
-Similarity Similarity::fromScaleAngle(double scale, double angle, double tx, double ty)
+SimilarityTransform SimilarityTransform::fromScaleAngle(double scale, double angle, double tx,
+                                                        double ty)
 {
-	Similarity s;
+	SimilarityTransform s;
 	s.a = scale * std::cos(angle) - 1;
 	s.b = scale * std::sin(angle);
 	s.tx = tx;
@@ -84,7 +85,7 @@ double shapeRmsRadius(const ShapeVector &shape)
 	return std::sqrt(s / static_cast<double>(n));
 }
 
-Similarity alignSimilarity(const ShapeVector &from, const ShapeVector &to)
+SimilarityTransform alignSimilarity(const ShapeVector &from, const ShapeVector &to)
 {
 	// Closed form (Horn / Umeyama without reflection) on centred coordinates.
 	const Eigen::Index n = from.size() / 2;
@@ -97,7 +98,7 @@ Similarity alignSimilarity(const ShapeVector &from, const ShapeVector &to)
 		sxy += fx * tY - fy * tX;
 		norm += fx * fx + fy * fy;
 	}
-	Similarity s;
+	SimilarityTransform s;
 	if (norm <= 0)
 		return s;
 	const double c = sxx / norm, d = sxy / norm;
