@@ -193,12 +193,58 @@ double catmullRom(const std::array<double, K> &v, double t)
 	              (-p0 + 3 * p1 - 3 * p2 + p3) * u * u * u);
 }
 
-} // namespace
+// What the steps of generateAvatar share: the face placed in mesh units,
+// the head sized to it, and the rings that carry the front round to the ears.
+struct Layout {
+	std::string pointScheme;
+	AvatarOptions options;
+	Eigen::Index n = 0; // landmarks
+	double F = 0;       // face width, mesh units
+	std::vector<glm::dvec2> landmarks;
+	std::vector<cv::Point2f> hull; // the landmarks' convex hull: the face region
+	double h = 0;                  // the face grid's spacing
+	glm::dvec2 hullLo{ 0 }, hullHi{ 0 };
+	std::vector<glm::dvec2> facePts; // landmarks, hull points, grid
+	double yTop = 0, yBot = 0, H = 0, yEye = 0;
+	Head head;
+	Features feat;
+	glm::vec4 skin{ 0 }, hair{ 0 }, shirt{ 0 };
+	double yHairFront = 0, yHairSide = 0, yHairBack = 0;
+	double hb = 0;                              // the spacing off the face
+	int K = 0;                                  // points per ring
+	std::vector<std::vector<glm::dvec2>> rings; // from the rim inwards
+	std::vector<glm::dvec2> bandPts;            // between the hull and the innermost ring
 
-Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size referenceSize,
-                                  const std::string &pointScheme, const AvatarOptions &options)
+	// The front's depth: features fade out before the rim, where the back joins.
+	double frontZ(glm::dvec2 p) const
+	{
+		const double fade = smoothstep(0.0, 0.3, 1 - head.s(p.x, p.y));
+		return head.baseZ(p.x, p.y) + fade * feat.z(p);
+	}
+	// The hairline goes round the head: above the forehead at the front, down
+	// over the temples to above the ears, down to the nape at the back (t is the
+	// angle about the vertical axis, 0 in front, 1 behind).
+	glm::vec4 headColour(glm::dvec3 p) const
+	{
+		const double t = std::abs(std::atan2(p.x, p.z)) / kPi;
+		double hairline = yHairFront + (yHairSide - yHairFront) * smoothstep(0.1, 0.3, t);
+		hairline += (yHairBack - hairline) * smoothstep(0.55, 0.85, t);
+		// A soft edge: a hard threshold would follow the triangles' edges in steps.
+		const float w = static_cast<float>(
+		        smoothstep(hairline - kSoftEdge * H, hairline + kSoftEdge * H, p.y));
+		return glm::mix(skin, hair, w);
+	}
+};
+
+// The landmarks in mesh units, the face region (their hull) and the face
+// vertices: landmarks, points on the hull, a hexagonal grid inside.
+Result<Layout> placeFace(const ShapeVector &referenceMean, cv::Size referenceSize,
+                         const std::string &pointScheme, const AvatarOptions &options)
 {
-	const Eigen::Index n = referenceMean.size() / 2;
+	Layout L;
+	L.pointScheme = pointScheme;
+	L.options = options;
+	const Eigen::Index n = L.n = referenceMean.size() / 2;
 	if (referenceMean.size() % 2 != 0 || n < 3)
 		return Error{
 			ErrorCode::InvalidArgument,
@@ -232,10 +278,11 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 		return Error{ ErrorCode::InvalidArgument, "the mean shape has no extent" };
 
 	// Reference frame -> mesh: the bounding-box centre at the origin, y up.
-	const double F = options.faceWidth;
+	const double F = L.F = options.faceWidth;
 	const double scale = F / (maxX - minX);
 	const double cx = (minX + maxX) / 2, cy = (minY + maxY) / 2;
-	std::vector<glm::dvec2> landmarks(static_cast<size_t>(n));
+	std::vector<glm::dvec2> &landmarks = L.landmarks;
+	landmarks.resize(static_cast<size_t>(n));
 	for (Eigen::Index i = 0; i < n; ++i)
 		landmarks[static_cast<size_t>(i)] = { scale * (referenceMean[2 * i] - cx),
 			                              -scale * (referenceMean[2 * i + 1] - cy) };
@@ -252,7 +299,7 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 		lmf.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
 	std::vector<int> hullIdx;
 	cv::convexHull(lmf, hullIdx, false, false);
-	std::vector<cv::Point2f> hull;
+	std::vector<cv::Point2f> &hull = L.hull;
 	for (int i : hullIdx)
 		hull.push_back(lmf[static_cast<size_t>(i)]);
 	const double hullArea = cv::contourArea(hull);
@@ -260,7 +307,7 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 		return Error{ ErrorCode::InvalidArgument,
 			      "the mean shape's landmarks are collinear" };
 	// A hexagonal grid of spacing h has h^2 sqrt(3)/2 of area per point.
-	const double h = std::sqrt(hullArea / (options.faceVertices * std::sqrt(3.0) / 2));
+	const double h = L.h = std::sqrt(hullArea / (options.faceVertices * std::sqrt(3.0) / 2));
 
 	const auto nearLandmark = [&](glm::dvec2 p, double r) {
 		for (glm::dvec2 l : landmarks)
@@ -270,7 +317,8 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 	};
 	// Face points: the landmarks first (vertex i constrains landmark i), then the
 	// hull's edges subdivided, then the grid inside.
-	std::vector<glm::dvec2> facePts = landmarks;
+	std::vector<glm::dvec2> &facePts = L.facePts;
+	facePts = landmarks;
 	for (size_t k = 0; k < hull.size(); ++k) {
 		const glm::dvec2 a(hull[k].x, hull[k].y);
 		const glm::dvec2 b(hull[(k + 1) % hull.size()].x, hull[(k + 1) % hull.size()].y);
@@ -282,24 +330,30 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 				facePts.push_back(p);
 		}
 	}
-	const glm::dvec2 hullLo(scale * (minX - cx), -scale * (maxY - cy));
-	const glm::dvec2 hullHi(scale * (maxX - cx), -scale * (minY - cy));
-	for (glm::dvec2 p : hexGrid(hullLo, hullHi, h))
+	const glm::dvec2 hullLo = L.hullLo = { scale * (minX - cx), -scale * (maxY - cy) };
+	L.hullHi = { scale * (maxX - cx), -scale * (minY - cy) };
+	for (glm::dvec2 p : hexGrid(hullLo, L.hullHi, h))
 		if (polygonDistance(hull, p) >= 0.5 * h && !nearLandmark(p, 0.5 * h))
 			facePts.push_back(p);
-	const size_t numFace = facePts.size();
+	return L;
+}
 
+// The head, sized from the face.
+void sizeHead(Layout &L)
+{
 	// The head, sized from the face: the rim's width ~ head breadth, its top the
 	// crown about one brow-to-chin height above the eyes, its bottom under the chin.
-	const double yTop = hullHi.y, yBot = hullLo.y, H = yTop - yBot;
-	double yEye = yBot + 0.78 * H;
-	const bool ibug = pointScheme == "ibug68";
-	if (ibug) {
+	const double yTop = L.yTop = L.hullHi.y, yBot = L.yBot = L.hullLo.y;
+	const double H = L.H = yTop - yBot;
+	double &yEye = L.yEye;
+	yEye = yBot + 0.78 * H;
+	if (L.pointScheme == "ibug68") {
 		yEye = 0;
 		for (size_t i = 36; i < 48; ++i)
-			yEye += landmarks[i].y / 12;
+			yEye += L.landmarks[i].y / 12;
 	}
-	Head head;
+	Head &head = L.head;
+	const double F = L.F;
 	head.ex = 0.53 * F;
 	const double top = yEye + 1.03 * H, bottom = yBot - 0.14 * H;
 	head.ey = (top - bottom) / 2;
@@ -309,79 +363,85 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 	// An unusual markup may put points where the rim would cut them off.
 	for (int iter = 0; iter < 100; ++iter) {
 		double worst = 0;
-		for (const cv::Point2f &p : hull)
+		for (const cv::Point2f &p : L.hull)
 			worst = std::max(worst, head.s(p.x, p.y));
 		if (worst <= 0.93)
 			break;
 		head.ex *= 1.05;
 		head.ey *= 1.05;
 	}
+}
 
-	Features feat;
-	if (ibug) {
-		const auto L = [&](size_t i) { return landmarks[i]; };
+// The iBUG 68-point features (nose, eyes, brows, lips, chin) from the landmarks.
+void placeFeatures(Layout &L)
+{
+	if (L.pointScheme != "ibug68")
+		return;
+	Features &feat = L.feat;
+	const double F = L.F;
+	{
+		const auto lm = [&](size_t i) { return L.landmarks[i]; };
 		const auto mean = [&](size_t a, size_t b) {
 			glm::dvec2 m(0);
 			for (size_t i = a; i <= b; ++i)
-				m += L(i);
+				m += lm(i);
 			return m / static_cast<double>(b - a + 1);
 		};
 		feat.enabled = true;
-		feat.bridge = L(27);
-		feat.tip = L(30);
-		feat.base = L(33);
-		feat.alaL = L(31);
-		feat.alaR = L(35);
+		feat.bridge = lm(27);
+		feat.tip = lm(30);
+		feat.base = lm(33);
+		feat.alaL = lm(31);
+		feat.alaR = lm(35);
 		feat.eyeL = mean(36, 41);
 		feat.eyeR = mean(42, 47);
 		feat.mouth = mean(48, 59);
-		feat.chin = L(8) + 0.35 * (L(57) - L(8));
+		feat.chin = lm(8) + 0.35 * (lm(57) - lm(8));
 		for (size_t i = 17; i < 27; ++i)
-			feat.brows.push_back(L(i));
-		feat.noseWidth = std::max(glm::distance(L(31), L(35)), 0.05 * F);
-		feat.eyeWidth =
-		        std::max(0.5 * (glm::distance(L(36), L(39)) + glm::distance(L(42), L(45))),
-		                 0.05 * F);
-		feat.mouthHalfWidth = std::max(glm::distance(L(48), L(54)) / 2, 0.05 * F);
-		feat.mouthHeight = std::max(glm::distance(L(51), L(57)), 0.02 * F);
+			feat.brows.push_back(lm(i));
+		feat.noseWidth = std::max(glm::distance(lm(31), lm(35)), 0.05 * F);
+		feat.eyeWidth = std::max(
+		        0.5 * (glm::distance(lm(36), lm(39)) + glm::distance(lm(42), lm(45))),
+		        0.05 * F);
+		feat.mouthHalfWidth = std::max(glm::distance(lm(48), lm(54)) / 2, 0.05 * F);
+		feat.mouthHeight = std::max(glm::distance(lm(51), lm(57)), 0.02 * F);
 		feat.noseHeight = 0.15 * F;
 		if (glm::distance(feat.bridge, feat.tip) < 1e-3 * F)
 			feat.enabled = false;
 	}
-	// The front's depth: features fade out before the rim, where the back joins.
-	const auto frontZ = [&](glm::dvec2 p) {
-		const double fade = smoothstep(0.0, 0.3, 1 - head.s(p.x, p.y));
-		return head.baseZ(p.x, p.y) + fade * feat.z(p);
-	};
+}
 
-	const glm::vec4 skin = rgba(options.skinRgb), hair = rgba(options.hairRgb),
-	                shirt = rgba(options.shirtRgb);
-	// The hairline goes round the head: above the forehead at the front, down
-	// over the temples to above the ears, down to the nape at the back (t is the
-	// angle about the vertical axis, 0 in front, 1 behind).
-	const double yHairFront = yTop + 0.25 * H, yHairSide = yEye + 0.2 * H,
-	             yHairBack = head.yE - 0.5 * head.ey;
-	const auto headColour = [&](glm::dvec3 p) {
-		const double t = std::abs(std::atan2(p.x, p.z)) / kPi;
-		double hairline = yHairFront + (yHairSide - yHairFront) * smoothstep(0.1, 0.3, t);
-		hairline += (yHairBack - hairline) * smoothstep(0.55, 0.85, t);
-		// A soft edge: a hard threshold would follow the triangles' edges in steps.
-		const float w = static_cast<float>(
-		        smoothstep(hairline - kSoftEdge * H, hairline + kSoftEdge * H, p.y));
-		return glm::mix(skin, hair, w);
-	};
+// The static colours: skin, the hairline round the head, the shirt.
+void chooseColours(Layout &L)
+{
+	const AvatarOptions &options = L.options;
+	L.skin = rgba(options.skinRgb);
+	L.hair = rgba(options.hairRgb);
+	L.shirt = rgba(options.shirtRgb);
+	L.yHairFront = L.yTop + 0.25 * L.H;
+	L.yHairSide = L.yEye + 0.2 * L.H;
+	L.yHairBack = L.head.yE - 0.5 * L.head.ey;
+}
 
+// Rings of the head's surface from the rim inwards, and the points of the
+// band between the face and the innermost ring.
+Status ringHead(Layout &L)
+{
 	// Rings from the rim (s = 1, z = 0) inwards, equally spaced in the profile's
 	// angle so equally spaced on the surface; the innermost one that stays clear
 	// of the face hull bounds the triangulated front.
-	const double hb = std::max(2 * h, 0.03 * F); // spacing off the face
+	const Head &head = L.head;
+	const double h = L.h, F = L.F;
+	const std::vector<cv::Point2f> &hull = L.hull;
+	const double hb = L.hb = std::max(2 * h, 0.03 * F);
 	double perimeter = 0;
 	for (int i = 0; i < 720; ++i)
 		perimeter += glm::distance(head.levelPoint(1, 2 * kPi * i / 720),
 		                           head.levelPoint(1, 2 * kPi * (i + 1) / 720));
-	const int K = std::max(48, 4 * static_cast<int>(std::lround(perimeter / (1.4 * hb) / 4)));
+	const int K = L.K =
+	        std::max(48, 4 * static_cast<int>(std::lround(perimeter / (1.4 * hb) / 4)));
 	const double dAlpha = 1.4 * hb / head.depth;
-	std::vector<std::vector<glm::dvec2>> rings;
+	std::vector<std::vector<glm::dvec2>> &rings = L.rings;
 	for (int k = 0;; ++k) {
 		const double alpha = k * dAlpha;
 		if (alpha >= kPi / 2)
@@ -407,7 +467,7 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 
 	// Between the face hull and the innermost ring: a coarser grid (forehead,
 	// temples, cheeks beyond the jaw line, the jaw's underside).
-	std::vector<glm::dvec2> bandPts;
+	std::vector<glm::dvec2> &bandPts = L.bandPts;
 	{
 		glm::dvec2 lo(1e9), hi(-1e9);
 		for (glm::dvec2 p : inner) {
@@ -419,11 +479,21 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 			    polygonDistance(hull, p) <= -0.6 * hb)
 				bandPts.push_back(p);
 	}
+	return {};
+}
 
+// The front, one Delaunay triangulation over face, band and the innermost ring.
+// Returns the vertex index of the innermost ring's first point.
+Result<size_t> buildFront(const Layout &L, Builder &b)
+{
 	// One Delaunay triangulation of the front inside the innermost ring: face and
 	// band share the hull's vertices, so the seam cannot open.
-	std::vector<glm::dvec2> frontPts = facePts;
-	frontPts.insert(frontPts.end(), bandPts.begin(), bandPts.end());
+	const std::vector<glm::dvec2> &inner = L.rings.back();
+	const size_t numFace = L.facePts.size();
+	const double h = L.h;
+	const int K = L.K;
+	std::vector<glm::dvec2> frontPts = L.facePts;
+	frontPts.insert(frontPts.end(), L.bandPts.begin(), L.bandPts.end());
 	const size_t innerStart = frontPts.size();
 	frontPts.insert(frontPts.end(), inner.begin(), inner.end());
 	ShapeVector xy(static_cast<Eigen::Index>(2 * frontPts.size()));
@@ -436,10 +506,9 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 	if (!tri)
 		return tri.error().withContext("avatar front triangulation");
 
-	Builder b;
 	for (size_t i = 0; i < frontPts.size(); ++i) {
-		const glm::dvec3 p(frontPts[i], frontZ(frontPts[i]));
-		b.add(p, i < numFace ? skin : headColour(p), i < numFace);
+		const glm::dvec3 p(frontPts[i], L.frontZ(frontPts[i]));
+		b.add(p, i < numFace ? L.skin : L.headColour(p), i < numFace);
 	}
 	for (const Triangulation::Triangle &t : tri->triangles())
 		b.triangleCcwXy(static_cast<uint32_t>(t[0]), static_cast<uint32_t>(t[1]),
@@ -475,8 +544,15 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 				                              static_cast<size_t>((m + 1) % K)));
 		}
 	}
+	return innerStart;
+}
 
+// The rings outwards to the rim, as quads. Returns the rim's vertices.
+std::vector<uint32_t> buildSides(const Layout &L, Builder &b, size_t innerStart)
+{
 	// The rings outwards to the rim, as quads.
+	const int K = L.K;
+	const std::vector<std::vector<glm::dvec2>> &rings = L.rings;
 	std::vector<uint32_t> prev(static_cast<size_t>(K));
 	for (int j = 0; j < K; ++j)
 		prev[static_cast<size_t>(j)] =
@@ -485,8 +561,8 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 		std::vector<uint32_t> cur(static_cast<size_t>(K));
 		for (int j = 0; j < K; ++j) {
 			const glm::dvec2 q = rings[r][static_cast<size_t>(j)];
-			const glm::dvec3 p(q, r == 0 ? 0.0 : frontZ(q));
-			cur[static_cast<size_t>(j)] = b.add(p, headColour(p), false);
+			const glm::dvec3 p(q, r == 0 ? 0.0 : L.frontZ(q));
+			cur[static_cast<size_t>(j)] = b.add(p, L.headColour(p), false);
 		}
 		for (int j = 0; j < K; ++j) {
 			const size_t j1 = static_cast<size_t>((j + 1) % K),
@@ -496,7 +572,16 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 		}
 		prev = std::move(cur);
 	}
+	return prev;
+}
+
+// The back of the skull: the rim shrunk towards a pole behind it.
+void buildBack(const Layout &L, Builder &b, std::vector<uint32_t> prev)
+{
 	// The back of the skull: the rim shrunk towards a pole behind it.
+	const Head &head = L.head;
+	const int K = L.K;
+	const double hb = L.hb;
 	{
 		const glm::dvec3 centre(0, head.yE, 0);
 		const int rows = std::max(
@@ -505,11 +590,11 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 			const double phi = kPi / 2 * m / rows;
 			std::vector<uint32_t> cur(static_cast<size_t>(K));
 			for (int j = 0; j < K; ++j) {
-				const glm::dvec2 rim = rings[0][static_cast<size_t>(j)];
+				const glm::dvec2 rim = L.rings[0][static_cast<size_t>(j)];
 				const glm::dvec3 p(rim.x * std::cos(phi),
 				                   head.yE + (rim.y - head.yE) * std::cos(phi),
 				                   -head.backDepth * std::sin(phi));
-				cur[static_cast<size_t>(j)] = b.add(p, headColour(p), false);
+				cur[static_cast<size_t>(j)] = b.add(p, L.headColour(p), false);
 			}
 			for (int j = 0; j < K; ++j) {
 				const size_t j1 = static_cast<size_t>((j + 1) % K),
@@ -520,15 +605,23 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 			prev = std::move(cur);
 		}
 		const glm::dvec3 poleP(0, head.yE, -head.backDepth);
-		const uint32_t pole = b.add(poleP, headColour(poleP), false);
+		const uint32_t pole = b.add(poleP, L.headColour(poleP), false);
 		for (int j = 0; j < K; ++j)
 			b.triangleOutward(prev[static_cast<size_t>(j)],
 			                  prev[static_cast<size_t>((j + 1) % K)], pole, centre);
 	}
+}
 
+// Neck and shoulders.
+void buildBust(const Layout &L, Builder &b)
+{
 	// Neck and shoulders: superelliptic sections lofted through key sections
 	// (height, half-width, half-depth, centre depth, exponent), from inside the
 	// skull down to the chest.
+	const Head &head = L.head;
+	const double F = L.F, H = L.H, yBot = L.yBot, hb = L.hb;
+	const int K = L.K;
+	const glm::vec4 skin = L.skin, shirt = L.shirt;
 	{
 		const std::array<double, 7> ky = { head.yE - 0.5 * head.ey, yBot - 0.45 * H,
 			                           yBot - 0.65 * H,         yBot - 0.80 * H,
@@ -599,22 +692,44 @@ Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size ref
 			                  above[static_cast<size_t>((j + 1) % around)],
 			                  bottomCentre, aboveCentre + glm::dvec3(0, 0.1 * F, 0));
 	}
+}
+
+} // namespace
+
+Result<AvatarMesh> generateAvatar(const ShapeVector &referenceMean, cv::Size referenceSize,
+                                  const std::string &pointScheme, const AvatarOptions &options)
+{
+	Result<Layout> layout = placeFace(referenceMean, referenceSize, pointScheme, options);
+	if (!layout)
+		return layout.error();
+	Layout &L = *layout;
+	sizeHead(L);
+	placeFeatures(L);
+	chooseColours(L);
+	if (Status s = ringHead(L); !s)
+		return s.error();
+	Builder b;
+	Result<size_t> innerStart = buildFront(L, b);
+	if (!innerStart)
+		return innerStart.error();
+	buildBack(L, b, buildSides(L, b, *innerStart));
+	buildBust(L, b);
 
 	AvatarMesh mesh;
 	mesh.positions = std::move(b.positions);
 	mesh.colours = std::move(b.colours);
 	mesh.face = std::move(b.face);
 	mesh.indices = std::move(b.indices);
-	mesh.landmarkVertex.resize(static_cast<size_t>(n));
-	for (Eigen::Index i = 0; i < n; ++i)
+	mesh.landmarkVertex.resize(static_cast<size_t>(L.n));
+	for (Eigen::Index i = 0; i < L.n; ++i)
 		mesh.landmarkVertex[static_cast<size_t>(i)] = static_cast<int32_t>(i);
 	mesh.pointScheme = pointScheme;
 	mesh.normals = computeVertexNormals(mesh);
 	if (Status s = mesh.validate("the generated avatar"); !s)
 		return s.error();
 	TH_LOG(AvatarGenerator, Debug)
-	        << "avatar: " << mesh.numVertices() << " vertices (" << numFace << " face), "
-	        << mesh.numTriangles() << " triangles";
+	        << "avatar: " << mesh.numVertices() << " vertices (" << L.facePts.size()
+	        << " face), " << mesh.numTriangles() << " triangles";
 	return mesh;
 }
 
