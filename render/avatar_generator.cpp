@@ -491,7 +491,6 @@ Result<size_t> buildFront(const Layout &L, Builder &b)
 	const std::vector<glm::dvec2> &inner = L.rings.back();
 	const size_t numFace = L.facePts.size();
 	const double h = L.h;
-	const int K = L.K;
 	std::vector<glm::dvec2> frontPts = L.facePts;
 	frontPts.insert(frontPts.end(), L.bandPts.begin(), L.bandPts.end());
 	const size_t innerStart = frontPts.size();
@@ -502,7 +501,9 @@ Result<size_t> buildFront(const Layout &L, Builder &b)
 		xy[static_cast<Eigen::Index>(2 * i)] = frontPts[i].x / h;
 		xy[static_cast<Eigen::Index>(2 * i + 1)] = frontPts[i].y / h;
 	}
-	Result<Triangulation> tri = Triangulation::delaunay(xy);
+	// The innermost ring is the points' convex hull: mending its gaps closes
+	// the front up to the ring.
+	Result<Triangulation> tri = Triangulation::delaunay(xy, Triangulation::HullGaps::Mend);
 	if (!tri)
 		return tri.error().withContext("avatar front triangulation");
 
@@ -513,37 +514,6 @@ Result<size_t> buildFront(const Layout &L, Builder &b)
 	for (const Triangulation::Triangle &t : tri->triangles())
 		b.triangleCcwXy(static_cast<uint32_t>(t[0]), static_cast<uint32_t>(t[1]),
 		                static_cast<uint32_t>(t[2]));
-	// Subdiv2D can miss thin triangles on the convex hull (tracking/triangulation.cpp);
-	// the hull is the innermost ring, in order, so fill each skipped run of ring
-	// points with a fan from the boundary edge's start.
-	{
-		std::map<std::pair<uint32_t, uint32_t>, int> edges;
-		for (size_t t = 0; t < b.indices.size(); t += 3)
-			for (int e = 0; e < 3; ++e)
-				++edges[{ b.indices[t + static_cast<size_t>(e)],
-				          b.indices[t + static_cast<size_t>((e + 1) % 3)] }];
-		const auto ringPos = [&](uint32_t v) -> int {
-			return v >= innerStart ? static_cast<int>(v - innerStart) : -1;
-		};
-		std::vector<std::pair<uint32_t, uint32_t>> boundary;
-		for (const auto &[e, count] : edges)
-			if (!edges.count({ e.second, e.first }))
-				boundary.push_back(e);
-		for (const auto &[u, v] : boundary) {
-			const int i = ringPos(u), j = ringPos(v);
-			if (i < 0 || j < 0) {
-				TH_LOG(AvatarGenerator, Warning)
-				        << "front triangulation: boundary edge off the ring";
-				continue;
-			}
-			for (int m = (i + 1) % K; m != j; m = (m + 1) % K)
-				b.triangleCcwXy(
-				        u,
-				        static_cast<uint32_t>(innerStart + static_cast<size_t>(m)),
-				        static_cast<uint32_t>(innerStart +
-				                              static_cast<size_t>((m + 1) % K)));
-		}
-	}
 	return innerStart;
 }
 

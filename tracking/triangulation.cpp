@@ -9,7 +9,65 @@
 
 namespace th {
 
-Result<Triangulation> Triangulation::delaunay(const ShapeVector &shape)
+namespace {
+
+double signedArea(const ShapeVector &s, int a, int b, int c)
+{
+	return (s[2 * b] - s[2 * a]) * (s[2 * c + 1] - s[2 * a + 1]) -
+	       (s[2 * b + 1] - s[2 * a + 1]) * (s[2 * c] - s[2 * a]);
+}
+
+// The hull vertices in order, and each boundary edge of the mesh that skips
+// some of them closed with a fan from its start. Only gaps bounded by hull
+// vertices alone are mended: Subdiv2D's missing triangles are Delaunay
+// triangles, whose circumcircles hold no other point, so no point lies inside
+// a gap.
+void mendGaps(const ShapeVector &shape, std::vector<Triangulation::Triangle> &tris)
+{
+	const int n = static_cast<int>(shape.size() / 2);
+	std::vector<cv::Point2f> points(static_cast<size_t>(n));
+	for (int i = 0; i < n; ++i)
+		points[static_cast<size_t>(i)] = { static_cast<float>(shape[2 * i]),
+			                           static_cast<float>(shape[2 * i + 1]) };
+	std::vector<int> hull;
+	cv::convexHull(points, hull, false, false);
+	const int k = static_cast<int>(hull.size());
+	if (k < 3)
+		return;
+	// Orient the hull and every triangle the same way (positive signedArea).
+	double area = 0;
+	for (int i = 1; i + 1 < k; ++i)
+		area += signedArea(shape, hull[0], hull[static_cast<size_t>(i)],
+		                   hull[static_cast<size_t>(i + 1)]);
+	if (area < 0)
+		std::reverse(hull.begin(), hull.end());
+	std::vector<int> hullPos(static_cast<size_t>(n), -1);
+	for (int i = 0; i < k; ++i)
+		hullPos[static_cast<size_t>(hull[static_cast<size_t>(i)])] = i;
+	std::set<std::pair<int, int>> edges;
+	for (const Triangulation::Triangle &t : tris) {
+		const bool positive = signedArea(shape, t[0], t[1], t[2]) >= 0;
+		const Triangulation::Triangle o =
+		        positive ? t : Triangulation::Triangle{ t[0], t[2], t[1] };
+		for (size_t e = 0; e < 3; ++e)
+			edges.insert({ o[e], o[(e + 1) % 3] });
+	}
+	// On a positively oriented mesh the boundary runs the way the hull does.
+	for (const auto &[u, v] : edges) {
+		if (edges.count({ v, u }))
+			continue;
+		const int i = hullPos[static_cast<size_t>(u)], j = hullPos[static_cast<size_t>(v)];
+		if (i < 0 || j < 0 || j == (i + 1) % k)
+			continue;
+		for (int m = (i + 1) % k; m != j; m = (m + 1) % k)
+			tris.push_back({ u, hull[static_cast<size_t>(m)],
+			                 hull[static_cast<size_t>((m + 1) % k)] });
+	}
+}
+
+} // namespace
+
+Result<Triangulation> Triangulation::delaunay(const ShapeVector &shape, HullGaps gaps)
 {
 	const int n = static_cast<int>(shape.size() / 2);
 	if (n < 3)
@@ -33,8 +91,8 @@ Result<Triangulation> Triangulation::delaunay(const ShapeVector &shape)
 	// collinear jaw or brow points) has a circumcircle large enough to hold an outer
 	// vertex, so it never forms and the mesh misses a sliver of the hull. A rect ten
 	// extents out (instead of a tenth) shrinks the worst missing area about 40-fold,
-	// to ~0.1% of the bounding box over random point sets of 10 to 1000 pixels; only
-	// adding the missing hull triangles by hand would close it completely.
+	// to ~0.1% of the bounding box over random point sets of 10 to 1000 pixels;
+	// HullGaps::Mend adds the missing hull triangles and closes it completely.
 	const double margin = 1 + 10 * std::max(maxX - minX, maxY - minY);
 	cv::Subdiv2D subdiv(cv::Rect(static_cast<int>(std::floor(minX - margin)),
 	                             static_cast<int>(std::floor(minY - margin)),
@@ -68,11 +126,18 @@ Result<Triangulation> Triangulation::delaunay(const ShapeVector &shape)
 		if (inside)
 			tris.push_back(tri);
 	}
+	if (gaps == HullGaps::Mend)
+		mendGaps(shape, tris);
 	// A canonical order, so that the same shape gives the same mesh everywhere.
 	for (Triangle &t : tris)
 		std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
 	std::sort(tris.begin(), tris.end());
 	return fromTriangles(std::move(tris), n);
+}
+
+void Triangulation::mendHullGaps(const ShapeVector &shape)
+{
+	mendGaps(shape, triangles_);
 }
 
 Result<Triangulation> Triangulation::fromTriangles(std::vector<Triangle> triangles, int numPoints)

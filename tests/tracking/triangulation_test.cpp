@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -96,6 +97,46 @@ TEST(Triangulation, EmptyCircumcirclesAndFullCover)
 		}
 	}
 	EXPECT_NEAR(area, cv::contourArea(hull), 1e-5 * area);
+}
+
+double coveredArea(const ShapeVector &s, const Triangulation &t)
+{
+	double area = 0;
+	for (const Tri &tri : t.triangles()) {
+		const auto x = [&](int i) { return s[2 * i]; };
+		const auto y = [&](int i) { return s[2 * i + 1]; };
+		area += std::abs((x(tri[1]) - x(tri[0])) * (y(tri[2]) - y(tri[0])) -
+		                 (y(tri[1]) - y(tri[0])) * (x(tri[2]) - x(tri[0]))) /
+		        2;
+	}
+	return area;
+}
+
+// Subdiv2D can leave out thin triangles on the hull; mending puts back
+// whatever hull triangles a mesh lacks, and changes nothing else.
+TEST(Triangulation, MendingClosesTheHullsGaps)
+{
+	// A hexagon, fanned from vertex 0, without its first and last triangles.
+	ShapeVector s(12);
+	for (int i = 0; i < 6; ++i) {
+		s[2 * i] = 50 + 40 * std::cos(std::numbers::pi * i / 3);
+		s[2 * i + 1] = 50 + 40 * std::sin(std::numbers::pi * i / 3);
+	}
+	Result<Triangulation> gappy = Triangulation::fromTriangles({ { 0, 2, 3 }, { 0, 3, 4 } }, 6);
+	ASSERT_TRUE(gappy);
+	const double hexagon = 6 * std::sqrt(3.0) / 4 * 40 * 40;
+	ASSERT_NEAR(coveredArea(s, *gappy), hexagon * 2 / 3, 1e-9 * hexagon);
+	gappy->mendHullGaps(s);
+	EXPECT_NEAR(coveredArea(s, *gappy), hexagon, 1e-9 * hexagon);
+	EXPECT_EQ(sortedSet(*gappy),
+	          (std::set<Tri>{ { 0, 1, 2 }, { 0, 2, 3 }, { 0, 3, 4 }, { 0, 4, 5 } }));
+	// A full mesh is left as it is.
+	const Triangulation before = *gappy;
+	gappy->mendHullGaps(s);
+	EXPECT_EQ(sortedSet(*gappy), sortedSet(before));
+	const ShapeVector square = points({ 0, 0, 10, 0, 10, 10, 0, 10, 5, 5 });
+	EXPECT_EQ(sortedSet(*Triangulation::delaunay(square)),
+	          sortedSet(*Triangulation::delaunay(square, Triangulation::HullGaps::Mend)));
 }
 
 TEST(Triangulation, IsCanonical)
