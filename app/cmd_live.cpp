@@ -177,7 +177,7 @@ int runLive(LiveArgs &args)
 	char ready[64];
 	std::snprintf(ready, sizeof(ready), "%.2f s",
 	              static_cast<double>(monotonicNs() - t0) * 1e-9);
-	say("running on " + pipeline.renderer() + ", ready in " + ready +
+	say("running on " + pipeline.glRenderer() + ", ready in " + ready +
 	    (args.duration > 0 ? "" : "; Ctrl-C stops and finishes the outputs"));
 
 	const bool tty = !args.quiet && isatty(STDERR_FILENO);

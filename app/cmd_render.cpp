@@ -120,7 +120,7 @@ int runRender(const RenderArgs &args)
 	if (!args.quiet)
 		std::printf("%zu frames at %g fps on the avatar (%s pose), %s\n", track->frames(),
 		            track->fps, tracked ? "tracked" : "swept",
-		            (*video)->renderer().c_str());
+		            (*video)->glRenderer().c_str());
 	return kExitOk;
 }
 

@@ -25,7 +25,7 @@
 #include "synth/speech/cmu_dict.h"
 #include "synth/speech/espeak_tts.h"
 #include "synth/speech/text_words.h"
-#include "synth/synthesis_renderer.h"
+#include "synth/synthesised_face.h"
 #include "synth/synthesiser.h"
 #include "tracking/contact_sheet.h"
 #include "tracking/parameter_track.h"
@@ -55,7 +55,7 @@ struct SynthArgs {
 class FrameComposer
 {
 public:
-	FrameComposer(SynthesisRenderer &renderer, const cv::Mat &background, AvatarVideo *avatar,
+	FrameComposer(SynthesisedFace &renderer, const cv::Mat &background, AvatarVideo *avatar,
 	              bool sideBySide, double fps)
 	        : renderer_(renderer), background_(background), avatar_(avatar),
 	          sideBySide_(sideBySide), fps_(fps)
@@ -103,7 +103,7 @@ private:
 		                                    avatar_->size().height / background_.rows));
 	}
 
-	SynthesisRenderer &renderer_;
+	SynthesisedFace &renderer_;
 	const cv::Mat &background_;
 	AvatarVideo *avatar_;
 	bool sideBySide_;
@@ -233,7 +233,7 @@ int runSynth(const SynthArgs &args)
 	if (!st)
 		return fail(st.error().withContext(args.textGiven ? "--text" : args.phones));
 
-	Result<SynthesisRenderer> renderer = SynthesisRenderer::create(*model, *codebook);
+	Result<SynthesisedFace> renderer = SynthesisedFace::create(*model, *codebook);
 	if (!renderer)
 		return fail(renderer.error().withContext(args.model));
 

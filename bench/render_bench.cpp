@@ -307,7 +307,7 @@ int main(int argc, char **argv)
 {
 	benchmark::Initialize(&argc, argv);
 	const th::Scene &s = th::defaultAvatar();
-	benchmark::AddCustomContext("renderer", s.context ? s.context->renderer() : s.error);
+	benchmark::AddCustomContext("renderer", s.context ? s.context->glRenderer() : s.error);
 	benchmark::RunSpecifiedBenchmarks();
 	benchmark::Shutdown();
 	return 0;

@@ -28,7 +28,7 @@
 #include "platform/file.h"
 #include "synth/codebook.h"
 #include "synth/speech/espeak_tts.h"
-#include "synth/synthesis_renderer.h"
+#include "synth/synthesised_face.h"
 #include "synth/synthesiser.h"
 #include "tracking/face_model.h"
 
@@ -94,7 +94,7 @@ int run(const Args &args)
 	Result<Synthesiser> synth = Synthesiser::create(*codebook, args.synthesis);
 	if (!synth)
 		return fail(synth.error().message());
-	Result<SynthesisRenderer> renderer = SynthesisRenderer::create(*model, *codebook);
+	Result<SynthesisedFace> renderer = SynthesisedFace::create(*model, *codebook);
 	if (!renderer)
 		return fail(renderer.error().message());
 	const int64_t frames = framesFor(duration, synth->fps());

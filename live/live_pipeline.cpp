@@ -437,7 +437,7 @@ uint64_t LivePipeline::corrupt() const
 	return impl_->corruptFrames.load();
 }
 
-std::string LivePipeline::renderer() const
+std::string LivePipeline::glRenderer() const
 {
 	std::lock_guard lock(impl_->mutex);
 	return impl_->renderer;
@@ -712,7 +712,7 @@ void LivePipeline::Impl::renderLoop()
 			renderError = made.error();
 		} else {
 			renderReady = true;
-			renderer = (*made)->renderer();
+			renderer = (*made)->glRenderer();
 			outputSize = size;
 		}
 	}

@@ -139,7 +139,7 @@ public:
 	// Frames the source delivered that did not decode (counted, skipped).
 	uint64_t corrupt() const;
 	// The avatar's renderer ("llvmpipe (LLVM ...)"), once started.
-	std::string renderer() const;
+	std::string glRenderer() const;
 	// The size of the sinks' frames, once started.
 	cv::Size outputSize() const;
 	// The size of the frames the sinks get for `options` and a source of

@@ -169,7 +169,7 @@ AvatarRenderer::create(EglContext &context, const AvatarMesh &mesh,
 	TH_LOG(AvatarRenderer, Info)
 	        << options.width << "x" << options.height << ", " << mesh.numVertices()
 	        << " vertices, " << mesh.numTriangles() << " triangles, " << r->samples_
-	        << " samples, on " << context.renderer();
+	        << " samples, on " << context.glRenderer();
 	return r;
 }
 

@@ -109,7 +109,7 @@ public:
 	glm::vec3 project(const glm::vec3 &meshPoint, const glm::mat4 &pose) const;
 
 	const RenderOptions &options() const { return options_; }
-	const std::string &renderer() const { return context_.renderer(); }
+	const std::string &glRenderer() const { return context_.glRenderer(); }
 	// Samples in use (1 without multisampling).
 	int samples() const { return samples_; }
 	glm::vec3 centre() const { return camera_.centre; }

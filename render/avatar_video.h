@@ -67,7 +67,7 @@ public:
 		return avatar_->trackedPose(pose);
 	}
 
-	const std::string &renderer() const { return context_->renderer(); }
+	const std::string &glRenderer() const { return context_->glRenderer(); }
 	cv::Size size() const { return { options_.render.width, options_.render.height }; }
 
 private:

@@ -58,7 +58,7 @@ public:
 	bool isCurrent() const;
 
 	// GL_RENDERER ("llvmpipe (LLVM 15.0.6, 256 bits)", or the GPU's name).
-	const std::string &renderer() const { return renderer_; }
+	const std::string &glRenderer() const { return renderer_; }
 	// GL_VERSION ("OpenGL ES 3.2 Mesa 22.3.6").
 	const std::string &version() const { return version_; }
 	// How the display was obtained: "device" or "surfaceless", and for a

@@ -75,7 +75,7 @@ Result<std::unique_ptr<FaceAvatar>> FaceAvatar::create(EglContext &context, cons
 	TH_LOG(FaceAvatar, Info) << source << ": " << a->mesh_.numVertices() << " vertices, "
 	                         << a->deformer_.interpolatedVertices().size()
 	                         << " interpolated face vertices, sigma " << a->deformer_.sigma()
-	                         << " mesh units; " << context.renderer();
+	                         << " mesh units; " << context.glRenderer();
 	return a;
 }
 

@@ -62,7 +62,7 @@ public:
 	const AvatarMesh &mesh() const { return mesh_; }
 	const AvatarBinding &binding() const { return binding_; }
 	const RbfDeformer &deformer() const { return deformer_; }
-	const AvatarRenderer &renderer() const { return *renderer_; }
+	const AvatarRenderer &glRenderer() const { return *renderer_; }
 	// The deformed positions of the last frame (3 x vertices).
 	const std::vector<float> &positions() const { return positions_; }
 

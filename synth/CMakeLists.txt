@@ -38,7 +38,7 @@ th_module(synth
 		speech/forced_aligner.cpp
 		speech/phone_set.cpp
 		synthesis_baselines.cpp
-		synthesis_renderer.cpp
+		synthesised_face.cpp
 		synthesiser.cpp
 		take_curve.cpp
 		time_warp.cpp

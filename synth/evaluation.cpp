@@ -10,7 +10,7 @@
 
 #include "platform/htk_label.h"
 #include "synth/synthesis_baselines.h"
-#include "synth/synthesis_renderer.h"
+#include "synth/synthesised_face.h"
 #include "synth/take_curve.h"
 #include "synth/trajectory_metrics.h"
 #include "tracking/ibug68.h"
@@ -74,7 +74,7 @@ double nanMean(const Eigen::VectorXd &v)
 
 struct Evaluator {
 	const Codebook &codebook;
-	SynthesisRenderer &renderer;
+	SynthesisedFace &renderer;
 	Eigen::VectorXd sd; // per dimension over the codebook's frames
 	int ts = 0, ta = 0, ks = 0, ka = 0;
 
@@ -371,7 +371,7 @@ Result<SynthesisEvaluation> evaluateSynthesis(const Corpus &corpus, const FaceMo
 	        *codebook, options.synthesis.context, options.synthesis.fps);
 	if (!single)
 		return single.error();
-	Result<SynthesisRenderer> renderer = SynthesisRenderer::create(model, *codebook);
+	Result<SynthesisedFace> renderer = SynthesisedFace::create(model, *codebook);
 	if (!renderer)
 		return renderer.error();
 

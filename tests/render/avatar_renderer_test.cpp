@@ -206,7 +206,7 @@ TEST_F(AvatarRendererTest, MatchesTheGoldenImage)
 	cv::Mat out;
 	ASSERT_TRUE(r->render(p.data(), faceImage(a.mask), goldenPose(), out).ok());
 
-	test::expectMatchesGolden(out, "avatar_golden.png", r->renderer());
+	test::expectMatchesGolden(out, "avatar_golden.png", r->glRenderer());
 }
 
 TEST_F(AvatarRendererTest, RendersTheOutputSizeAsBgrReusingTheBuffer)

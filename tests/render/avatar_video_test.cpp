@@ -25,7 +25,7 @@ TEST(AvatarVideoTest, DrawsTheDefaultAvatarAtTheAskedSize)
 	Result<std::unique_ptr<AvatarVideo>> video = AvatarVideo::create(model, o);
 	ASSERT_TRUE(video) << video.error().message();
 	EXPECT_EQ((*video)->size(), cv::Size(96, 64));
-	EXPECT_FALSE((*video)->renderer().empty());
+	EXPECT_FALSE((*video)->glRenderer().empty());
 	const Eigen::VectorXd bs = Eigen::VectorXd::Zero(model.shape().numParams());
 	cv::Mat texture;
 	std::vector<float> scratch;

@@ -27,8 +27,8 @@ TEST(EglContext, MakesAnOpenGlEs3ContextAndNamesTheRenderer)
 	TH_EGL_OR_SKIP(ctx, EglOptions{});
 	EXPECT_TRUE(ctx->valid());
 	EXPECT_TRUE(ctx->isCurrent());
-	EXPECT_FALSE(ctx->renderer().empty());
-	EXPECT_EQ(ctx->renderer(), currentRenderer());
+	EXPECT_FALSE(ctx->glRenderer().empty());
+	EXPECT_EQ(ctx->glRenderer(), currentRenderer());
 	EXPECT_NE(ctx->version().find("OpenGL ES 3"), std::string::npos) << ctx->version();
 	EXPECT_TRUE(ctx->platform() == "device" || ctx->platform() == "surfaceless");
 	GLint major = 0;
@@ -79,7 +79,7 @@ TEST(EglContext, EachPlatformGivesAContextOrSaysWhatItTried)
 		auto ctx = EglContext::create(options);
 		if (ctx) {
 			EXPECT_EQ((*ctx)->platform(), platform);
-			EXPECT_FALSE((*ctx)->renderer().empty());
+			EXPECT_FALSE((*ctx)->glRenderer().empty());
 			if (std::string(platform) == "device") {
 				EXPECT_FALSE((*ctx)->device().empty());
 			}
@@ -101,7 +101,7 @@ TEST(EglContext, TwoContextsOutliveEachOther)
 	EXPECT_FALSE(first->isCurrent());
 	first.reset();
 	ASSERT_TRUE(second->makeCurrent().ok());
-	EXPECT_EQ(currentRenderer(), second->renderer());
+	EXPECT_EQ(currentRenderer(), second->glRenderer());
 	// Still usable: it makes and frees a texture (there is no default
 	// framebuffer to clear without a surface).
 	GLuint texture = 0;
@@ -117,12 +117,12 @@ TEST(EglContext, TwoContextsOutliveEachOther)
 TEST(EglContext, MovingLeavesAnEmptyContext)
 {
 	TH_EGL_OR_SKIP(ctx, EglOptions{});
-	const std::string renderer = ctx->renderer();
+	const std::string renderer = ctx->glRenderer();
 	EglContext moved(std::move(*ctx));
 	EXPECT_FALSE(ctx->valid());
 	EXPECT_FALSE(ctx->makeCurrent().ok());
 	EXPECT_TRUE(moved.valid());
-	EXPECT_EQ(moved.renderer(), renderer);
+	EXPECT_EQ(moved.glRenderer(), renderer);
 	EXPECT_TRUE(moved.makeCurrent().ok());
 	ctx.reset(); // destroying the empty one leaves the moved one alone
 	EXPECT_TRUE(moved.isCurrent());
@@ -144,7 +144,7 @@ TEST(EglContext, MovesToAnotherThread)
 	});
 	render.join();
 	EXPECT_TRUE(madeCurrent);
-	EXPECT_EQ(seen, ctx->renderer());
+	EXPECT_EQ(seen, ctx->glRenderer());
 	EXPECT_TRUE(ctx->makeCurrent().ok());
 }
 

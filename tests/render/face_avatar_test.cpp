@@ -76,7 +76,7 @@ TEST_F(FaceAvatarTest, AFixedModelParametersAndPoseMatchTheGoldenImage)
 	cv::Mat out;
 	ASSERT_TRUE(a->render(goldenShape(model), goldenTexture(model),
 	                      poseMatrix(20.0, -5.0, 0.0, glm::vec3(0.0f)), out));
-	test::expectMatchesGolden(out, "face_avatar_golden.png", a->renderer().renderer());
+	test::expectMatchesGolden(out, "face_avatar_golden.png", a->glRenderer().glRenderer());
 }
 
 // Eq. (4) through the model: the constrained vertices land on the instance's

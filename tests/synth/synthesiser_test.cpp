@@ -7,7 +7,7 @@
 
 #include "synth/smoothing_spline.h"
 #include "synth/synthesis_baselines.h"
-#include "synth/synthesis_renderer.h"
+#include "synth/synthesised_face.h"
 #include "synth/synthesiser.h"
 #include "synthesis_fixture.h"
 #include "synthetic_face.h"
@@ -354,7 +354,7 @@ TEST_F(SynthesiserTest, DoesNotAllocatePerFrame)
 TEST_F(SynthesiserTest, RendersLandmarksImagesAndFramesWithTheModel)
 {
 	const FaceModel &model = test::syntheticModel();
-	Result<SynthesisRenderer> r = SynthesisRenderer::create(model, *codebook_);
+	Result<SynthesisedFace> r = SynthesisedFace::create(model, *codebook_);
 	ASSERT_TRUE(r.ok()) << r.error().message();
 	Result<Synthesiser> syn = Synthesiser::create(*codebook_);
 	ASSERT_TRUE(syn.ok());
@@ -402,7 +402,7 @@ TEST_F(SynthesiserTest, RefusesAModelTheCodebookWasNotMadeWith)
 	options.shape.maxComponents = 2;
 	Result<FaceModel> other = FaceModel::train(set.images, set.shapes, options);
 	ASSERT_TRUE(other.ok());
-	Result<SynthesisRenderer> r = SynthesisRenderer::create(*other, *codebook_);
+	Result<SynthesisedFace> r = SynthesisedFace::create(*other, *codebook_);
 	ASSERT_FALSE(r.ok());
 	EXPECT_EQ(r.error().code(), ErrorCode::InvalidArgument);
 	// Told apart by the fingerprint where the models' fingerprints differ, else by

@@ -21,12 +21,12 @@
 
 namespace th {
 
-class SynthesisRenderer
+class SynthesisedFace
 {
 public:
 	// Refuses (InvalidArgument) a model other than the one the codebook was made
 	// with (fingerprint), or one whose t_s / t_a differ from the codebook's.
-	static Result<SynthesisRenderer> create(const FaceModel &model, const Codebook &codebook);
+	static Result<SynthesisedFace> create(const FaceModel &model, const Codebook &codebook);
 
 	const FaceModel &model() const { return model_; }
 	const SimilarityTransform &pose() const { return pose_; }
@@ -47,7 +47,7 @@ public:
 	void frame(const Synthesis &s, size_t frame, const cv::Mat &background, cv::Mat &out);
 
 private:
-	SynthesisRenderer(const FaceModel &model, const SimilarityTransform &pose);
+	SynthesisedFace(const FaceModel &model, const SimilarityTransform &pose);
 
 	const FaceModel &model_;
 	SimilarityTransform pose_;

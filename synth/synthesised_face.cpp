@@ -1,15 +1,14 @@
-#include "synth/synthesis_renderer.h"
+#include "synth/synthesised_face.h"
 
 #include <string>
 
 namespace th {
 
-SynthesisRenderer::SynthesisRenderer(const FaceModel &model, const SimilarityTransform &pose)
+SynthesisedFace::SynthesisedFace(const FaceModel &model, const SimilarityTransform &pose)
         : model_(model), pose_(pose)
 {}
 
-Result<SynthesisRenderer> SynthesisRenderer::create(const FaceModel &model,
-                                                    const Codebook &codebook)
+Result<SynthesisedFace> SynthesisedFace::create(const FaceModel &model, const Codebook &codebook)
 {
 	if (model.fingerprint() != codebook.modelFingerprint())
 		return Error{ ErrorCode::InvalidArgument,
@@ -23,10 +22,10 @@ Result<SynthesisRenderer> SynthesisRenderer::create(const FaceModel &model,
 			              std::to_string(codebook.shapeParams()) + " shape, " +
 			              std::to_string(codebook.appearanceParams()) +
 			              " appearance parameters) is not the model's" };
-	return SynthesisRenderer(model, codebook.meanPose());
+	return SynthesisedFace(model, codebook.meanPose());
 }
 
-void SynthesisRenderer::landmarks(const Synthesis &s, size_t frame, ShapeVector &out)
+void SynthesisedFace::landmarks(const Synthesis &s, size_t frame, ShapeVector &out)
 {
 	const ShapeModel &shape = model_.shape();
 	// x = pose(x̄ + P_s b_s) (Section 3), as ShapeModel::instance computes it, into
@@ -38,7 +37,7 @@ void SynthesisRenderer::landmarks(const Synthesis &s, size_t frame, ShapeVector 
 	pose_.apply(shape_.data(), out.data(), shape.numPoints());
 }
 
-LandmarkTable SynthesisRenderer::landmarks(const Synthesis &s)
+LandmarkTable SynthesisedFace::landmarks(const Synthesis &s)
 {
 	LandmarkTable table;
 	table.numPoints = model_.shape().numPoints();
@@ -52,14 +51,14 @@ LandmarkTable SynthesisRenderer::landmarks(const Synthesis &s)
 	return table;
 }
 
-void SynthesisRenderer::shapeNormalisedImage(const Synthesis &s, size_t frame, cv::Mat &out)
+void SynthesisedFace::shapeNormalisedImage(const Synthesis &s, size_t frame, cv::Mat &out)
 {
 	b_ = s.params.row(static_cast<Eigen::Index>(frame)).tail(s.appearanceParams).transpose();
 	model_.shapeNormalisedImage(b_, out, scratch_);
 }
 
-void SynthesisRenderer::frame(const Synthesis &s, size_t frame, const cv::Mat &background,
-                              cv::Mat &out)
+void SynthesisedFace::frame(const Synthesis &s, size_t frame, const cv::Mat &background,
+                            cv::Mat &out)
 {
 	background.copyTo(out);
 	shapeNormalisedImage(s, frame, reference_);
