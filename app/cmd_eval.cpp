@@ -14,6 +14,7 @@
 #include "capture/source_factory.h"
 #include "platform/landmarks_csv.h"
 #include "platform/pts.h"
+#include "tracking/annotated_frames.h"
 #include "tracking/corpus_tracking.h"
 #include "tracking/frame_selection.h"
 #include "tracking/training_set.h"
@@ -72,15 +73,6 @@ double meanPointError(const double *a, const double *b, int n)
 	return s / n;
 }
 
-// The trailing digits of a file stem: franck_00012 -> 12.
-int64_t trailingNumber(const std::string &stem)
-{
-	size_t i = stem.size();
-	while (i > 0 && std::isdigit(static_cast<unsigned char>(stem[i - 1])))
-		--i;
-	return i == stem.size() ? -1 : std::stoll(stem.substr(i));
-}
-
 Status writeJson(const std::string &path, const nlohmann::json &j)
 {
 	if (path.empty()) {
@@ -95,23 +87,10 @@ Status writeJson(const std::string &path, const nlohmann::json &j)
 // from frame 0 and score the annotated frames that were not trained on.
 int runVideo(const EvalTrackArgs &args)
 {
-	std::map<int64_t, ShapeVector> truth;
-	std::error_code ec;
-	for (const fs::directory_entry &e : fs::directory_iterator(args.truth, ec)) {
-		if (e.path().extension() != ".pts")
-			continue;
-		const int64_t index = trailingNumber(e.path().stem().string());
-		if (index < 0)
-			continue;
-		Result<std::vector<double>> xy = readPts(e.path());
-		if (!xy)
-			return fail(xy.error());
-		truth[index] = Eigen::Map<Eigen::VectorXd>(xy->data(),
-		                                           static_cast<Eigen::Index>(xy->size())) *
-		               args.truthScale;
-	}
-	if (ec || truth.empty())
-		return fail(args.truth + ": no .pts files with a frame number in their name");
+	Result<AnnotatedFrames> annotated = readAnnotatedFrames(args.truth, args.truthScale);
+	if (!annotated)
+		return fail(annotated.error());
+	const AnnotatedFrames &truth = *annotated;
 	const int points = static_cast<int>(truth.begin()->second.size() / 2);
 	for (int p : args.iod)
 		if (p < 0 || p >= points)
@@ -119,38 +98,12 @@ int runVideo(const EvalTrackArgs &args)
 			                    std::to_string(points),
 			            kExitUsage);
 
-	// Annotated frames with their appearance descriptors.
-	Result<std::unique_ptr<FrameSource>> src = openFrameSource(args.video);
-	if (!src)
-		return fail(src.error());
-	std::vector<int64_t> annotated;
-	// The frames `talkinghead label` would choose among the annotated ones.
-	std::unique_ptr<DlibFaceDetector> finder = DlibFaceDetector::create(0);
-	CoveringFrameSelector selector(finder.get());
-	std::map<int64_t, cv::Mat> images;
-	Frame frame;
-	for (;;) {
-		Result<bool> got = (*src)->read(frame);
-		if (!got)
-			return fail(got.error());
-		if (!*got || frame.index > truth.rbegin()->first)
-			break;
-		if (!truth.count(frame.index))
-			continue;
-		annotated.push_back(frame.index);
-		selector.add(frame.image);
-		images[frame.index] = frame.image.clone();
-	}
-	std::set<int64_t> training;
-	TrainingSet set;
-	for (int i : selector.select(args.trainCount)) {
-		const int64_t f = annotated[static_cast<size_t>(i)];
-		training.insert(f);
-		set.images.push_back(images[f]);
-		set.shapes.push_back(truth[f]);
-		set.names.push_back(std::to_string(f));
-	}
-	images.clear();
+	Result<AnnotatedTrainingSet> chosen =
+	        chooseAnnotatedTrainingSet(args.video, truth, args.trainCount);
+	if (!chosen)
+		return fail(chosen.error());
+	const std::set<int64_t> &training = chosen->frames;
+	const TrainingSet &set = chosen->set;
 
 	Result<FaceModel> model = trainFaceModel(set, args.options, true);
 	if (!model)

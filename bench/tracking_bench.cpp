@@ -33,6 +33,7 @@
 #include "platform/file.h"
 #include "platform/pts.h"
 #include "tracking/aam_fitter.h"
+#include "tracking/annotated_frames.h"
 #include "tracking/face_detector.h"
 #include "tracking/face_model.h"
 #include "tracking/face_tracker.h"
@@ -218,15 +219,6 @@ ShapeVector toShape(const cv::Mat &points) // CV_32FC2, one point per element
 	return s;
 }
 
-// The trailing digits of a file stem: franck_00012 -> 12.
-int64_t trailingNumber(const std::string &stem)
-{
-	size_t i = stem.size();
-	while (i > 0 && std::isdigit(static_cast<unsigned char>(stem[i - 1])))
-		--i;
-	return i == stem.size() ? -1 : std::stoll(stem.substr(i));
-}
-
 // FacemarkAAM's fit ignores the face rectangles it is given: where it starts is
 // the mean shape s0 (centred on the origin, training pixels) under the Config's
 // rotation R, scale and translation t, x = scale * R * s0 + t. This places the
@@ -274,59 +266,24 @@ int run(const Args &args)
 		return kExitSkipped;
 	}
 
-	// Ground truth, in the pixels of the 360x288 video.
-	std::map<int64_t, ShapeVector> truth;
-	for (const fs::directory_entry &e : fs::directory_iterator(points, ec)) {
-		if (e.path().extension() != ".pts")
-			continue;
-		const int64_t index = trailingNumber(e.path().stem().string());
-		if (index < 0)
-			continue;
-		Result<std::vector<double>> xy = readPts(e.path());
-		if (!xy)
-			return fail(xy.error().message());
-		if (xy->size() != 2 * kPoints)
-			return fail(e.path().string() + ": " + std::to_string(xy->size() / 2) +
-			            " points, the FGNET markup has 68");
-		truth[index] = Eigen::Map<Eigen::VectorXd>(xy->data(), 2 * kPoints) * 0.5;
-	}
-	if (ec || truth.empty())
-		return fail(points.string() + ": no .pts files with a frame number in their name");
-
-	// The eval's training frames: covering the appearance range of the annotated frames.
-	Result<std::unique_ptr<FrameSource>> src = openFrameSource(video.string());
-	if (!src)
-		return fail(src.error().message());
-	std::vector<int64_t> annotated;
-	// The frames `talkinghead label` would choose among the annotated ones.
-	std::unique_ptr<DlibFaceDetector> finder = DlibFaceDetector::create(0);
-	CoveringFrameSelector selector(finder.get());
-	std::map<int64_t, cv::Mat> images;
+	// Ground truth, in the pixels of the 360x288 video; the training frames
+	// chosen as `eval track` chooses them.
+	Result<AnnotatedFrames> annotated = readAnnotatedFrames(points, 0.5);
+	if (!annotated)
+		return fail(annotated.error().message());
+	const AnnotatedFrames &truth = *annotated;
+	if (truth.begin()->second.size() != 2 * kPoints)
+		return fail(points.string() + ": " +
+		            std::to_string(truth.begin()->second.size() / 2) +
+		            " points, the FGNET markup has 68");
+	Result<AnnotatedTrainingSet> chosen =
+	        chooseAnnotatedTrainingSet(video.string(), truth, args.trainCount);
+	if (!chosen)
+		return fail(chosen.error().message());
+	const std::set<int64_t> &training = chosen->frames;
+	const std::vector<cv::Mat> &trainImages = chosen->set.images;
+	const std::vector<ShapeVector> &trainShapes = chosen->set.shapes;
 	Frame frame;
-	for (;;) {
-		Result<bool> got = (*src)->read(frame);
-		if (!got)
-			return fail(got.error().message());
-		if (!*got || frame.index > truth.rbegin()->first)
-			break;
-		if (!truth.count(frame.index))
-			continue;
-		annotated.push_back(frame.index);
-		selector.add(frame.image);
-		images[frame.index] = frame.image.clone();
-	}
-	if (annotated.size() < static_cast<size_t>(args.trainCount))
-		return fail(video.string() + ": fewer annotated frames than --train-count");
-	std::set<int64_t> training;
-	std::vector<cv::Mat> trainImages;
-	std::vector<ShapeVector> trainShapes;
-	for (int i : selector.select(args.trainCount)) {
-		const int64_t f = annotated[static_cast<size_t>(i)];
-		training.insert(f);
-		trainImages.push_back(images[f]);
-		trainShapes.push_back(truth[f]);
-	}
-	images.clear();
 
 	// Ours, trained as `eval track` trains it (the detector's box prior included).
 	const auto trainOurs0 = Clock::now();
@@ -402,11 +359,11 @@ int run(const Args &args)
 		if (shiftSamples > 0)
 			dlibShift /= shiftSamples * static_cast<double>(kMapped.size());
 	}
-	trainImages.clear();
+	chosen->set.images.clear();
 
 	// The timed run. Every method sees every frame, one after the other, so they
 	// share the machine's state; decoding is not timed.
-	src = openFrameSource(video.string());
+	Result<std::unique_ptr<FrameSource>> src = openFrameSource(video.string());
 	if (!src)
 		return fail(src.error().message());
 	FaceTracker tracker(*model, model->boxPrior() ? DlibFaceDetector::create(0) : nullptr);
