@@ -17,6 +17,7 @@
 #include "tracking/annotated_frames.h"
 #include "tracking/corpus_tracking.h"
 #include "tracking/frame_selection.h"
+#include "tracking/tracking_evaluation.h"
 #include "tracking/training_set.h"
 
 namespace th::cli {
@@ -32,47 +33,6 @@ struct EvalTrackArgs {
 	FaceModelOptions options;
 };
 
-struct ErrorStats {
-	std::vector<double> errors;
-	double mean() const
-	{
-		double s = 0;
-		for (double e : errors)
-			s += e;
-		return errors.empty() ? 0 : s / static_cast<double>(errors.size());
-	}
-	double quantile(double q) const
-	{
-		if (errors.empty())
-			return 0;
-		std::vector<double> v = errors;
-		const size_t k = std::min(v.size() - 1,
-		                          static_cast<size_t>(q * static_cast<double>(v.size())));
-		std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-		return v[k];
-	}
-	double max() const
-	{
-		return errors.empty() ? 0 : *std::max_element(errors.begin(), errors.end());
-	}
-	double shareAbove(double t) const
-	{
-		size_t n = 0;
-		for (double e : errors)
-			n += e > t;
-		return errors.empty() ? 0
-		                      : static_cast<double>(n) / static_cast<double>(errors.size());
-	}
-};
-
-double meanPointError(const double *a, const double *b, int n)
-{
-	double s = 0;
-	for (int i = 0; i < n; ++i)
-		s += std::hypot(a[2 * i] - b[2 * i], a[2 * i + 1] - b[2 * i + 1]);
-	return s / n;
-}
-
 Status writeJson(const std::string &path, const nlohmann::json &j)
 {
 	if (path.empty()) {
@@ -87,65 +47,45 @@ Status writeJson(const std::string &path, const nlohmann::json &j)
 // from frame 0 and score the annotated frames that were not trained on.
 int runVideo(const EvalTrackArgs &args)
 {
-	Result<AnnotatedFrames> annotated = readAnnotatedFrames(args.truth, args.truthScale);
-	if (!annotated)
-		return fail(annotated.error());
-	const AnnotatedFrames &truth = *annotated;
-	const int points = static_cast<int>(truth.begin()->second.size() / 2);
+	Result<AnnotatedFrames> truth = readAnnotatedFrames(args.truth, args.truthScale);
+	if (!truth)
+		return fail(truth.error());
+	const int points = static_cast<int>(truth->begin()->second.size() / 2);
 	for (int p : args.iod)
 		if (p < 0 || p >= points)
 			return fail("--iod names point " + std::to_string(p) + " of " +
 			                    std::to_string(points),
 			            kExitUsage);
-
-	Result<AnnotatedTrainingSet> chosen =
-	        chooseAnnotatedTrainingSet(args.video, truth, args.trainCount);
-	if (!chosen)
-		return fail(chosen.error());
-	const std::set<int64_t> &training = chosen->frames;
-	const TrainingSet &set = chosen->set;
-
-	Result<FaceModel> model = trainFaceModel(set, args.options, true);
-	if (!model)
-		return fail(model.error());
-	if (!args.modelOut.empty()) {
-		Status s = model->save(args.modelOut);
-		if (!s)
+	VideoEvaluationOptions options;
+	options.trainCount = args.trainCount;
+	options.iod = { args.iod[0], args.iod[1] };
+	options.model = args.options;
+	Result<VideoEvaluation> e = evaluateVideoTracking(args.video, *truth, options);
+	if (!e)
+		return fail(e.error());
+	if (!args.modelOut.empty())
+		if (Status s = e->model.save(args.modelOut); !s)
 			return fail(s.error());
-	}
-	LandmarkTable marks;
-	Result<TrackStats> stats = trackSource(*model, args.video, marks, nullptr);
-	if (!stats)
-		return fail(stats.error());
 
-	ErrorStats err;
-	for (size_t r = 0; r < marks.rows(); ++r) {
-		auto it = truth.find(marks.frame[r]);
-		if (it == truth.end() || training.count(marks.frame[r]))
-			continue;
-		const ShapeVector &g = it->second;
-		const double iod = std::hypot(g[2 * args.iod[0]] - g[2 * args.iod[1]],
-		                              g[2 * args.iod[0] + 1] - g[2 * args.iod[1] + 1]);
-		err.errors.push_back(meanPointError(marks.row(r), g.data(), points) / iod);
-	}
+	const TrackStats &stats = e->stats;
+	const ErrorStats &err = e->errors;
 	nlohmann::json j;
 	j["video"] = args.video;
-	j["frames_tracked"] = stats->frames;
+	j["frames_tracked"] = stats.frames;
 	j["frames_evaluated"] = err.errors.size();
-	j["training_frames"] = std::vector<int64_t>(training.begin(), training.end());
+	j["training_frames"] = std::vector<int64_t>(e->training.begin(), e->training.end());
 	j["mean_error_iod"] = err.mean();
 	j["median_error_iod"] = err.quantile(0.5);
 	j["p95_error_iod"] = err.quantile(0.95);
 	j["max_error_iod"] = err.max();
 	j["share_above_0.05"] = err.shareAbove(0.05);
-	j["reinitialised"] = stats->reinitialised;
-	j["detected"] = stats->detected;
-	j["low_confidence"] = stats->lowConfidence;
-	j["ms_per_frame"] = 1000 * stats->seconds / static_cast<double>(stats->frames);
+	j["reinitialised"] = stats.reinitialised;
+	j["detected"] = stats.detected;
+	j["low_confidence"] = stats.lowConfidence;
+	j["ms_per_frame"] = 1000 * stats.seconds / static_cast<double>(stats.frames);
 	j["iterations_per_frame"] =
-	        static_cast<double>(stats->iterations) / static_cast<double>(stats->frames);
-	Status s = writeJson(args.json, j);
-	if (!s)
+	        static_cast<double>(stats.iterations) / static_cast<double>(stats.frames);
+	if (Status s = writeJson(args.json, j); !s)
 		return fail(s.error());
 	std::fprintf(stderr, "eval track: mean error %.4f IOD over %zu frames, %.2f%% above 0.05\n",
 	             err.mean(), err.errors.size(), 100 * err.shareAbove(0.05));
@@ -159,63 +99,34 @@ int runCorpus(const EvalTrackArgs &args)
 	Result<Corpus> corpus = Corpus::open(args.corpus);
 	if (!corpus)
 		return fail(corpus.error());
-	std::vector<std::string> takes = corpus->info().takes;
-	if (args.holdout < 1 || static_cast<size_t>(args.holdout) >= takes.size())
+	if (args.holdout < 1 || static_cast<size_t>(args.holdout) >= corpus->info().takes.size())
 		return fail("--holdout must leave at least one take for training", kExitUsage);
-	const std::vector<std::string> held(takes.end() - args.holdout, takes.end());
-	takes.resize(takes.size() - static_cast<size_t>(args.holdout));
-
-	Result<std::vector<TakeFrame>> frames =
-	        pickCorpusFrames(args.corpus, takes, args.trainCount);
-	if (!frames)
-		return fail(frames.error());
-	Result<TrainingSet> set = loadCorpusFrames(args.corpus, *frames);
-	if (!set)
-		return fail(set.error());
-	Result<FaceModel> model = trainFaceModel(*set, args.options, true);
-	if (!model)
-		return fail(model.error());
-	if (!args.modelOut.empty()) {
-		Status s = model->save(args.modelOut);
-		if (!s)
+	CorpusEvaluationOptions options;
+	options.trainCount = args.trainCount;
+	options.holdout = args.holdout;
+	options.model = args.options;
+	Result<CorpusEvaluation> e = evaluateCorpusTracking(args.corpus, options);
+	if (!e)
+		return fail(e.error());
+	if (!args.modelOut.empty())
+		if (Status s = e->model.save(args.modelOut); !s)
 			return fail(s.error());
-	}
-	ErrorStats err;
-	TrackStats total;
 	nlohmann::json perTake = nlohmann::json::object();
-	for (const std::string &id : held) {
-		Result<LandmarkTable> truth =
-		        readLandmarksCsv(corpus->takeDir(id) / corpus_file::kLandmarks);
-		if (!truth)
-			return fail(truth.error());
-		LandmarkTable marks;
-		Result<TrackStats> s =
-		        trackSource(*model, takeUri(args.corpus, id), marks, nullptr);
-		if (!s)
-			return fail(s.error());
-		total.add(*s);
-		if (marks.rows() != truth->rows() || marks.numPoints != truth->numPoints)
-			return fail(id + ": tracked and true landmarks do not line up");
-		ErrorStats take;
-		for (size_t r = 0; r < marks.rows(); ++r)
-			take.errors.push_back(
-			        meanPointError(marks.row(r), truth->row(r), marks.numPoints));
+	for (const auto &[id, take] : e->perTake)
 		perTake[id] = { { "mean_px", take.mean() }, { "max_px", take.max() } };
-		err.errors.insert(err.errors.end(), take.errors.begin(), take.errors.end());
-	}
+	const ErrorStats &err = e->errors;
 	nlohmann::json j;
 	j["corpus"] = args.corpus;
-	j["training_frames"] = set->names;
+	j["training_frames"] = e->trainingFrames;
 	j["held_out"] = perTake;
 	j["frames_evaluated"] = err.errors.size();
 	j["mean_error_px"] = err.mean();
 	j["max_frame_error_px"] = err.max();
 	j["share_above_2px"] = err.shareAbove(2.0);
-	j["reinitialised"] = total.reinitialised;
-	j["ms_per_frame"] =
-	        1000 * total.seconds / static_cast<double>(std::max<int64_t>(1, total.frames));
-	Status s = writeJson(args.json, j);
-	if (!s)
+	j["reinitialised"] = e->stats.reinitialised;
+	j["ms_per_frame"] = 1000 * e->stats.seconds /
+	                    static_cast<double>(std::max<int64_t>(1, e->stats.frames));
+	if (Status s = writeJson(args.json, j); !s)
 		return fail(s.error());
 	std::fprintf(stderr,
 	             "eval track: mean error %.3f px over %zu frames, worst frame %.3f px\n",

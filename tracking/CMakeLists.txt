@@ -23,6 +23,7 @@ th_module(tracking
 		shape_model.cpp
 		similarity_transform.cpp
 		training_set.cpp
+		tracking_evaluation.cpp
 		triangulation.cpp
 	PUBLIC_DEPS th::capture th::platform Eigen3::Eigen ${OpenCV_LIBS}
 	PRIVATE_DEPS dlib::dlib)

@@ -21,6 +21,7 @@ th_test(tracking_test
 		contact_sheet_test.cpp
 		labelling_folder_test.cpp
 		annotated_frames_test.cpp
+		tracking_evaluation_test.cpp
 	LIBS th_test_support th::tracking th::capture th::platform ${OpenCV_LIBS})
 # temp_dir.h is shared with the platform tests.
 target_include_directories(tracking_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)

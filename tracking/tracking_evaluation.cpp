@@ -1,0 +1,141 @@
+#include "tracking/tracking_evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "capture/corpus.h"
+#include "capture/corpus_layout.h"
+#include "platform/landmarks_csv.h"
+#include "tracking/training_set.h"
+
+namespace th {
+
+double ErrorStats::mean() const
+{
+	double s = 0;
+	for (double e : errors)
+		s += e;
+	return errors.empty() ? 0 : s / static_cast<double>(errors.size());
+}
+
+double ErrorStats::quantile(double q) const
+{
+	if (errors.empty())
+		return 0;
+	std::vector<double> v = errors;
+	const size_t k =
+	        std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+	std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
+	return v[k];
+}
+
+double ErrorStats::max() const
+{
+	return errors.empty() ? 0 : *std::max_element(errors.begin(), errors.end());
+}
+
+double ErrorStats::shareAbove(double threshold) const
+{
+	size_t n = 0;
+	for (double e : errors)
+		n += e > threshold;
+	return errors.empty() ? 0 : static_cast<double>(n) / static_cast<double>(errors.size());
+}
+
+double meanPointError(const double *a, const double *b, int points)
+{
+	double s = 0;
+	for (int i = 0; i < points; ++i)
+		s += std::hypot(a[2 * i] - b[2 * i], a[2 * i + 1] - b[2 * i + 1]);
+	return s / points;
+}
+
+Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
+                                              const AnnotatedFrames &truth,
+                                              const VideoEvaluationOptions &options)
+{
+	if (truth.empty())
+		return Error{ ErrorCode::InvalidArgument, videoUri + ": no annotated frames" };
+	const int points = static_cast<int>(truth.begin()->second.size() / 2);
+	for (int p : options.iod)
+		if (p < 0 || p >= points)
+			return Error{ ErrorCode::InvalidArgument,
+				      "the inter-ocular points name point " + std::to_string(p) +
+				              " of " + std::to_string(points) };
+	Result<AnnotatedTrainingSet> chosen =
+	        chooseAnnotatedTrainingSet(videoUri, truth, options.trainCount);
+	if (!chosen)
+		return chosen.error();
+	Result<FaceModel> model = trainFaceModel(chosen->set, options.model, true);
+	if (!model)
+		return model.error();
+	chosen->set.images.clear();
+
+	LandmarkTable marks;
+	Result<TrackStats> stats = trackSource(*model, videoUri, marks, nullptr);
+	if (!stats)
+		return stats.error();
+	VideoEvaluation out{ std::move(*model), std::move(chosen->frames), *stats, {} };
+	const auto [a, b] = options.iod;
+	for (size_t r = 0; r < marks.rows(); ++r) {
+		auto it = truth.find(marks.frame[r]);
+		if (it == truth.end() || out.training.count(marks.frame[r]))
+			continue;
+		const ShapeVector &g = it->second;
+		const double iod = std::hypot(g[2 * a] - g[2 * b], g[2 * a + 1] - g[2 * b + 1]);
+		out.errors.errors.push_back(meanPointError(marks.row(r), g.data(), points) / iod);
+	}
+	return out;
+}
+
+Result<CorpusEvaluation> evaluateCorpusTracking(const fs::path &corpusDir,
+                                                const CorpusEvaluationOptions &options)
+{
+	Result<Corpus> corpus = Corpus::open(corpusDir);
+	if (!corpus)
+		return corpus.error();
+	std::vector<std::string> takes = corpus->info().takes;
+	if (options.holdout < 1 || static_cast<size_t>(options.holdout) >= takes.size())
+		return Error{ ErrorCode::InvalidArgument,
+			      "holding out " + std::to_string(options.holdout) + " of " +
+			              std::to_string(takes.size()) +
+			              " takes leaves none to train on (or holds none out)" };
+	const std::vector<std::string> held(takes.end() - options.holdout, takes.end());
+	takes.resize(takes.size() - static_cast<size_t>(options.holdout));
+
+	Result<std::vector<TakeFrame>> frames =
+	        pickCorpusFrames(corpusDir, takes, options.trainCount);
+	if (!frames)
+		return frames.error();
+	Result<TrainingSet> set = loadCorpusFrames(corpusDir, *frames);
+	if (!set)
+		return set.error();
+	Result<FaceModel> model = trainFaceModel(*set, options.model, true);
+	if (!model)
+		return model.error();
+	CorpusEvaluation out{ std::move(*model), set->names, {}, {}, {} };
+	for (const std::string &id : held) {
+		Result<LandmarkTable> truth =
+		        readLandmarksCsv(corpus->takeDir(id) / corpus_file::kLandmarks);
+		if (!truth)
+			return truth.error();
+		LandmarkTable marks;
+		Result<TrackStats> s =
+		        trackSource(out.model, takeUri(corpusDir, id), marks, nullptr);
+		if (!s)
+			return s.error();
+		out.stats.add(*s);
+		if (marks.rows() != truth->rows() || marks.numPoints != truth->numPoints)
+			return Error{ ErrorCode::Internal,
+				      id + ": tracked and true landmarks do not line up" };
+		ErrorStats &take = out.perTake[id];
+		for (size_t r = 0; r < marks.rows(); ++r)
+			take.errors.push_back(
+			        meanPointError(marks.row(r), truth->row(r), marks.numPoints));
+		out.errors.errors.insert(out.errors.errors.end(), take.errors.begin(),
+		                         take.errors.end());
+	}
+	return out;
+}
+
+} // namespace th
