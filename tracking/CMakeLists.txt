@@ -12,6 +12,7 @@ th_module(tracking
 		face_model.cpp
 		face_tracker.cpp
 		face_trajectory.cpp
+		frame_labelling.cpp
 		frame_selection.cpp
 		image_pyramid.cpp
 		labelling_folder.cpp

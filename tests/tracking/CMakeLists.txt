@@ -20,6 +20,7 @@ th_test(tracking_test
 		image_pyramid_test.cpp
 		contact_sheet_test.cpp
 		labelling_folder_test.cpp
+		frame_labelling_test.cpp
 		annotated_frames_test.cpp
 		tracking_evaluation_test.cpp
 	LIBS th_test_support th::tracking th::capture th::platform ${OpenCV_LIBS})
