@@ -9,10 +9,9 @@
 #include <memory>
 #include <sstream>
 
-#include <opencv2/imgproc.hpp>
-
 #include "app/cli.h"
 #include "capture/image_file.h"
+#include "live/synthesis_composer.h"
 #include "platform/htk_label.h"
 #include "platform/landmarks_csv.h"
 #include "platform/log.h"
@@ -47,69 +46,6 @@ struct SynthArgs {
 	AvatarVideoOptions avatar;
 	bool avatarGiven = false;
 	std::string layout = "auto"; // 2d, avatar, side-by-side
-};
-
-// Each output frame in the chosen layout: the 2D frame (the shape-normalised
-// image warped onto the synthesised landmarks over the background), the avatar,
-// or both side by side at the avatar's height.
-class FrameComposer
-{
-public:
-	FrameComposer(SynthesisedFace &renderer, const cv::Mat &background, AvatarVideo *avatar,
-	              bool sideBySide, double fps)
-	        : renderer_(renderer), background_(background), avatar_(avatar),
-	          sideBySide_(sideBySide), fps_(fps)
-	{}
-
-	cv::Size size() const
-	{
-		if (!avatar_)
-			return background_.size();
-		const cv::Size a = avatar_->size();
-		if (!sideBySide_)
-			return a;
-		return { evenUp(a.width + scaledWidth()), a.height };
-	}
-
-	Status compose(const Synthesis &s, size_t f, cv::Mat &out)
-	{
-		if (!avatar_) {
-			renderer_.frame(s, f, background_, out);
-			return {};
-		}
-		renderer_.shapeNormalisedImage(s, f, texture_);
-		bs_ = s.params.row(static_cast<Eigen::Index>(f)).head(s.shapeParams).transpose();
-		const glm::mat4 pose = avatar_->sweepPose(static_cast<double>(f) / fps_);
-		if (!sideBySide_)
-			return avatar_->render(bs_, texture_, pose, out);
-		if (Status r = avatar_->render(bs_, texture_, pose, avatarFrame_); !r)
-			return r;
-		renderer_.frame(s, f, background_, flat_);
-		out.create(size(), CV_8UC3);
-		out.setTo(cv::Scalar::all(0));
-		const cv::Size a = avatar_->size();
-		cv::resize(flat_, flatScaled_, cv::Size(scaledWidth(), a.height), 0, 0,
-		           cv::INTER_AREA);
-		flatScaled_.copyTo(out(cv::Rect(0, 0, flatScaled_.cols, a.height)));
-		avatarFrame_.copyTo(out(cv::Rect(flatScaled_.cols, 0, a.width, a.height)));
-		return {};
-	}
-
-private:
-	static int evenUp(int v) { return v + (v & 1); }
-	int scaledWidth() const
-	{
-		return static_cast<int>(std::lround(static_cast<double>(background_.cols) *
-		                                    avatar_->size().height / background_.rows));
-	}
-
-	SynthesisedFace &renderer_;
-	const cv::Mat &background_;
-	AvatarVideo *avatar_;
-	bool sideBySide_;
-	double fps_;
-	Eigen::VectorXd bs_;
-	cv::Mat texture_, avatarFrame_, flat_, flatScaled_;
 };
 
 // espeak-ng pronounces any string, spelling out what it does not know letter by
@@ -279,8 +215,8 @@ int runSynth(const SynthArgs &args)
 			return fail(a.error());
 		avatar = std::move(*a);
 	}
-	FrameComposer composer(*renderer, background, avatar.get(), layout == "side-by-side",
-	                       synth->fps());
+	SynthesisComposer composer(*renderer, background, avatar.get(), layout == "side-by-side",
+	                           synth->fps());
 	// Each frame is composed once and written to every output asked for.
 	FrameSinks sinks;
 	if (!framesOut.empty()) {

@@ -1,5 +1,6 @@
 # The live process: its pipeline of stage threads, and its building blocks
-# (filters, blendshapes, sinks, statistics).
+# (filters, blendshapes, sinks, statistics); and the composer that joins
+# synthesis and the avatar, which live knows both of.
 th_module(live
 	SOURCES
 		blendshapes.cpp
@@ -10,6 +11,7 @@ th_module(live
 		live_stats.cpp
 		mp4_sink.cpp
 		one_euro_filter.cpp
+		synthesis_composer.cpp
 		v4l2_output.cpp
 		vmc_sender.cpp
-	PUBLIC_DEPS th::render th::tracking th::capture th::platform)
+	PUBLIC_DEPS th::render th::synth th::tracking th::capture th::platform)
