@@ -21,6 +21,9 @@ Result<LabellingReport> labelVideo(const std::string &videoUri, const fs::path &
 		return src.error();
 	std::unique_ptr<DlibFaceDetector> finder = DlibFaceDetector::create(0);
 	CoveringFrameSelector selector(finder.get());
+	// The selector numbers frames in the order added; a video with frames that
+	// do not decode has gaps in its frame numbers, so keep each one's number.
+	std::vector<int64_t> frameIndex;
 	Frame frame;
 	for (;;) {
 		Result<bool> got = (*src)->read(frame);
@@ -29,6 +32,7 @@ Result<LabellingReport> labelVideo(const std::string &videoUri, const fs::path &
 		if (!*got)
 			break;
 		selector.add(frame.image);
+		frameIndex.push_back(frame.index);
 	}
 	if (selector.frames() == 0)
 		return Error{ ErrorCode::InvalidArgument, videoUri + ": no frames" };
@@ -55,7 +59,9 @@ Result<LabellingReport> labelVideo(const std::string &videoUri, const fs::path &
 	src = openFrameSource(videoUri);
 	if (!src)
 		return src.error();
-	const std::set<int> wanted(chosen.begin(), chosen.end());
+	std::set<int64_t> wanted;
+	for (int i : chosen)
+		wanted.insert(frameIndex[static_cast<size_t>(i)]);
 	std::vector<SheetTile> tiles;
 	for (;;) {
 		Result<bool> got = (*src)->read(frame);
@@ -63,7 +69,7 @@ Result<LabellingReport> labelVideo(const std::string &videoUri, const fs::path &
 			return got.error();
 		if (!*got)
 			break;
-		const bool isChosen = wanted.count(static_cast<int>(frame.index)) != 0;
+		const bool isChosen = wanted.count(frame.index) != 0;
 		if (!isChosen && !(*folder)->hasEarlier(frame.index))
 			continue;
 		ShapeVector shape;
