@@ -55,6 +55,16 @@ void addSynthesisOptions(CLI::App &cmd, SynthesisOptions &options)
 	cmd.add_option("--smooth-hz", options.smoothingHz,
 	               "Cut-off of the smoothing spline, Hz (0: none)")
 	        ->capture_default_str();
+	cmd.add_option("--samples-per-frame", options.samplesPerFrame,
+	               "Samples of the joined units per frame before the spline smooths them "
+	               "(phones shorter than a frame still shape the movement)")
+	        ->capture_default_str()
+	        ->check(CLI::Range(1, 16));
+	cmd.add_option("--closure-weight", options.closureWeight,
+	               "Weight of the samples inside /p b m/ in the smoothing spline (the "
+	               "others weigh 1)")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.001, 1000.0));
 }
 
 void addAlignerOptions(CLI::App &cmd, ForcedAlignerOptions &options)

@@ -20,7 +20,8 @@ double SmoothingSpline::lambdaFor(double sampleRate, double cutoffHz)
 	return 1.0 / (16.0 * s * s * s * s);
 }
 
-Status SmoothingSpline::configure(int samples, double sampleRate, double cutoffHz)
+Status SmoothingSpline::configure(int samples, double sampleRate, double cutoffHz,
+                                  std::span<const double> weights)
 {
 	if (samples < 1)
 		return Error{ ErrorCode::InvalidArgument,
@@ -32,11 +33,23 @@ Status SmoothingSpline::configure(int samples, double sampleRate, double cutoffH
 			      "smoothing spline: sample rate and cut-off must be positive, got " +
 			              std::to_string(sampleRate) + " Hz and " +
 			              std::to_string(cutoffHz) + " Hz" };
+	if (!weights.empty() && weights.size() != static_cast<size_t>(samples))
+		return Error{ ErrorCode::InvalidArgument,
+			      "smoothing spline: " + std::to_string(weights.size()) +
+			              " weights for " + std::to_string(samples) + " samples" };
+	for (double w : weights)
+		if (!(w > 0) || !std::isfinite(w))
+			return Error{
+				ErrorCode::InvalidArgument,
+				"smoothing spline: weights must be positive and finite, got " +
+				        std::to_string(w)
+			};
 	n_ = samples;
 	sampleRate_ = sampleRate;
 	lambda_ = lambdaFor(sampleRate, cutoffHz);
 	const size_t n = static_cast<size_t>(samples);
-	// The band of A = I + lambda D'D, built row by row of D (coefficients 1 -2 1):
+	w_.assign(weights.begin(), weights.end());
+	// The band of A = W + lambda D'D, built row by row of D (coefficients 1 -2 1):
 	// d_ holds the diagonal, l1_ A(i, i-1) and l2_ A(i, i-2) until factorised.
 	d_.assign(n, 0.0);
 	l1_.assign(n, 0.0);
@@ -50,7 +63,7 @@ Status SmoothingSpline::configure(int samples, double sampleRate, double cutoffH
 		l2_[r + 2] += 1;
 	}
 	for (size_t i = 0; i < n; ++i) {
-		d_[i] = 1 + lambda_ * d_[i];
+		d_[i] = (w_.empty() ? 1.0 : w_[i]) + lambda_ * d_[i];
 		l1_[i] *= lambda_;
 		l2_[i] *= lambda_;
 	}
@@ -91,10 +104,12 @@ double SmoothingSpline::gain(double hz) const
 void SmoothingSpline::smooth(const double *in, double *out, Eigen::Index stride) const
 {
 	const Eigen::Index n = n_;
-	// Forward substitution L z = y, then diag(d): z /= d, then back substitution
+	// Forward substitution L z = W y, then diag(d): z /= d, then back substitution
 	// L' x = z; out holds z and then x.
 	for (Eigen::Index i = 0; i < n; ++i) {
 		double z = in[i * stride];
+		if (!w_.empty())
+			z *= w_[static_cast<size_t>(i)];
 		if (i >= 1)
 			z -= l1_[static_cast<size_t>(i)] * out[(i - 1) * stride];
 		if (i >= 2)

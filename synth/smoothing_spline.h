@@ -16,7 +16,15 @@
 // The smoothing is set in physical terms, the cut-off frequency in Hz where the
 // gain falls to one half, so the same setting smooths the same way at any frame
 // rate (lambda = 1 / (16 sin^4(pi f_c / f_s))).
+//
+// Samples may carry weights w_i, as in de Boor's smoothing spline: minimise
+// sum_i w_i (y_i - f_i)^2 + lambda * sum_i (second difference)^2, i.e.
+// (W + lambda D'D) f = W y. A sample of weight w holds the curve about as firmly
+// as w neighbouring samples of weight one would: where the signal must reach a
+// value (the lips meeting on /p b m/) the fit follows it, where it need not, the
+// smoothing is as before.
 
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -34,9 +42,11 @@ public:
 	// one half at `cutoffHz` (a cut-off at or above the Nyquist frequency is taken
 	// as the Nyquist frequency, the lightest smoothing there is). Reuses the
 	// buffers of an earlier configuration: after the first, configuring the same or
-	// a smaller length allocates nothing. Errors (InvalidArgument): samples < 1,
-	// sampleRate or cutoffHz not positive and finite.
-	Status configure(int samples, double sampleRate, double cutoffHz);
+	// a smaller length allocates nothing. `weights`: one per sample, or none (all
+	// one). Errors (InvalidArgument): samples < 1, sampleRate or cutoffHz not
+	// positive and finite, weights of another count or not positive and finite.
+	Status configure(int samples, double sampleRate, double cutoffHz,
+	                 std::span<const double> weights = {});
 
 	static Result<SmoothingSpline> create(int samples, double sampleRate, double cutoffHz);
 
@@ -45,7 +55,8 @@ public:
 
 	int samples() const { return n_; }
 	double lambda() const { return lambda_; }
-	// Gain at `hz` of the smoother away from the ends of the signal.
+	// Gain at `hz` of the smoother away from the ends of the signal, with unit
+	// weights.
 	double gain(double hz) const;
 
 	// Smooths `samples()` values read from `in` with `stride` doubles between them
@@ -62,6 +73,7 @@ private:
 	// factorisation A = L diag(d) L' keeps the band: L has ones on the diagonal,
 	// l1_ below it and l2_ two below (l1_[i] = L(i, i-1), l2_[i] = L(i, i-2)).
 	std::vector<double> d_, l1_, l2_;
+	std::vector<double> w_; // the weights; empty: all one
 };
 
 } // namespace th

@@ -62,8 +62,14 @@ Status beginSynthesis(const Codebook &codebook, std::span<const Label> labels, d
 	if (!t)
 		return t.error();
 	targets = std::move(*t);
-	const int64_t frames = frameCount > 0 ? frameCount : framesFor(targets.back().end, fps);
+	layoutSynthesis(codebook, targets, fps,
+	                frameCount > 0 ? frameCount : framesFor(targets.back().end, fps), out);
+	return {};
+}
 
+void layoutSynthesis(const Codebook &codebook, std::span<const TargetPhone> targets, double fps,
+                     int64_t frames, Synthesis &out)
+{
 	out.fps = fps;
 	out.shapeParams = codebook.shapeParams();
 	out.appearanceParams = codebook.appearanceParams();
@@ -82,7 +88,6 @@ Status beginSynthesis(const Codebook &codebook, std::span<const Label> labels, d
 		p.frames = framesIn(targets[k].start, targets[k].end, fps);
 	}
 	out.phones.back().frames.last = std::max(out.phones.back().frames.last, frames);
-	return {};
 }
 
 Synthesiser::Synthesiser(UnitSelector selector, const SynthesisOptions &options, double fps)
@@ -95,6 +100,14 @@ Result<Synthesiser> Synthesiser::create(const Codebook &codebook, const Synthesi
 		return Error{ ErrorCode::InvalidArgument,
 			      "synthesiser: at least one example per phone is needed, got " +
 			              std::to_string(options.units) };
+	if (options.samplesPerFrame < 1 || options.samplesPerFrame > 16)
+		return Error{ ErrorCode::InvalidArgument,
+			      "synthesiser: samples per frame must be 1 to 16, got " +
+			              std::to_string(options.samplesPerFrame) };
+	if (!(options.closureWeight > 0) || !std::isfinite(options.closureWeight))
+		return Error{ ErrorCode::InvalidArgument,
+			      "synthesiser: the closure weight must be positive and finite, got " +
+			              std::to_string(options.closureWeight) };
 	if (!std::isfinite(options.smoothingHz) || !std::isfinite(options.fps))
 		return Error{ ErrorCode::InvalidArgument,
 			      "synthesiser: the smoothing cut-off and frame rate must be finite" };
@@ -127,17 +140,47 @@ Status Synthesiser::synthesise(std::span<const Label> labels, Synthesis &out, in
 			        << phoneName(p.source) << "/ stands in for it at " << p.target.start
 			        << " s";
 	}
-	renderUnits(codebook(), out, sample_);
 
 	// Section 5: "smoothing splines [10] are fitted through the model parameters to
 	// ensure a smooth transition between synthesis units".
 	const int64_t frames = static_cast<int64_t>(out.frames());
-	if (options_.smoothingHz > 0 && frames >= 3) {
-		Status s = spline_.configure(static_cast<int>(frames), fps_, options_.smoothingHz);
-		if (!s)
-			return s;
-		spline_.smoothColumns(out.params);
+	const bool smooth = options_.smoothingHz > 0 && frames >= 3;
+	const int64_t k = smooth ? options_.samplesPerFrame : 1;
+	// Sampled k times a frame, smoothed at that rate with the same cut-off in Hz,
+	// and thinned to the frames: sample f k is frame f's time.
+	Synthesis &sampled = k == 1 ? out : fine_;
+	if (k > 1) {
+		layoutSynthesis(codebook(), targets_, fps_ * static_cast<double>(k), frames * k,
+		                fine_);
+		fine_.units.assign(out.units.begin(), out.units.end());
+		for (size_t i = 0; i < out.phones.size(); ++i) {
+			fine_.phones[i].source = out.phones[i].source;
+			fine_.phones[i].firstUnit = out.phones[i].firstUnit;
+			fine_.phones[i].unitCount = out.phones[i].unitCount;
+		}
 	}
+	renderUnits(codebook(), sampled, sample_);
+	if (!smooth)
+		return {};
+	const int64_t n = static_cast<int64_t>(sampled.frames());
+	weights_.clear();
+	if (options_.closureWeight != 1.0) {
+		// The samples where the lips must meet hold the curve more firmly.
+		weights_.assign(static_cast<size_t>(n), 1.0);
+		for (const SynthesisedPhone &p : sampled.phones)
+			if (isBilabial(p.target.phone))
+				for (int64_t f = std::max<int64_t>(p.frames.first, 0);
+				     f < std::min(p.frames.last, n); ++f)
+					weights_[static_cast<size_t>(f)] = options_.closureWeight;
+	}
+	Status s =
+	        spline_.configure(static_cast<int>(n), sampled.fps, options_.smoothingHz, weights_);
+	if (!s)
+		return s;
+	spline_.smoothColumns(sampled.params);
+	if (k > 1)
+		for (int64_t f = 0; f < frames; ++f)
+			out.params.row(f) = fine_.params.row(f * k);
 	return {};
 }
 

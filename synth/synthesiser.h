@@ -43,6 +43,25 @@ struct SynthesisOptions {
 	// frequency; lip movements of speech lie mostly below it. 4-6 Hz measured
 	// best on the fixture corpus (shape RMSE and r), 5 in the middle.
 	double smoothingHz = 5.0;
+	// Samples of the concatenated units per output frame, taken before the
+	// smoothing spline and thinned to the frame rate after it. At one sample a
+	// frame a phone shorter than a frame (a /p/ of 30 ms at 25 fps) can fall
+	// between two samples and leave no mark on the trajectory at all; sampled
+	// finer, every phone enters the spline, which then decides how much of it
+	// survives. Ignored without smoothing (the thinned samples would be the
+	// frame-rate ones). On the fixture corpus's tuning sets (eval synth
+	// --holdout-shift 3 and 6) 4 lowered the shape RMSE a little on both and
+	// brought the lips nearer together on /p b m/ (with closureWeight); 4 puts a
+	// sample every 10 ms at 25 fps.
+	int samplesPerFrame = 4;
+	// Weight, in the smoothing spline, of the samples inside /p b m/ (the others
+	// weigh one): the lips must meet on a bilabial, and a spline that weighs every
+	// sample alike rounds the closure off into a half-open mouth: on the fixture
+	// corpus at weight 1 the lips close on a third of the held-out bilabials, the
+	// ground truth on all. On the tuning sets (as above) closure rose with the
+	// weight, and 10 is the largest at which the shape RMSE stayed within 0.001 of
+	// its best on both sets (closed on 92% and 85% of their bilabials).
+	double closureWeight = 10.0;
 	// Output frame rate; <= 0: the codebook's (the corpus's).
 	double fps = 0;
 };
@@ -75,7 +94,8 @@ class Synthesiser
 {
 public:
 	// Errors (InvalidArgument): a codebook without segments or frame rate, units
-	// < 1, a context width outside [0, 16], a non-finite option.
+	// < 1, a context width outside [0, 16], samples per frame outside [1, 16], a
+	// non-finite option.
 	static Result<Synthesiser> create(const Codebook &codebook,
 	                                  const SynthesisOptions &options = {});
 
@@ -103,6 +123,8 @@ private:
 	std::vector<TargetPhone> targets_;
 	std::vector<UnitChoice> choices_;
 	std::vector<double> sample_;
+	Synthesis fine_;              // the concatenation sampled samplesPerFrame times a frame
+	std::vector<double> weights_; // the spline's, per sample
 };
 
 // The common start of every synthesis (the synthesiser's and the baselines'):
@@ -112,6 +134,11 @@ private:
 // no units yet. `fps` must be positive.
 Status beginSynthesis(const Codebook &codebook, std::span<const Label> labels, double fps,
                       int64_t frameCount, std::vector<TargetPhone> &targets, Synthesis &out);
+
+// The second half of beginSynthesis: `out` sized for `frames` frames at `fps`
+// (positive) with one SynthesisedPhone per target. Reuses the storage of `out`.
+void layoutSynthesis(const Codebook &codebook, std::span<const TargetPhone> targets, double fps,
+                     int64_t frames, Synthesis &out);
 
 // Samples `phones`' blended examples at the frames of `out` (already sized:
 // out.times and out.params rows), one phone's frames from its choices: the

@@ -84,6 +84,12 @@ Result<Phone> phoneFromName(std::string_view name);
 std::string_view phoneIpa(Phone phone);
 
 PhoneClass phoneClass(Phone phone);
+
+// /p b m/: made with the lips pressed together.
+constexpr bool isBilabial(Phone phone)
+{
+	return phone == Phone::P || phone == Phone::B || phone == Phone::M;
+}
 std::string_view phoneClassName(PhoneClass cls);
 
 // A CMU dictionary phone ("AH0", "SH", "sil"): case-insensitive, stress digit

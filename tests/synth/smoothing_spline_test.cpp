@@ -60,6 +60,57 @@ TEST(SmoothingSpline, MatchesTheDenseSolutionOfThePenalisedProblem)
 	}
 }
 
+TEST(SmoothingSpline, WeightedSamplesSolveTheWeightedProblem)
+{
+	for (int n : { 1, 2, 3, 5, 40 }) {
+		Lcg rng;
+		std::vector<double> w(static_cast<size_t>(n));
+		for (double &x : w)
+			x = 0.2 + 20 * rng.uniform();
+		SmoothingSpline s;
+		ASSERT_TRUE(s.configure(n, kFps, 3.0, w).ok());
+		Eigen::MatrixXd D = Eigen::MatrixXd::Zero(std::max(0, n - 2), n);
+		for (int r = 0; r + 2 < n; ++r)
+			D.row(r).segment(r, 3) << 1, -2, 1;
+		const Eigen::VectorXd W = Eigen::Map<const Eigen::VectorXd>(w.data(), n);
+		const Eigen::MatrixXd A =
+		        Eigen::MatrixXd(W.asDiagonal()) + s.lambda() * D.transpose() * D;
+		Eigen::VectorXd y(n);
+		for (int i = 0; i < n; ++i)
+			y[i] = rng.uniform() - 0.5;
+		const Eigen::VectorXd expected = A.ldlt().solve(W.cwiseProduct(y));
+		Eigen::VectorXd got(n);
+		s.smooth(y.data(), got.data());
+		EXPECT_LT((got - expected).cwiseAbs().maxCoeff(), 1e-9) << "n = " << n;
+	}
+}
+
+TEST(SmoothingSpline, AHeavySampleHoldsTheCurveAndReconfiguringClearsIt)
+{
+	// A dip of one sample in a flat signal: smoothed away at unit weights, kept
+	// where that sample weighs much more than its neighbours.
+	const int n = 50;
+	std::vector<double> y(n, 1.0);
+	y[25] = 0.0;
+	std::vector<double> w(n, 1.0);
+	w[25] = 100;
+	SmoothingSpline s;
+	std::vector<double> plain(n), held(n), again(n);
+	ASSERT_TRUE(s.configure(n, kFps, 5.0).ok());
+	s.smooth(y.data(), plain.data());
+	ASSERT_TRUE(s.configure(n, kFps, 5.0, w).ok());
+	s.smooth(y.data(), held.data());
+	ASSERT_TRUE(s.configure(n, kFps, 5.0).ok());
+	s.smooth(y.data(), again.data());
+	EXPECT_GT(plain[25], 0.5);
+	EXPECT_LT(held[25], 0.05);
+	EXPECT_EQ(again, plain);
+	// Unit weights given explicitly are no weights.
+	ASSERT_TRUE(s.configure(n, kFps, 5.0, std::vector<double>(n, 1.0)).ok());
+	s.smooth(y.data(), again.data());
+	EXPECT_EQ(again, plain);
+}
+
 TEST(SmoothingSpline, LeavesStraightLinesUnchanged)
 {
 	Result<SmoothingSpline> s = SmoothingSpline::create(50, kFps, 1.0);
@@ -164,6 +215,12 @@ TEST(SmoothingSpline, RejectsBadArguments)
 	Result<SmoothingSpline> s = SmoothingSpline::create(10, kFps, 0.0);
 	ASSERT_FALSE(s.ok());
 	EXPECT_EQ(s.error().code(), ErrorCode::InvalidArgument);
+	SmoothingSpline w;
+	EXPECT_FALSE(w.configure(10, kFps, 3.0, std::vector<double>(9, 1.0)).ok());
+	EXPECT_FALSE(w.configure(10, kFps, 3.0, std::vector<double>(10, 0.0)).ok());
+	std::vector<double> bad(10, 1.0);
+	bad[3] = std::nan("");
+	EXPECT_FALSE(w.configure(10, kFps, 3.0, bad).ok());
 	// Above the Nyquist frequency: the lightest smoothing, lambda = 1/16.
 	EXPECT_DOUBLE_EQ(SmoothingSpline::lambdaFor(kFps, 100.0), 1.0 / 16.0);
 }

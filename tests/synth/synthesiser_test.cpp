@@ -189,6 +189,8 @@ TEST_F(SynthesiserTest, SmoothsEveryParameterWithTheSpline)
 	rough.smoothingHz = 0;
 	SynthesisOptions smooth = rough;
 	smooth.smoothingHz = 4;
+	smooth.samplesPerFrame = 1;
+	smooth.closureWeight = 1;
 	Result<Synthesiser> a = Synthesiser::create(*codebook_, rough);
 	Result<Synthesiser> b = Synthesiser::create(*codebook_, smooth);
 	ASSERT_TRUE(a.ok() && b.ok());
@@ -209,6 +211,83 @@ TEST_F(SynthesiserTest, SmoothsEveryParameterWithTheSpline)
 		        .squaredNorm();
 	};
 	EXPECT_LT(roughness(sb->params), 0.5 * roughness(sa->params));
+}
+
+TEST_F(SynthesiserTest, FineSamplingIsTheFineRateSynthesisThinnedToTheFrames)
+{
+	SynthesisOptions fine;
+	fine.samplesPerFrame = 4;
+	fine.closureWeight = 10;
+	SynthesisOptions fast = fine;
+	fast.samplesPerFrame = 1;
+	fast.fps = 4 * test::kTestFps;
+	Result<Synthesiser> a = Synthesiser::create(*codebook_, fine);
+	Result<Synthesiser> b = Synthesiser::create(*codebook_, fast);
+	ASSERT_TRUE(a.ok() && b.ok());
+	const std::vector<Label> l = test::labels("sil b aa p iy t aa m iy sil", 0.12);
+	Synthesis sa, sb;
+	ASSERT_TRUE(a->synthesise(l, sa).ok());
+	ASSERT_TRUE(b->synthesise(l, sb, 4 * static_cast<int64_t>(sa.frames())).ok());
+	EXPECT_EQ(sa.fps, test::kTestFps);
+	for (Eigen::Index f = 0; f < static_cast<Eigen::Index>(sa.frames()); ++f)
+		EXPECT_LT((sa.params.row(f) - sb.params.row(4 * f)).cwiseAbs().maxCoeff(), 1e-12)
+		        << "frame " << f;
+}
+
+TEST_F(SynthesiserTest, APhoneShorterThanAFrameStillShapesTheTrajectory)
+{
+	// A /p/ of 20 ms between the frames at 0.40 and 0.44 s.
+	const std::vector<Label> l = test::labels(
+	        { { "sil", 0.2 }, { "aa", 0.21 }, { "p", 0.02 }, { "aa", 0.2 }, { "sil", 0.2 } });
+	SynthesisOptions o;
+	o.units = 1;
+	o.samplesPerFrame = 1;
+	Result<Synthesiser> once = Synthesiser::create(*codebook_, o);
+	o.samplesPerFrame = 4;
+	Result<Synthesiser> four = Synthesiser::create(*codebook_, o);
+	ASSERT_TRUE(once.ok() && four.ok());
+	Synthesis s1, s4;
+	ASSERT_TRUE(once->synthesise(l, s1).ok());
+	ASSERT_TRUE(four->synthesise(l, s4).ok());
+	// No frame falls in the /p/: at one sample a frame its example never enters.
+	EXPECT_EQ(s1.phones[2].frames.first, s1.phones[2].frames.last);
+	const Eigen::VectorXd p = talker_->value(l, 0.42);
+	double d1 = 0, d4 = 0;
+	for (Eigen::Index f : { 10, 11 }) {
+		d1 += (s1.params.row(f).transpose() - p).norm();
+		d4 += (s4.params.row(f).transpose() - p).norm();
+	}
+	EXPECT_LT(d4, 0.9 * d1) << d4 << " vs " << d1;
+}
+
+TEST_F(SynthesiserTest, TheClosureWeightHoldsTheBilabialsAgainstTheSmoothing)
+{
+	SynthesisOptions o;
+	o.smoothingHz = 0;
+	Result<Synthesiser> rough = Synthesiser::create(*codebook_, o);
+	o.smoothingHz = 4;
+	o.closureWeight = 1;
+	Result<Synthesiser> equal = Synthesiser::create(*codebook_, o);
+	o.closureWeight = 10;
+	Result<Synthesiser> held = Synthesiser::create(*codebook_, o);
+	ASSERT_TRUE(rough.ok() && equal.ok() && held.ok());
+	const std::vector<Label> l = test::labels(kSentence, 0.16);
+	Synthesis r, e, h;
+	ASSERT_TRUE(rough->synthesise(l, r).ok());
+	ASSERT_TRUE(equal->synthesise(l, e).ok());
+	ASSERT_TRUE(held->synthesise(l, h).ok());
+	// How far the smoothing moved the frames of /m/ and /p/, and of the rest.
+	double bilabialEqual = 0, bilabialHeld = 0, otherEqual = 0, otherHeld = 0;
+	for (const SynthesisedPhone &p : r.phones)
+		for (int64_t f = p.frames.first; f < p.frames.last; ++f) {
+			const double de = (e.params.row(f) - r.params.row(f)).norm();
+			const double dh = (h.params.row(f) - r.params.row(f)).norm();
+			(isBilabial(p.target.phone) ? bilabialEqual : otherEqual) += de;
+			(isBilabial(p.target.phone) ? bilabialHeld : otherHeld) += dh;
+		}
+	EXPECT_LT(bilabialHeld, 0.5 * bilabialEqual) << bilabialHeld << " vs " << bilabialEqual;
+	// Elsewhere the curve is still smoothed.
+	EXPECT_GT(otherHeld, 0.5 * otherEqual) << otherHeld << " vs " << otherEqual;
 }
 
 TEST_F(SynthesiserTest, DefaultsStayCloseToTheTalkerAndBeatThePhoneMean)
@@ -323,6 +402,16 @@ TEST_F(SynthesiserTest, RefusesBadInputWithClearErrors)
 	o = {};
 	o.smoothingHz = std::nan("");
 	EXPECT_FALSE(Synthesiser::create(*codebook_, o).ok());
+	for (int k : { 0, 17 }) {
+		o = {};
+		o.samplesPerFrame = k;
+		EXPECT_FALSE(Synthesiser::create(*codebook_, o).ok()) << k;
+	}
+	for (double w : { 0.0, -1.0, std::nan("") }) {
+		o = {};
+		o.closureWeight = w;
+		EXPECT_FALSE(Synthesiser::create(*codebook_, o).ok()) << w;
+	}
 	Codebook empty;
 	Result<Synthesiser> none = Synthesiser::create(empty);
 	ASSERT_FALSE(none.ok());
