@@ -29,6 +29,22 @@ nlohmann::json takeJson(const TakeFigures &f)
 		 { "landmark_rmse_px", f.landmarkRmsePx } };
 }
 
+nlohmann::json closureJson(const LipClosureFigures &f)
+{
+	return { { "phones", f.phones },
+		 { "mean_minimum_aperture_px", f.minimumPx },
+		 { "closed_share", f.closedShare } };
+}
+
+nlohmann::json optionsJson(const SynthesisOptions &o)
+{
+	return { { "units", o.units },
+		 { "context", o.context },
+		 { "smoothing_hz", o.smoothingHz },
+		 { "samples_per_frame", o.samplesPerFrame },
+		 { "closure_weight", o.closureWeight } };
+}
+
 nlohmann::json systemJson(const SystemFigures &f, bool mouth)
 {
 	nlohmann::json j;
@@ -46,6 +62,7 @@ nlohmann::json systemJson(const SystemFigures &f, bool mouth)
 	if (mouth) {
 		j["mouth_shape_rmse"] = f.mouthShapeRmse;
 		j["mouth_shape_r"] = f.mouthShapeR;
+		j["bilabial_closure"] = closureJson(f.bilabial);
 	}
 	j["per_parameter"] = { { "shape_rmse", f.shapeRmsePer },
 		               { "shape_r", f.shapeRPer },
@@ -65,11 +82,9 @@ nlohmann::json evaluationJson(const EvalSynthArgs &args, const SynthesisEvaluati
 	j["codebook_takes"] = e.codebookTakes;
 	j["codebook_segments"] = e.codebookSegments;
 	j["codebook_build_seconds"] = e.codebookBuildSeconds;
-	j["options"] = { { "units", args.options.synthesis.units },
-		         { "context", args.options.synthesis.context },
-		         { "smoothing_hz", args.options.synthesis.smoothingHz },
-		         { "fps", e.fps },
-		         { "labels", args.options.codebook.labelsName } };
+	j["options"] = optionsJson(args.options.synthesis);
+	j["options"]["fps"] = e.fps;
+	j["options"]["labels"] = args.options.codebook.labelsName;
 	j["parameters_averaged"] = { { "shape", e.shapeParamsAveraged },
 		                     { "appearance", e.appearanceParamsAveraged } };
 	j["shape_modes"] = nlohmann::json::array();
@@ -83,6 +98,17 @@ nlohmann::json evaluationJson(const EvalSynthArgs &args, const SynthesisEvaluati
 	j["synth"] = systemJson(e.synth, mouth);
 	j["phone_mean"] = systemJson(e.phoneMean, mouth);
 	j["single_unit"] = systemJson(e.singleUnit, mouth);
+	j["variants"] = nlohmann::json::object();
+	for (const SynthesisVariant &v : e.variants) {
+		j["variants"][v.name] = systemJson(v.figures, mouth);
+		j["variants"][v.name]["options"] = optionsJson(v.options);
+	}
+	if (mouth) {
+		j["bilabial_closure"] = { { "closed_below_px", e.closedBelowPx },
+			                  { "tracked", closureJson(e.trackedBilabial) } };
+		if (e.truthBilabial.phones > 0)
+			j["bilabial_closure"]["truth"] = closureJson(e.truthBilabial);
+	}
 	nlohmann::json perTake = nlohmann::json::object();
 	for (const HeldOutTake &t : e.perTake)
 		perTake[t.id] = { { "frames", t.frames },
@@ -95,13 +121,19 @@ nlohmann::json evaluationJson(const EvalSynthArgs &args, const SynthesisEvaluati
 	return j;
 }
 
-void printLine(const char *name, const SystemFigures &s)
+void printLine(const std::string &name, const SystemFigures &s)
 {
 	std::fprintf(stderr,
-	             "  %-12s shape RMSE %.3f sd  r %.3f  GV %.2f  DTW %.3f | appearance RMSE "
-	             "%.3f sd  r %.3f | landmarks %.2f px\n",
-	             name, s.shapeRmse, s.shapeR, s.shapeGvRatio, s.shapeDtw, s.appearanceRmse,
-	             s.appearanceR, s.landmarkRmsePx);
+	             "  %-21s shape RMSE %.3f sd  r %.3f  GV %.2f  DTW %.3f | appearance RMSE "
+	             "%.3f sd  r %.3f  GV %.2f | landmarks %.2f px\n",
+	             name.c_str(), s.shapeRmse, s.shapeR, s.shapeGvRatio, s.shapeDtw,
+	             s.appearanceRmse, s.appearanceR, s.appearanceGvRatio, s.landmarkRmsePx);
+}
+
+void printClosure(const std::string &name, const LipClosureFigures &c)
+{
+	std::fprintf(stderr, "  %-21s %zu /p b m/: smallest aperture %.2f px, %.0f%% closed\n",
+	             name.c_str(), c.phones, c.minimumPx, 100 * c.closedShare);
 }
 
 int runEvalSynth(EvalSynthArgs args)
@@ -135,13 +167,30 @@ int runEvalSynth(EvalSynthArgs args)
 	printLine("synth", e->synth);
 	printLine("phone_mean", e->phoneMean);
 	printLine("single_unit", e->singleUnit);
-	if (!e->mouthShapeModes.empty())
-		std::fprintf(stderr,
-		             "  mouth and jaw shape modes only: RMSE %.3f / %.3f / %.3f sd, r %.3f "
-		             "/ %.3f / %.3f (synth / phone_mean / single_unit)\n",
-		             e->synth.mouthShapeRmse, e->phoneMean.mouthShapeRmse,
-		             e->singleUnit.mouthShapeRmse, e->synth.mouthShapeR,
-		             e->phoneMean.mouthShapeR, e->singleUnit.mouthShapeR);
+	for (const SynthesisVariant &v : e->variants)
+		printLine(v.name, v.figures);
+	if (e->mouthShapeModes.empty())
+		return kExitOk;
+	std::fprintf(stderr, "  mouth and jaw shape modes only: RMSE sd, r\n");
+	auto mouthLine = [](const std::string &name, const SystemFigures &s) {
+		std::fprintf(stderr, "  %-21s %.3f  %.3f\n", name.c_str(), s.mouthShapeRmse,
+		             s.mouthShapeR);
+	};
+	mouthLine("synth", e->synth);
+	mouthLine("phone_mean", e->phoneMean);
+	mouthLine("single_unit", e->singleUnit);
+	for (const SynthesisVariant &v : e->variants)
+		mouthLine(v.name, v.figures);
+	std::fprintf(stderr, "  lips on /p b m/ (closed: under %.2f px, a tenth of the mean):\n",
+	             e->closedBelowPx);
+	if (e->truthBilabial.phones > 0)
+		printClosure("ground truth", e->truthBilabial);
+	printClosure("tracked", e->trackedBilabial);
+	printClosure("synth", e->synth.bilabial);
+	printClosure("phone_mean", e->phoneMean.bilabial);
+	printClosure("single_unit", e->singleUnit.bilabial);
+	for (const SynthesisVariant &v : e->variants)
+		printClosure(v.name, v.figures.bilabial);
 	return kExitOk;
 }
 
@@ -161,7 +210,12 @@ void addEvalSynthCommand(CLI::App &eval, int &exitCode)
 	        "the\n"
 	        "first three shape and appearance parameters, and landmark RMSE in pixels (both\n"
 	        "under the codebook's mean pose). The same for two baselines: the context-free\n"
-	        "phone mean and the single best unit of Eq. (3) without blending or smoothing.");
+	        "phone mean and the single best unit of Eq. (3) without blending or smoothing;\n"
+	        "and for the synthesiser with one step changed (one unit with the same "
+	        "smoothing,\n"
+	        "no smoothing, another sampling before the spline, no closure weight). With the\n"
+	        "iBUG 68 markup, how far the lips close on /p b m/, beside the ground truth\n"
+	        "(landmarks.csv) and the tracked takes.");
 	cmd->add_option("--corpus", args->corpus, "Tracked, labelled corpus")->required();
 	cmd->add_option("--model", args->model, "Face model the corpus was tracked with")
 	        ->required();

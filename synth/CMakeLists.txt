@@ -29,6 +29,7 @@ th_module(synth
 		codebook_take.cpp
 		evaluation.cpp
 		hermite_trajectory.cpp
+		lip_closure.cpp
 		similarity_matrix.cpp
 		smoothing_spline.cpp
 		speech/alignment_error.cpp

@@ -8,7 +8,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "capture/corpus_layout.h"
 #include "platform/htk_label.h"
+#include "platform/landmarks_csv.h"
+#include "synth/lip_closure.h"
 #include "synth/synthesis_baselines.h"
 #include "synth/synthesised_face.h"
 #include "synth/take_curve.h"
@@ -23,6 +26,11 @@ namespace {
 // where one parameter stands for the talker's articulation, and the same for
 // appearance.
 constexpr int kLeadingParams = 3;
+
+// The finer sampling the evaluation compares with when the synthesiser samples
+// once a frame: 4 samples a frame put one every 10 ms at 25 fps, finer than any
+// phone the aligner labels.
+constexpr int kFineSamplesPerFrame = 4;
 
 // A take's tracked trajectory at the synthesis frame times (frame f at f / fps on
 // the take's audio clock), through the same curve the codebook fits to it.
@@ -58,6 +66,7 @@ struct Scores {
 	double landmarkRmsePx = 0;
 	double allShapeRmse = 0, allShapeR = 0; // over every shape parameter
 	Eigen::VectorXd allRmse, allR;          // every shape parameter
+	std::vector<double> bilabialMinima;     // per /p b m/ of the take (iBUG 68 only)
 };
 
 double nanMean(const Eigen::VectorXd &v)
@@ -72,11 +81,31 @@ double nanMean(const Eigen::VectorXd &v)
 	return n ? s / n : std::numeric_limits<double>::quiet_NaN();
 }
 
+bool hasInnerLips(const FaceModel &model)
+{
+	return model.pointScheme() == "ibug68" && model.shape().numPoints() == ibug68::kNumPoints;
+}
+
 struct Evaluator {
 	const Codebook &codebook;
 	SynthesisedFace &renderer;
 	Eigen::VectorXd sd; // per dimension over the codebook's frames
 	int ts = 0, ta = 0, ks = 0, ka = 0;
+	bool lips = false; // the markup has inner lips to measure closure on
+	ShapeVector points;
+	std::vector<double> aperture;
+
+	// The aperture of every frame of `s`, under the renderer's pose.
+	const std::vector<double> &apertures(const Synthesis &s)
+	{
+		aperture.resize(s.frames());
+		for (size_t f = 0; f < s.frames(); ++f) {
+			renderer.landmarks(s, f, points);
+			aperture[f] = innerLipAperture(
+			        { points.data(), static_cast<size_t>(points.size()) });
+		}
+		return aperture;
+	}
 
 	double landmarkRmse(const Synthesis &s, const Synthesis &original)
 	{
@@ -92,9 +121,11 @@ struct Evaluator {
 		return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
 	}
 
-	Scores score(const Synthesis &s, const Synthesis &original)
+	Scores score(const Synthesis &s, const Synthesis &original, std::span<const Label> labels)
 	{
 		Scores out;
+		if (lips)
+			out.bilabialMinima = bilabialMinimumApertures(labels, apertures(s), s.fps);
 		const Eigen::MatrixXd &x = original.params;
 		const Eigen::MatrixXd &y = s.params;
 		ParameterScores shape =
@@ -127,10 +158,28 @@ struct Evaluator {
 	}
 };
 
+LipClosureFigures closureFigures(const std::vector<double> &minima, double closedBelow)
+{
+	LipClosureFigures f;
+	double sum = 0;
+	size_t closed = 0;
+	for (double m : minima)
+		if (std::isfinite(m)) {
+			++f.phones;
+			sum += m;
+			closed += m < closedBelow ? 1 : 0;
+		}
+	const double nan = std::numeric_limits<double>::quiet_NaN();
+	f.minimumPx = f.phones ? sum / static_cast<double>(f.phones) : nan;
+	f.closedShare =
+	        f.phones ? static_cast<double>(closed) / static_cast<double>(f.phones) : nan;
+	return f;
+}
+
 struct Average {
 	std::vector<Scores> takes;
 
-	SystemFigures figures(const std::vector<int> &mouth) const
+	SystemFigures figures(const std::vector<int> &mouth, double closedBelow) const
 	{
 		auto mean = [&](auto get) {
 			Eigen::VectorXd sum;
@@ -196,9 +245,48 @@ struct Average {
 			f.mouthShapeRmse = pick([](const Scores &s) { return s.allRmse; });
 			f.mouthShapeR = pick([](const Scores &s) { return s.allR; });
 		}
+		std::vector<double> minima;
+		for (const Scores &s : takes)
+			minima.insert(minima.end(), s.bilabialMinima.begin(),
+			              s.bilabialMinima.end());
+		f.bilabial = closureFigures(minima, closedBelow);
 		return f;
 	}
 };
+
+// The ground truth's aperture in each of `frames` frames (NaN where the take has no
+// row for it), each frame first mapped onto `reference` (the model's mean shape
+// under the synthesis's pose) by the similarity that fits it best, so that the
+// mouth is measured at the synthesis's scale wherever the head was. Empty when the
+// take has no landmarks.csv; an error when it cannot be read or has another markup.
+Result<std::vector<double>> truthApertures(const Corpus &corpus, const std::string &id,
+                                           size_t frames, const ShapeVector &reference)
+{
+	const fs::path path = corpus.takeDir(id) / corpus_file::kLandmarks;
+	std::error_code ec;
+	if (!fs::exists(path, ec))
+		return std::vector<double>{};
+	Result<LandmarkTable> table = readLandmarksCsv(path);
+	if (!table)
+		return table.error();
+	if (2 * static_cast<Eigen::Index>(table->numPoints) != reference.size())
+		return Error{ ErrorCode::InvalidArgument,
+			      path.string() + ": " + std::to_string(table->numPoints) +
+			              " points a frame, the face model has " +
+			              std::to_string(reference.size() / 2) };
+	std::vector<double> out(frames, std::numeric_limits<double>::quiet_NaN());
+	ShapeVector shape(reference.size());
+	for (size_t r = 0; r < table->rows(); ++r) {
+		const int64_t f = table->frame[r];
+		if (f < 0 || static_cast<size_t>(f) >= frames)
+			continue;
+		std::copy_n(table->row(r), shape.size(), shape.data());
+		const ShapeVector aligned = alignSimilarity(shape, reference).apply(shape);
+		out[static_cast<size_t>(f)] =
+		        innerLipAperture({ aligned.data(), static_cast<size_t>(aligned.size()) });
+	}
+	return out;
+}
 
 TakeFigures takeFigures(const Scores &s)
 {
@@ -215,7 +303,7 @@ std::vector<ShapeModeRegion> shapeModeRegions(const FaceModel &model, std::vecto
 	std::vector<ShapeModeRegion> out;
 	mouth.clear();
 	const ShapeModel &shape = model.shape();
-	if (model.pointScheme() != "ibug68" || shape.numPoints() != ibug68::kNumPoints)
+	if (!hasInnerLips(model))
 		return out;
 	for (int k = 0; k < shape.numParams(); ++k) {
 		double jawMouth = 0, eyes = 0, rest = 0;
@@ -375,18 +463,60 @@ Result<SynthesisEvaluation> evaluateSynthesis(const Corpus &corpus, const FaceMo
 	if (!renderer)
 		return renderer.error();
 
+	// The variants: the synthesiser with one step changed.
+	struct Variant {
+		Synthesiser synthesiser;
+		Average average;
+	};
+	std::vector<Variant> variants;
+	auto addVariant = [&](const char *name, auto change) -> Status {
+		SynthesisOptions o = options.synthesis;
+		change(o);
+		Result<Synthesiser> v = Synthesiser::create(*codebook, o);
+		if (!v)
+			return v.error();
+		variants.push_back({ std::move(*v), {} });
+		out.variants.push_back({ name, o, {} });
+		return {};
+	};
+	const bool fine = options.synthesis.samplesPerFrame > 1;
+	for (Status st :
+	     { addVariant("single_unit_smoothed", [](SynthesisOptions &o) { o.units = 1; }),
+	       addVariant("unsmoothed", [](SynthesisOptions &o) { o.smoothingHz = 0; }),
+	       addVariant(fine ? "frame_rate_sampling" : "fine_sampling",
+	                  [fine](SynthesisOptions &o) {
+		                  o.samplesPerFrame = fine ? 1 : kFineSamplesPerFrame;
+	                  }),
+	       addVariant("equal_weights", [](SynthesisOptions &o) { o.closureWeight = 1; }) })
+		if (!st)
+			return st.error();
+
 	Evaluator ev{ *codebook,
 		      *renderer,
 		      codebook->stdDev(),
 		      codebook->shapeParams(),
 		      codebook->appearanceParams(),
 		      0,
-		      0 };
+		      0,
+		      hasInnerLips(model),
+		      {},
+		      {} };
 	ev.ks = std::min(kLeadingParams, ev.ts);
 	ev.ka = std::min(kLeadingParams, ev.ta);
 	for (Eigen::Index i = 0; i < ev.sd.size(); ++i)
 		if (!(ev.sd[i] > 0))
 			ev.sd[i] = 1;
+	const ShapeVector reference = renderer->pose().apply(model.shape().mean());
+	std::vector<double> truthMinima, trackedMinima;
+	double truthSum = 0, trackedSum = 0;
+	size_t truthFrames = 0, trackedFrames = 0;
+	auto addUp = [](const std::vector<double> &a, double &sum, size_t &n) {
+		for (double x : a)
+			if (std::isfinite(x)) {
+				sum += x;
+				++n;
+			}
+	};
 	out.shapeParamsAveraged = ev.ks;
 	out.appearanceParamsAveraged = ev.ka;
 
@@ -423,8 +553,32 @@ Result<SynthesisEvaluation> evaluateSynthesis(const Corpus &corpus, const FaceMo
 		Synthesis original = s;
 		original.params = std::move(*orig);
 
-		const Scores a = ev.score(s, original), b = ev.score(m, original),
-		             c = ev.score(u, original);
+		const Scores a = ev.score(s, original, *labels), b = ev.score(m, original, *labels),
+		             c = ev.score(u, original, *labels);
+		for (Variant &v : variants) {
+			Synthesis vs;
+			if (Status vst = v.synthesiser.synthesise(*labels, vs, info->frameCount);
+			    !vst)
+				return vst.error().withContext("take " + id);
+			v.average.takes.push_back(ev.score(vs, original, *labels));
+		}
+		if (ev.lips) {
+			const std::vector<double> &tracked = ev.apertures(original);
+			addUp(tracked, trackedSum, trackedFrames);
+			const std::vector<double> t =
+			        bilabialMinimumApertures(*labels, tracked, original.fps);
+			trackedMinima.insert(trackedMinima.end(), t.begin(), t.end());
+			Result<std::vector<double>> truth =
+			        truthApertures(corpus, id, original.frames(), reference);
+			if (!truth)
+				return truth.error();
+			if (!truth->empty()) {
+				addUp(*truth, truthSum, truthFrames);
+				const std::vector<double> g =
+				        bilabialMinimumApertures(*labels, *truth, original.fps);
+				truthMinima.insert(truthMinima.end(), g.begin(), g.end());
+			}
+		}
 		synthAvg.takes.push_back(a);
 		meanAvg.takes.push_back(b);
 		singleAvg.takes.push_back(c);
@@ -441,9 +595,18 @@ Result<SynthesisEvaluation> evaluateSynthesis(const Corpus &corpus, const FaceMo
 			      "--plot-take " + plotTake + " is not a held-out take" };
 
 	out.shapeModes = shapeModeRegions(model, out.mouthShapeModes);
-	out.synth = synthAvg.figures(out.mouthShapeModes);
-	out.phoneMean = meanAvg.figures(out.mouthShapeModes);
-	out.singleUnit = singleAvg.figures(out.mouthShapeModes);
+	// A tenth of the talker's mean aperture: the lips as good as together.
+	out.closedBelowPx = 0.1 * (truthFrames     ? truthSum / static_cast<double>(truthFrames)
+	                           : trackedFrames ? trackedSum / static_cast<double>(trackedFrames)
+	                                           : 0.0);
+	out.truthBilabial = closureFigures(truthMinima, out.closedBelowPx);
+	out.trackedBilabial = closureFigures(trackedMinima, out.closedBelowPx);
+	out.synth = synthAvg.figures(out.mouthShapeModes, out.closedBelowPx);
+	out.phoneMean = meanAvg.figures(out.mouthShapeModes, out.closedBelowPx);
+	out.singleUnit = singleAvg.figures(out.mouthShapeModes, out.closedBelowPx);
+	for (size_t i = 0; i < variants.size(); ++i)
+		out.variants[i].figures =
+		        variants[i].average.figures(out.mouthShapeModes, out.closedBelowPx);
 	out.realtimeFactor = out.synthesisSeconds > 0 ? spokenSeconds / out.synthesisSeconds : 0.0;
 	return out;
 }

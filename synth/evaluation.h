@@ -32,6 +32,14 @@ struct TakeFigures {
 	double landmarkRmsePx = 0;
 };
 
+// How far the lips close on /p b m/ (synth/lip_closure.h), over every bilabial of
+// the held-out takes' labels; iBUG 68 markup only (NaN and 0 phones otherwise).
+struct LipClosureFigures {
+	size_t phones = 0;      // bilabials with a value
+	double minimumPx = 0;   // mean over them of the smallest aperture, pixels
+	double closedShare = 0; // share whose smallest aperture is below closedBelowPx
+};
+
 // One system averaged over the held-out takes (NaN where no take has a value).
 // RMSE and DTW are in standard deviations of each parameter over the codebook.
 struct SystemFigures {
@@ -41,6 +49,7 @@ struct SystemFigures {
 	double allShapeRmse = 0, allShapeR = 0; // over every shape parameter
 	// Over the shape modes that move mostly the mouth and jaw (NaN without them).
 	double mouthShapeRmse = 0, mouthShapeR = 0;
+	LipClosureFigures bilabial;
 	// Per leading parameter.
 	std::vector<double> shapeRmsePer, shapeRPer, shapeGvRatioPer;
 	std::vector<double> appearanceRmsePer, appearanceRPer, appearanceGvRatioPer;
@@ -58,6 +67,18 @@ struct ShapeModeRegion {
 	double jawMouth = 0, eyes = 0, browsNose = 0;
 };
 
+// The synthesiser with one of its steps changed, scored like it: what that step
+// adds (single unit with the same smoothing: the blending; without smoothing: the
+// spline; at another sampling: sampling the joined units finer than the frames;
+// with equal weights: the spline's closure weight on /p b m/).
+struct SynthesisVariant {
+	// single_unit_smoothed, unsmoothed, frame_rate_sampling (or fine_sampling when
+	// the synthesiser samples once a frame), equal_weights
+	std::string name;
+	SynthesisOptions options;
+	SystemFigures figures;
+};
+
 struct SynthesisEvaluation {
 	std::vector<std::string> heldOut;
 	size_t codebookTakes = 0, codebookSegments = 0;
@@ -67,6 +88,14 @@ struct SynthesisEvaluation {
 	std::vector<ShapeModeRegion> shapeModes; // iBUG 68 markup only
 	std::vector<int> mouthShapeModes;
 	SystemFigures synth, phoneMean, singleUnit;
+	std::vector<SynthesisVariant> variants;
+	// The lips of the same bilabials in the fixture's ground truth (landmarks.csv,
+	// scaled to the synthesis's pose by a similarity onto the model's mean shape;
+	// 0 phones without it) and in the take's tracked trajectory through the model.
+	LipClosureFigures truthBilabial, trackedBilabial;
+	// "Closed": below a tenth of the talker's mean aperture over the held-out
+	// frames (in the ground truth, or the tracked trajectory without it).
+	double closedBelowPx = 0;
 	std::vector<HeldOutTake> perTake; // in corpus order
 	double synthesisSeconds = 0, realtimeFactor = 0;
 	cv::Mat figure; // Figure 1 of the paper, when asked for

@@ -21,4 +21,8 @@ constexpr bool isEye(int point)
 	return point >= 36 && point <= 47;
 }
 
+// The inner lips' facing pairs, upper point first: (61, 67), (62, 66), (63, 65).
+// Their distances are the mouth's aperture; all three are zero when the lips meet.
+constexpr int kInnerLipPairs[3][2] = { { 61, 67 }, { 62, 66 }, { 63, 65 } };
+
 } // namespace th::ibug68

@@ -16,6 +16,7 @@ th_test(synthesis_test
 		unit_selection_test.cpp
 		synthesiser_test.cpp
 		evaluation_test.cpp
+		lip_closure_test.cpp
 		take_curve_test.cpp
 		synthesis_fixture.cpp
 		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp

@@ -79,6 +79,42 @@ TEST_F(EvaluationTest, SynthesisBeatsThePhoneMeanOnRepeatedSentences)
 	EXPECT_FALSE(e->figure.empty());
 }
 
+TEST_F(EvaluationTest, ScoresTheSynthesiserWithEachStepChanged)
+{
+	SynthesisEvaluationOptions o;
+	o.holdout = 2;
+	o.synthesis.fps = test::kTestFps;
+	Result<SynthesisEvaluation> e = evaluateSynthesis(*corpus_, test::syntheticModel(), o);
+	ASSERT_TRUE(e) << e.error().message();
+	std::vector<std::string> names;
+	for (const SynthesisVariant &v : e->variants)
+		names.push_back(v.name);
+	ASSERT_EQ(names, (std::vector<std::string>{ "single_unit_smoothed", "unsmoothed",
+	                                            "frame_rate_sampling", "equal_weights" }));
+	const SynthesisOptions &d = o.synthesis;
+	EXPECT_EQ(e->variants[0].options.units, 1);
+	EXPECT_EQ(e->variants[0].options.smoothingHz, d.smoothingHz);
+	EXPECT_EQ(e->variants[1].options.smoothingHz, 0.0);
+	EXPECT_EQ(e->variants[1].options.units, d.units);
+	EXPECT_EQ(e->variants[2].options.samplesPerFrame, 1);
+	EXPECT_EQ(e->variants[3].options.closureWeight, 1.0);
+	for (const SynthesisVariant &v : e->variants) {
+		EXPECT_TRUE(std::isfinite(v.figures.shapeRmse)) << v.name;
+		// Every variant still beats the context-free mean on these takes.
+		EXPECT_LT(v.figures.shapeRmse, e->phoneMean.shapeRmse) << v.name;
+	}
+	// Sampling once a frame is what the default's alternative is.
+	o.synthesis.samplesPerFrame = 1;
+	e = evaluateSynthesis(*corpus_, test::syntheticModel(), o);
+	ASSERT_TRUE(e) << e.error().message();
+	EXPECT_EQ(e->variants[2].name, "fine_sampling");
+	EXPECT_GT(e->variants[2].options.samplesPerFrame, 1);
+	// The procedural face has no inner lips: no closure figures.
+	EXPECT_EQ(e->synth.bilabial.phones, 0u);
+	EXPECT_EQ(e->truthBilabial.phones, 0u);
+	EXPECT_EQ(e->trackedBilabial.phones, 0u);
+}
+
 TEST_F(EvaluationTest, RefusesAHoldoutThatLeavesNoCodebook)
 {
 	SynthesisEvaluationOptions o;
