@@ -11,8 +11,8 @@
 #include "platform/output_set.h"
 #include "platform/wav.h"
 #include "render/avatar_video.h"
+#include "render/frame_outputs.h"
 #include "render/frame_sink.h"
-#include "render/video_writer.h"
 #include "tracking/contact_sheet.h"
 #include "tracking/face_model.h"
 #include "tracking/parameter_track.h"
@@ -74,46 +74,21 @@ int runRender(const RenderArgs &args)
 	if (!video)
 		return fail(video.error());
 
-	FrameSinks sinks;
-	if (!videoOut.empty()) {
-		VideoFileFormat format;
-		format.width = (*video)->size().width;
-		format.height = (*video)->size().height;
-		format.fps = track->fps;
-		format.audioRate = audio.sampleRate;
-		format.audioChannels = audio.channels;
-		Result<std::unique_ptr<Mp4Writer>> w = Mp4Writer::open(videoOut, format);
-		if (!w)
-			return fail(outputs.explain(w.error()));
-		sinks.add(std::move(*w));
-	}
-	if (!framesOut.empty()) {
-		Result<std::unique_ptr<PngSequenceWriter>> pngs =
-		        PngSequenceWriter::open(framesOut);
-		if (!pngs)
-			return fail(outputs.explain(pngs.error()));
-		sinks.add(std::move(*pngs));
-	}
-
-	Eigen::VectorXd bs, ba;
-	cv::Mat texture, frame;
-	std::vector<float> scratch;
-	for (size_t f = 0; f < track->frames(); ++f) {
-		bs = track->bs.row(static_cast<Eigen::Index>(f)).transpose();
-		ba = track->ba.row(static_cast<Eigen::Index>(f)).transpose();
-		model->shapeNormalisedImage(ba, texture, scratch);
-		const double t = track->times[f] - track->times.front();
-		const glm::mat4 pose =
-		        tracked ? (*video)->trackedPose(track->pose[f]) : (*video)->sweepPose(t);
-		if (Status s = (*video)->render(bs, texture, pose, frame); !s)
-			return fail(s.error().withContext("frame " + std::to_string(f)));
-		if (Status w = sinks.writeFrame(frame); !w)
-			return fail(outputs.explain(w.error()));
-	}
+	VideoFileFormat format;
+	format.width = (*video)->size().width;
+	format.height = (*video)->size().height;
+	format.fps = track->fps;
+	format.audioRate = audio.sampleRate;
+	format.audioChannels = audio.channels;
+	Result<FrameSinks> sinks = openFrameOutputs(videoOut, framesOut, format);
+	if (!sinks)
+		return fail(outputs.explain(sinks.error()));
+	if (Status r = (*video)->renderTrack(*model, *track, tracked, *sinks); !r)
+		return fail(outputs.explain(r.error()));
 	if (audio.sampleRate > 0)
-		if (Status w = sinks.writeAudio(audio.samples); !w)
+		if (Status w = sinks->writeAudio(audio.samples); !w)
 			return fail(outputs.explain(w.error()));
-	if (Status w = sinks.close(); !w)
+	if (Status w = sinks->close(); !w)
 		return fail(outputs.explain(w.error()));
 	if (Status c = outputs.commit(); !c)
 		return fail(c.error());

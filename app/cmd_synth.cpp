@@ -18,8 +18,7 @@
 #include "platform/output_set.h"
 #include "platform/wav.h"
 #include "render/avatar_video.h"
-#include "render/frame_sink.h"
-#include "render/video_writer.h"
+#include "render/frame_outputs.h"
 #include "synth/codebook.h"
 #include "synth/speech/cmu_dict.h"
 #include "synth/speech/espeak_tts.h"
@@ -217,29 +216,19 @@ int runSynth(const SynthArgs &args)
 	}
 	SynthesisComposer composer(*renderer, background, avatar.get(), layout == "side-by-side",
 	                           synth->fps());
-	// Each frame is composed once and written to every output asked for.
-	FrameSinks sinks;
-	if (!framesOut.empty()) {
-		Result<std::unique_ptr<PngSequenceWriter>> pngs =
-		        PngSequenceWriter::open(framesOut);
-		if (!pngs)
-			return fail(outputs.explain(pngs.error()));
-		sinks.add(std::move(*pngs));
-	}
-	if (!videoOut.empty()) {
-		// Section 5's output: the synthesised face, with the speech it says (a
-		// label file brings no sound: the video then has no audio stream).
-		VideoFileFormat format;
-		format.width = composer.size().width;
-		format.height = composer.size().height;
-		format.fps = synth->fps();
-		format.audioRate = speech.sampleRate;
-		format.audioChannels = speech.sampleRate > 0 ? 1 : 0;
-		Result<std::unique_ptr<Mp4Writer>> video = Mp4Writer::open(videoOut, format);
-		if (!video)
-			return fail(outputs.explain(video.error()));
-		sinks.add(std::move(*video));
-	}
+	// Section 5's output: the synthesised face, with the speech it says (a label
+	// file brings no sound: the video then has no audio stream). Each frame is
+	// composed once and written to every output asked for.
+	VideoFileFormat format;
+	format.width = composer.size().width;
+	format.height = composer.size().height;
+	format.fps = synth->fps();
+	format.audioRate = speech.sampleRate;
+	format.audioChannels = speech.sampleRate > 0 ? 1 : 0;
+	Result<FrameSinks> opened = openFrameOutputs(videoOut, framesOut, format);
+	if (!opened)
+		return fail(outputs.explain(opened.error()));
+	FrameSinks &sinks = *opened;
 	if (!sinks.empty()) {
 		cv::Mat frame;
 		for (size_t f = 0; f < s.frames(); ++f) {

@@ -22,6 +22,7 @@ th_warnings(th_render_mesh)
 
 th_module(render
 	SOURCES
+		frame_outputs.cpp
 		frame_sink.cpp
 		video_writer.cpp
 		avatar_binding.cpp

@@ -33,6 +33,29 @@ Result<std::unique_ptr<AvatarVideo>> AvatarVideo::create(const FaceModel &model,
 	return v;
 }
 
+Status AvatarVideo::renderTrack(const FaceModel &model, const ParameterTrack &track,
+                                bool trackedPose, FrameSink &sink)
+{
+	if (trackedPose && track.pose.size() != track.frames())
+		return Error{ ErrorCode::InvalidArgument,
+			      "a tracked pose for " + std::to_string(track.frames()) +
+			              " frames is needed, the trajectory has " +
+			              std::to_string(track.pose.size()) };
+	for (size_t f = 0; f < track.frames(); ++f) {
+		bs_ = track.bs.row(static_cast<Eigen::Index>(f)).transpose();
+		ba_ = track.ba.row(static_cast<Eigen::Index>(f)).transpose();
+		model.shapeNormalisedImage(ba_, texture_, scratch_);
+		const glm::mat4 pose = trackedPose
+		                               ? this->trackedPose(track.pose[f])
+		                               : sweepPose(track.times[f] - track.times.front());
+		if (Status s = render(bs_, texture_, pose, frame_); !s)
+			return s.error().withContext("frame " + std::to_string(f));
+		if (Status w = sink.writeFrame(frame_); !w)
+			return w;
+	}
+	return {};
+}
+
 glm::mat4 AvatarVideo::sweepPose(double t, double amplitudeDeg, double periodSeconds)
 {
 	const double yaw =

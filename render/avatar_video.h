@@ -19,8 +19,10 @@
 #include "render/avatar_renderer.h"
 #include "render/egl_context.h"
 #include "render/face_avatar.h"
+#include "render/frame_sink.h"
 #include "render/rbf_deformer.h"
 #include "tracking/face_model.h"
+#include "tracking/parameter_track.h"
 
 namespace th {
 
@@ -54,6 +56,14 @@ public:
 		return avatar_->render(bs, shapeNormalised, pose, out);
 	}
 
+	// Every frame of `track` (a trajectory in `model`'s face space: the shape
+	// parameters deform the avatar, the appearance parameters' shape-normalised
+	// image textures it) to `sink`. Posed by the track's tracked pose when
+	// `trackedPose` (retargeting a recorded performance; the track must have one),
+	// else by the sweep from the track's first time. Errors name the frame.
+	Status renderTrack(const FaceModel &model, const ParameterTrack &track, bool trackedPose,
+	                   FrameSink &sink);
+
 	// Pose for synthesis: a slow yaw sweep of +/- `amplitudeDeg` with the given
 	// period (seconds); period 0: a fixed yaw of `amplitudeDeg`.
 	static glm::mat4 sweepPose(double t, double amplitudeDeg, double periodSeconds);
@@ -76,6 +86,10 @@ private:
 	AvatarVideoOptions options_;
 	std::unique_ptr<EglContext> context_; // before avatar_: destroyed after it
 	std::unique_ptr<FaceAvatar> avatar_;
+	// renderTrack's per-frame buffers.
+	Eigen::VectorXd bs_, ba_;
+	cv::Mat texture_, frame_;
+	std::vector<float> scratch_;
 };
 
 } // namespace th

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "mp4_read_back.h"
+#include "render/frame_outputs.h"
 #include "render/frame_sink.h"
 #include "render/video_writer.h"
 #include "temp_dir.h"
@@ -120,28 +121,44 @@ TEST(FrameSinkTest, AFailingSinkStopsTheFrameWithItsFault)
 	EXPECT_EQ(s.error().message(), "counting: frame 1");
 }
 
-// The MP4 writer and a PNG sequence side by side get the same frames.
+// The MP4 writer and a PNG sequence side by side get the same frames, opened as a
+// command's outputs.
 TEST(FrameSinkTest, AnMp4AndAPngSequenceFromOneStream)
 {
 	test::TempDir dir;
-	FrameSinks sinks;
 	VideoFileFormat format;
 	format.width = 64;
 	format.height = 48;
 	format.fps = 25;
-	Result<std::unique_ptr<Mp4Writer>> mp4 = Mp4Writer::open(dir / "v.mp4", format);
-	ASSERT_TRUE(mp4) << mp4.error().message();
-	sinks.add(std::move(*mp4));
-	Result<std::unique_ptr<PngSequenceWriter>> pngs = PngSequenceWriter::open(dir / "f");
-	ASSERT_TRUE(pngs);
-	sinks.add(std::move(*pngs));
+	Result<FrameSinks> sinks = openFrameOutputs(dir / "v.mp4", dir / "f", format);
+	ASSERT_TRUE(sinks) << sinks.error().message();
 	for (int i = 0; i < 5; ++i)
-		ASSERT_TRUE(sinks.writeFrame(frame(i)));
-	ASSERT_TRUE(sinks.close());
+		ASSERT_TRUE(sinks->writeFrame(frame(i)));
+	ASSERT_TRUE(sinks->close());
 	const test::ReadBack v = test::readBack(dir / "v.mp4");
 	ASSERT_TRUE(v.opened);
 	EXPECT_EQ(v.frames, 5);
 	EXPECT_TRUE(fs::exists(dir / "f" / "frame_000004.png"));
+}
+
+TEST(FrameSinkTest, FrameOutputsLeaveOutAnEmptyPathAndRefuseABadFormat)
+{
+	test::TempDir dir;
+	VideoFileFormat format;
+	format.width = 64;
+	format.height = 48;
+	Result<FrameSinks> none = openFrameOutputs({}, {}, format);
+	ASSERT_TRUE(none);
+	EXPECT_TRUE(none->empty());
+	Result<FrameSinks> pngs = openFrameOutputs({}, dir / "f", format);
+	ASSERT_TRUE(pngs);
+	ASSERT_TRUE(pngs->writeFrame(frame(0)));
+	EXPECT_TRUE(fs::exists(dir / "f" / "frame_000000.png"));
+	EXPECT_FALSE(fs::exists(dir / "v.mp4"));
+	format.width = 63; // 4:2:0 needs an even width
+	Result<FrameSinks> odd = openFrameOutputs(dir / "v.mp4", {}, format);
+	ASSERT_FALSE(odd);
+	EXPECT_EQ(odd.error().code(), ErrorCode::InvalidArgument) << odd.error().message();
 }
 
 } // namespace
