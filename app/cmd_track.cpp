@@ -1,6 +1,5 @@
 // talkinghead track: follow the face through every frame and encode it.
 
-#include <algorithm>
 #include <cstdio>
 
 #include "app/cli.h"
@@ -29,39 +28,6 @@ void report(const TrackStats &s)
 	        s.seconds > 0 ? static_cast<double>(s.frames) / s.seconds : 0.0,
 	        static_cast<long long>(s.reinitialised), static_cast<long long>(s.detected),
 	        static_cast<long long>(s.lowConfidence));
-}
-
-// Every n-th tracked frame with its landmarks and confidence, for a person to check
-// the tracking by eye (the source is read a second time).
-Status writeTrackSheet(const std::string &uri, const LandmarkTable &marks, int count,
-                       const fs::path &path)
-{
-	Result<std::unique_ptr<FrameSource>> src = openFrameSource(uri);
-	if (!src)
-		return src.error();
-	const size_t rows = marks.rows();
-	const size_t step = std::max<size_t>(1, rows / static_cast<size_t>(std::max(1, count)));
-	std::vector<SheetTile> tiles;
-	Frame frame;
-	for (size_t r = 0; r < rows; ++r) {
-		Result<bool> got = (*src)->read(frame);
-		if (!got)
-			return got.error();
-		if (!*got)
-			break;
-		if (r % step != 0 || tiles.size() >= static_cast<size_t>(count))
-			continue;
-		SheetTile t;
-		t.image = frame.image.clone();
-		t.xy.assign(marks.row(r), marks.row(r) + 2 * marks.numPoints);
-		char caption[64];
-		std::snprintf(caption, sizeof(caption), "frame %lld  conf %.2f",
-		              static_cast<long long>(marks.frame[r]),
-		              marks.confidence.empty() ? 1.0 : marks.confidence[r]);
-		t.caption = caption;
-		tiles.push_back(std::move(t));
-	}
-	return writePng(path, composeContactSheet(tiles, 6));
 }
 
 int runTrack(const TrackArgs &args)
@@ -100,9 +66,12 @@ int runTrack(const TrackArgs &args)
 		w = p ? writeFaceTrajectory(*p, traj) : Status(p.error());
 	}
 	if (w && !args.sheet.empty()) {
+		// Every n-th tracked frame, for a person to check the tracking by eye.
 		Result<fs::path> p = outputs.stageFile(args.sheet);
-		w = p ? writeTrackSheet(args.video, marks, args.sheetFrames, *p)
-		      : Status(p.error());
+		Result<std::vector<SheetTile>> tiles =
+		        p ? sampleTrackedTiles(args.video, marks, args.sheetFrames)
+		          : Result<std::vector<SheetTile>>(p.error());
+		w = tiles ? writePng(*p, composeContactSheet(*tiles, 6)) : Status(tiles.error());
 	}
 	if (w)
 		w = outputs.commit();

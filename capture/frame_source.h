@@ -110,4 +110,19 @@ public:
 	virtual Status reopen(int timeoutMs);
 };
 
+// Reads `source` from where it stands to its end into `frame` (reused), and
+// hands each frame to `visit`, which returns true to go on and false to stop
+// there. The read fault that ends it early is returned.
+template <typename Visit>
+Status forEachFrame(FrameSource &source, Frame &frame, Visit &&visit)
+{
+	for (;;) {
+		Result<bool> got = source.read(frame);
+		if (!got)
+			return got.error();
+		if (!*got || !visit(frame))
+			return {};
+	}
+}
+
 } // namespace th

@@ -75,19 +75,19 @@ Result<AnnotatedTrainingSet> chooseAnnotatedTrainingSet(const std::string &video
 	std::unique_ptr<DlibFaceDetector> finder = DlibFaceDetector::create(0);
 	CoveringFrameSelector selector(finder.get());
 	std::map<int64_t, cv::Mat> images;
-	Frame frame;
-	for (;;) {
-		Result<bool> got = (*src)->read(frame);
-		if (!got)
-			return got.error();
-		if (!*got || frame.index > truth.rbegin()->first)
-			break;
-		if (!truth.count(frame.index))
-			continue;
-		annotated.push_back(frame.index);
-		selector.add(frame.image);
-		images[frame.index] = frame.image.clone();
-	}
+	Frame buffer;
+	Status read = forEachFrame(**src, buffer, [&](const Frame &frame) {
+		if (frame.index > truth.rbegin()->first)
+			return false;
+		if (truth.count(frame.index)) {
+			annotated.push_back(frame.index);
+			selector.add(frame.image);
+			images[frame.index] = frame.image.clone();
+		}
+		return true;
+	});
+	if (!read)
+		return read.error();
 	if (annotated.size() < static_cast<size_t>(count))
 		return Error{ ErrorCode::InvalidArgument,
 			      videoUri + ": " + std::to_string(annotated.size()) +

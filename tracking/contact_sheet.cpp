@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -78,16 +79,13 @@ Result<std::vector<SheetTile>> sampleCorpusTiles(const fs::path &corpusDir, int 
 		for (int j = 0; j < perTake; ++j)
 			wanted.push_back(n * (2 * j + 1) / (2 * perTake));
 
-		Frame frame;
+		Frame buffer;
 		size_t w = 0;
-		while (w < wanted.size() && static_cast<int>(tiles.size()) < count) {
-			Result<bool> got = (*src)->read(frame);
-			if (!got)
-				return got.error();
-			if (!*got)
-				break;
+		Status read = forEachFrame(**src, buffer, [&](const Frame &frame) {
+			if (w >= wanted.size() || static_cast<int>(tiles.size()) >= count)
+				return false;
 			if (frame.index != wanted[w])
-				continue;
+				return true;
 			SheetTile tile;
 			tile.image = frame.image.clone();
 			if (marks && static_cast<size_t>(frame.index) < marks->rows()) {
@@ -104,8 +102,46 @@ Result<std::vector<SheetTile>> sampleCorpusTiles(const fs::path &corpusDir, int 
 			        takes[k] + " #" + std::to_string(frame.index) + " /" + phone + "/";
 			tiles.push_back(std::move(tile));
 			++w;
-		}
+			return true;
+		});
+		if (!read)
+			return read.error();
 	}
+	return tiles;
+}
+
+Result<std::vector<SheetTile>> sampleTrackedTiles(const std::string &uri,
+                                                  const LandmarkTable &marks, int count)
+{
+	Result<std::unique_ptr<FrameSource>> src = openFrameSource(uri);
+	if (!src)
+		return src.error();
+	const size_t rows = marks.rows();
+	const size_t wanted = static_cast<size_t>(std::max(0, count));
+	const size_t step = std::max<size_t>(1, rows / std::max<size_t>(1, wanted));
+	std::vector<SheetTile> tiles;
+	size_t r = 0;
+	Frame buffer;
+	Status read = forEachFrame(**src, buffer, [&](const Frame &frame) {
+		// The table's rows are the source's frames in order, from its start.
+		if (r >= rows || tiles.size() >= wanted)
+			return false;
+		if (r % step == 0) {
+			SheetTile t;
+			t.image = frame.image.clone();
+			t.xy.assign(marks.row(r), marks.row(r) + 2 * marks.numPoints);
+			char caption[64];
+			std::snprintf(caption, sizeof(caption), "frame %lld  conf %.2f",
+			              static_cast<long long>(marks.frame[r]),
+			              marks.confidence.empty() ? 1.0 : marks.confidence[r]);
+			t.caption = caption;
+			tiles.push_back(std::move(t));
+		}
+		++r;
+		return true;
+	});
+	if (!read)
+		return read.error();
 	return tiles;
 }
 

@@ -10,6 +10,7 @@
 
 #include "platform/error.h"
 #include "platform/file.h"
+#include "platform/landmarks_csv.h"
 
 namespace th {
 
@@ -25,6 +26,12 @@ cv::Mat composeContactSheet(const std::vector<SheetTile> &tiles, int columns);
 // `count` frames spread over the takes of a corpus and over each take's
 // duration, captioned with the take id, frame and the phone being spoken.
 Result<std::vector<SheetTile>> sampleCorpusTiles(const fs::path &corpusDir, int count);
+
+// Every n-th of `marks`' rows (the frames of `uri`, in order, as `trackSource`
+// wrote them) with its landmarks and confidence, `count` in all, for a person
+// to check the tracking by eye. Errors are the source's.
+Result<std::vector<SheetTile>> sampleTrackedTiles(const std::string &uri,
+                                                  const LandmarkTable &marks, int count);
 
 // PNG, written atomically.
 Status writePng(const fs::path &path, const cv::Mat &image);

@@ -42,13 +42,8 @@ Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
 	std::vector<float> scratch;
 	TrackStats stats;
 	const auto t0 = std::chrono::steady_clock::now();
-	Frame frame;
-	for (;;) {
-		Result<bool> got = (*src)->read(frame);
-		if (!got)
-			return got.error();
-		if (!*got)
-			break;
+	Frame buffer;
+	Status read = forEachFrame(**src, buffer, [&](const Frame &frame) {
 		const TrackResult &r = tracker.track(frame.image);
 		landmarks.frame.push_back(frame.index);
 		landmarks.xy.insert(landmarks.xy.end(), r.shape.data(), r.shape.data() + 2 * n);
@@ -63,7 +58,10 @@ Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
 			conf.push_back(static_cast<float>(r.confidence));
 			codes.push_back(model.encode(frame.image, r.shape, scratch));
 		}
-	}
+		return true;
+	});
+	if (!read)
+		return read.error();
 	if (stats.frames == 0)
 		return Error{ ErrorCode::InvalidArgument, uri + ": no frames" };
 	if (trajectory) {

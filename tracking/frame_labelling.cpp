@@ -1,6 +1,7 @@
 #include "tracking/frame_labelling.h"
 
 #include <algorithm>
+#include <optional>
 #include <set>
 
 #include "capture/source_factory.h"
@@ -24,16 +25,14 @@ Result<LabellingReport> labelVideo(const std::string &videoUri, const fs::path &
 	// The selector numbers frames in the order added; a video with frames that
 	// do not decode has gaps in its frame numbers, so keep each one's number.
 	std::vector<int64_t> frameIndex;
-	Frame frame;
-	for (;;) {
-		Result<bool> got = (*src)->read(frame);
-		if (!got)
-			return got.error();
-		if (!*got)
-			break;
+	Frame buffer;
+	Status read = forEachFrame(**src, buffer, [&](const Frame &frame) {
 		selector.add(frame.image);
 		frameIndex.push_back(frame.index);
-	}
+		return true;
+	});
+	if (!read)
+		return read.error();
 	if (selector.frames() == 0)
 		return Error{ ErrorCode::InvalidArgument, videoUri + ": no frames" };
 	const std::vector<int> chosen = selector.select(options.count);
@@ -63,15 +62,11 @@ Result<LabellingReport> labelVideo(const std::string &videoUri, const fs::path &
 	for (int i : chosen)
 		wanted.insert(frameIndex[static_cast<size_t>(i)]);
 	std::vector<SheetTile> tiles;
-	for (;;) {
-		Result<bool> got = (*src)->read(frame);
-		if (!got)
-			return got.error();
-		if (!*got)
-			break;
+	std::optional<Error> fault;
+	read = forEachFrame(**src, buffer, [&](const Frame &frame) {
 		const bool isChosen = wanted.count(frame.index) != 0;
 		if (!isChosen && !(*folder)->hasEarlier(frame.index))
-			continue;
+			return true;
 		ShapeVector shape;
 		bool faceFound = false;
 		if (predictor) {
@@ -84,10 +79,12 @@ Result<LabellingReport> labelVideo(const std::string &videoUri, const fs::path &
 		Result<std::vector<double>> label = (*folder)->addFrame(
 		        frame.index, frame.image, isChosen, predictor != nullptr,
 		        std::span(shape.data(), static_cast<size_t>(shape.size())));
-		if (!label)
-			return label.error();
+		if (!label) {
+			fault = label.error();
+			return false;
+		}
 		if (!isChosen)
-			continue;
+			return true;
 		const bool kept = !std::equal(label->begin(), label->end(), shape.data(),
 		                              shape.data() + shape.size());
 		SheetTile tile{ frame.image.clone(), std::move(*label),
@@ -99,7 +96,12 @@ Result<LabellingReport> labelVideo(const std::string &videoUri, const fs::path &
 		else if (faceFound)
 			++report.proposed;
 		tiles.push_back(std::move(tile));
-	}
+		return true;
+	});
+	if (!read)
+		return read.error();
+	if (fault)
+		return *fault;
 	if (Status c = (*folder)->commit(composeContactSheet(tiles, 6)); !c)
 		return c.error();
 	const LabellingFolder &f = **folder;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "capture/corpus_layout.h"
 #include "temp_dir.h"
 #include "tracking/contact_sheet.h"
 
@@ -44,6 +45,33 @@ TEST(ContactSheetTest, SamplesTheFixtureCorpus)
 		EXPECT_EQ(t.caption.find("s0"), 0u) << t.caption;
 		EXPECT_EQ(t.caption.find("/?/"), std::string::npos) << t.caption;
 	}
+}
+
+TEST(ContactSheetTest, SamplesEveryNthTrackedFrameWithItsConfidence)
+{
+	const fs::path corpus = fs::path(TH_SOURCE_DIR) / "fixtures" / "corpus";
+	Result<LandmarkTable> marks =
+	        readLandmarksCsv(corpus / "takes" / "s0001" / corpus_file::kLandmarks);
+	ASSERT_TRUE(marks) << marks.error().message();
+	marks->confidence.assign(marks->rows(), 0.5);
+	const size_t step = marks->rows() / 4;
+	Result<std::vector<SheetTile>> tiles =
+	        sampleTrackedTiles(takeUri(corpus, "s0001"), *marks, 4);
+	ASSERT_TRUE(tiles) << tiles.error().message();
+	ASSERT_EQ(tiles->size(), 4u);
+	for (size_t i = 0; i < tiles->size(); ++i) {
+		const SheetTile &t = (*tiles)[i];
+		EXPECT_FALSE(t.image.empty());
+		const size_t r = i * step;
+		EXPECT_EQ(t.caption, "frame " + std::to_string(marks->frame[r]) + "  conf 0.50");
+		ASSERT_EQ(t.xy.size(), 2u * 68);
+		EXPECT_EQ(t.xy[7], marks->row(r)[7]);
+	}
+	Result<std::vector<SheetTile>> missing =
+	        sampleTrackedTiles("file:/nonexistent/video.avi", *marks, 4);
+	ASSERT_FALSE(missing);
+	EXPECT_NE(missing.error().message().find("/nonexistent/video.avi"), std::string::npos)
+	        << missing.error().message();
 }
 
 TEST(ContactSheetTest, WritesAPngThatReadsBack)
