@@ -30,6 +30,7 @@ th_module(synth
 		evaluation.cpp
 		hermite_trajectory.cpp
 		lip_closure.cpp
+		similarity_heat_map.cpp
 		similarity_matrix.cpp
 		smoothing_spline.cpp
 		speech/alignment_error.cpp
@@ -38,6 +39,7 @@ th_module(synth
 		speech/espeak_tts.cpp
 		speech/forced_aligner.cpp
 		speech/phone_set.cpp
+		speech/speakable_words.cpp
 		synthesis_baselines.cpp
 		synthesised_face.cpp
 		synthesiser.cpp

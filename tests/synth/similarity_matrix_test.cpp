@@ -1,9 +1,13 @@
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <set>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
+#include "synth/similarity_heat_map.h"
 #include "synth/similarity_matrix.h"
 
 namespace th {
@@ -401,6 +405,35 @@ TEST(SimilarityMatrix, OptionNames)
 	Result<ParameterUnits> bad = parseParameterUnits("pixels");
 	ASSERT_FALSE(bad);
 	EXPECT_NE(bad.error().message().find("model-stddev"), std::string::npos);
+}
+
+TEST(SimilarityHeatMap, GroupsThePhonesByClassAndGreysTheUnobserved)
+{
+	const std::vector<Phone> order = phonesByClass();
+	ASSERT_EQ(order.size(), static_cast<size_t>(kPhoneCount));
+	EXPECT_EQ(std::set<Phone>(order.begin(), order.end()).size(), order.size());
+	for (size_t k = 1; k < order.size(); ++k)
+		EXPECT_LE(static_cast<int>(phoneClass(order[k - 1])),
+		          static_cast<int>(phoneClass(order[k])));
+
+	const ParameterSpace s = space();
+	const SimilarityMatrix m = computeOrDie(classes(s), s);
+	const cv::Mat img = similarityHeatMap(m);
+	ASSERT_EQ(img.type(), CV_8UC3);
+	EXPECT_EQ(img.size(), cv::Size(906, 842));
+	auto cellOf = [&](Phone row, Phone col) {
+		const auto at = [&](Phone p) {
+			return static_cast<int>(std::find(order.begin(), order.end(), p) -
+			                        order.begin());
+		};
+		// 34 px of names, then 20 px a cell.
+		return img.at<cv::Vec3b>(34 + 20 * at(row) + 10, 34 + 20 * at(col) + 10);
+	};
+	cv::Mat one(1, 1, CV_8UC1, cv::Scalar(255)), top;
+	cv::applyColorMap(one, top, cv::COLORMAP_VIRIDIS);
+	EXPECT_EQ(cellOf(Phone::P, Phone::P), top.at<cv::Vec3b>(0, 0)); // S = 1
+	EXPECT_EQ(cellOf(Phone::Zh, Phone::P), cv::Vec3b(150, 150, 150));
+	EXPECT_NE(cellOf(Phone::P, Phone::B), cellOf(Phone::P, Phone::Aa));
 }
 
 } // namespace
