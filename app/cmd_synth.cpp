@@ -22,7 +22,7 @@
 #include "synth/codebook.h"
 #include "synth/speech/cmu_dict.h"
 #include "synth/speech/espeak_tts.h"
-#include "synth/speech/text_words.h"
+#include "synth/speech/speakable_words.h"
 #include "synth/synthesised_face.h"
 #include "synth/synthesiser.h"
 #include "tracking/contact_sheet.h"
@@ -46,42 +46,6 @@ struct SynthArgs {
 	bool avatarGiven = false;
 	std::string layout = "auto"; // 2d, avatar, side-by-side
 };
-
-// espeak-ng pronounces any string, spelling out what it does not know letter by
-// letter; a word that is neither in the CMU dictionary nor written in English
-// letters (digits and apostrophes allowed) is refused rather than read
-// as a list of character names.
-Status checkWords(const std::string &text)
-{
-	const std::vector<std::string> ws = textWords(text);
-	if (ws.empty())
-		return Error{ ErrorCode::InvalidArgument,
-			      "--text has no words to speak (\"" + text + "\")" };
-	Result<CmuDict> dict = CmuDict::read(std::string(kCmuDictPath));
-	if (!dict) {
-		TH_LOG(SynthCommand, Info) << "no CMU dictionary (" << dict.error().message()
-		                           << "): words are not checked";
-		return {};
-	}
-	for (const std::string &w : ws) {
-		if (!dict->find(w).empty())
-			continue;
-		bool english = true;
-		for (unsigned char c : w)
-			english = english && (std::isalnum(c) || c == '\'');
-		if (!english)
-			return Error{
-				ErrorCode::InvalidArgument,
-				"unknown word \"" + w +
-				        "\": not in the CMU dictionary, and not written in English "
-				        "letters for espeak-ng to sound out"
-			};
-		TH_LOG(SynthCommand, Warning)
-		        << "\"" << w << "\" is not in the CMU dictionary: espeak-ng's "
-		        << "letter-to-sound rules pronounce it";
-	}
-	return {};
-}
 
 int runSynth(const SynthArgs &args)
 {
@@ -132,8 +96,19 @@ int runSynth(const SynthArgs &args)
 	Utterance speech;
 	std::vector<Label> phones;
 	if (args.textGiven) {
-		if (Status s = checkWords(args.text); !s)
-			return fail(s.error());
+		Result<CmuDict> dict = CmuDict::read(fs::path(kCmuDictPath));
+		if (!dict)
+			TH_LOG(SynthCommand, Info)
+			        << "no CMU dictionary (" << dict.error().message()
+			        << "): words are not checked";
+		Result<SpeakableWords> words =
+		        checkSpeakableWords(args.text, dict ? &*dict : nullptr);
+		if (!words)
+			return fail("--text: " + words.error().message());
+		for (const std::string &w : words->soundedOut)
+			TH_LOG(SynthCommand, Warning)
+			        << "\"" << w << "\" is not in the CMU dictionary: espeak-ng's "
+			        << "letter-to-sound rules pronounce it";
 		Result<std::unique_ptr<EspeakTts>> tts = EspeakTts::create(args.voice);
 		if (!tts)
 			return fail(tts.error());

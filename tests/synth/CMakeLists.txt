@@ -3,6 +3,7 @@ th_test(synth_speech_test
 		cmu_dict_test.cpp
 		espeak_tts_test.cpp
 		phone_set_test.cpp
+		speakable_words_test.cpp
 		text_words_test.cpp
 	LIBS th::synth th::platform)
 # Synthesis (Section 5): smoothing, time warp, unit selection by Eq. (3), the
