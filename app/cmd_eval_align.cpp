@@ -2,14 +2,12 @@
 // labels (the fixture corpus's are espeak-ng's times, i.e. ground truth).
 
 #include <cstdio>
-#include <map>
 
 #include <nlohmann/json.hpp>
 
 #include "app/cli.h"
 #include "capture/corpus_layout.h"
-#include "synth/speech/alignment_error.h"
-#include "synth/speech/corpus_alignment.h"
+#include "synth/speech/alignment_evaluation.h"
 
 namespace th::cli {
 
@@ -31,82 +29,38 @@ nlohmann::json statsJson(const BoundaryStats &s)
 		 { "max_ms", s.maxMs } };
 }
 
-// Pauses between phones (not at the ends).
-int innerPauses(const std::vector<Label> &labels)
-{
-	int n = 0;
-	for (size_t i = 1; i + 1 < labels.size(); ++i)
-		n += labels[i].name == "sil";
-	return n;
-}
-
 int runEvalAlign(const EvalAlignArgs &args)
 {
 	Result<Corpus> corpus = Corpus::open(args.corpus);
 	if (!corpus)
 		return fail(corpus.error());
-	const std::vector<std::string> &ids = corpus->info().takes;
-	if (ids.empty())
-		return fail(args.corpus + ": the corpus has no takes to align");
-	std::vector<std::vector<Label>> truth;
-	for (const std::string &id : ids) {
-		Result<std::vector<Label>> t = readHtkLabels(corpus->takeDir(id) / args.truth);
-		if (!t)
-			return fail(t.error().withContext("take " + id + ": ground truth"));
-		truth.push_back(std::move(*t));
-	}
-
-	Result<std::vector<Result<std::vector<Label>>>> run = alignCorpus(
-	        args.aligner, *corpus, args.threads, takeProgress("eval align", args.quiet));
-	if (!run)
-		return fail(run.error());
-	const std::vector<Result<std::vector<Label>>> &results = *run;
-
-	std::vector<BoundaryOffset> all;
-	std::map<std::string, std::vector<BoundaryOffset>> byClass;
-	nlohmann::json perTake = nlohmann::json::object();
-	nlohmann::json failures = nlohmann::json::array();
-	int aligned = 0, samePhones = 0, truthPhones = 0, matchedPhones = 0;
-	int truthPauses = 0, alignedPauses = 0;
-	for (size_t i = 0; i < ids.size(); ++i) {
-		if (!results[i]) {
-			failures.push_back(results[i].error().message());
-			continue;
-		}
-		++aligned;
-		const BoundaryComparison c = compareBoundaries(truth[i], *results[i]);
-		truthPauses += innerPauses(truth[i]);
-		alignedPauses += innerPauses(*results[i]);
-		samePhones += c.samePhones;
-		truthPhones += c.truthPhones;
-		matchedPhones += c.matchedPhones;
-		for (const BoundaryOffset &o : c.offsets) {
-			Result<Phone> p = phoneFromName(o.phone);
-			byClass[p ? std::string(phoneClassName(phoneClass(*p))) : "unknown"]
-			        .push_back(o);
-		}
-		all.insert(all.end(), c.offsets.begin(), c.offsets.end());
-		nlohmann::json t = statsJson(boundaryStats(c.offsets));
-		t["same_phones"] = c.samePhones;
-		perTake[ids[i]] = t;
-	}
-	const BoundaryStats s = boundaryStats(all);
+	Result<AlignmentEvaluation> e =
+	        evaluateAlignment(*corpus, args.truth, args.aligner, args.threads,
+	                          takeProgress("eval align", args.quiet));
+	if (!e)
+		return fail(e.error());
+	const BoundaryStats &s = e->overall;
 	nlohmann::json j = statsJson(s);
 	j["corpus"] = args.corpus;
-	j["takes"] = ids.size();
-	j["takes_aligned"] = aligned;
-	j["takes_same_phones"] = samePhones;
-	j["truth_phones"] = truthPhones;
-	j["matched_phones"] = matchedPhones;
-	j["truth_inner_pauses"] = truthPauses;
-	j["aligned_inner_pauses"] = alignedPauses;
+	j["takes"] = e->takes;
+	j["takes_aligned"] = e->aligned;
+	j["takes_same_phones"] = e->samePhones;
+	j["truth_phones"] = e->truthPhones;
+	j["matched_phones"] = e->matchedPhones;
+	j["truth_inner_pauses"] = e->truthInnerPauses;
+	j["aligned_inner_pauses"] = e->alignedInnerPauses;
 	j["boundary_shift_ms"] = args.aligner.boundaryShiftMs;
 	j["pause_penalty_nats"] = args.aligner.pausePenaltyNats;
-	j["failures"] = failures;
+	j["failures"] = e->failures;
 	nlohmann::json classes = nlohmann::json::object();
-	for (const auto &[name, offsets] : byClass)
-		classes[name] = statsJson(boundaryStats(offsets));
+	for (const auto &[name, stats] : e->byClass)
+		classes[name] = statsJson(stats);
 	j["by_class"] = classes;
+	nlohmann::json perTake = nlohmann::json::object();
+	for (const TakeAlignmentFigures &t : e->perTake) {
+		perTake[t.id] = statsJson(t.stats);
+		perTake[t.id]["same_phones"] = t.samePhones;
+	}
 	j["per_take"] = perTake;
 	if (!args.json.empty()) {
 		Status w = writeFileAtomic(args.json, j.dump(2) + "\n");
@@ -116,11 +70,11 @@ int runEvalAlign(const EvalAlignArgs &args)
 	std::printf("eval align: %d of %zu takes aligned (%d with the true phone sequence); "
 	            "%zu boundaries: mean %.1f ms, median %.1f ms, %.1f%% within 20 ms, %.1f%% "
 	            "within 50 ms, bias %+.1f ms\n",
-	            aligned, ids.size(), samePhones, s.count, s.meanMs, s.medianMs,
+	            e->aligned, e->takes, e->samePhones, s.count, s.meanMs, s.medianMs,
 	            100 * s.within20, 100 * s.within50, s.biasMs);
-	for (const nlohmann::json &f : failures)
-		std::fprintf(stderr, "talkinghead: %s\n", f.get<std::string>().c_str());
-	return failures.empty() ? kExitOk : kExitFailure;
+	for (const std::string &f : e->failures)
+		std::fprintf(stderr, "talkinghead: %s\n", f.c_str());
+	return e->failures.empty() ? kExitOk : kExitFailure;
 }
 
 } // namespace

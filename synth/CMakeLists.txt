@@ -34,6 +34,7 @@ th_module(synth
 		similarity_matrix.cpp
 		smoothing_spline.cpp
 		speech/alignment_error.cpp
+		speech/alignment_evaluation.cpp
 		speech/cmu_dict.cpp
 		speech/corpus_alignment.cpp
 		speech/espeak_tts.cpp

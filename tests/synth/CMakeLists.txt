@@ -42,6 +42,7 @@ th_test(forced_aligner_test
 	SOURCES
 		forced_aligner_test.cpp
 		alignment_error_test.cpp
+		alignment_evaluation_test.cpp
 		corpus_alignment_test.cpp
-	LIBS th::synth th::capture th::platform)
+	LIBS th_test_support th::synth th::capture th::platform)
 target_include_directories(forced_aligner_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
