@@ -14,9 +14,8 @@
 
 #include "app/cli.h"
 #include "capture/source_factory.h"
-#include "live/frame_sinks.h"
+#include "live/live_outputs.h"
 #include "live/live_pipeline.h"
-#include "live/mp4_sink.h"
 #include "platform/clock.h"
 #include "tracking/face_detector.h"
 
@@ -51,44 +50,6 @@ std::string statusLine(LivePipeline &pipeline)
 			line += " | " + s.name + " " + std::to_string(s.faults) + " unsent";
 	}
 	return line;
-}
-
-Result<std::vector<std::unique_ptr<LiveSink>>> openSinks(const LiveArgs &args, cv::Size size,
-                                                         double fps, const AudioFormat &audio)
-{
-	std::vector<std::unique_ptr<LiveSink>> sinks;
-	if (!args.out.empty()) {
-		Result<std::unique_ptr<Mp4Sink>> s = Mp4Sink::open(args.out, size, fps, audio);
-		if (!s)
-			return s.error();
-		sinks.push_back(std::move(*s));
-	}
-	if (!args.frames.empty()) {
-		Result<std::unique_ptr<FramesSink>> s = FramesSink::open(args.frames);
-		if (!s)
-			return s.error();
-		sinks.push_back(std::move(*s));
-	}
-	if (!args.json.empty()) {
-		Result<std::unique_ptr<JsonLinesSink>> s = JsonLinesSink::open(args.json);
-		if (!s)
-			return s.error();
-		sinks.push_back(std::make_unique<JsonSink>(std::move(*s)));
-	}
-	if (!args.vmc.empty()) {
-		Result<std::unique_ptr<VmcSender>> s = VmcSender::open(args.vmc);
-		if (!s)
-			return s.error();
-		sinks.push_back(std::make_unique<VmcSink>(std::move(*s)));
-	}
-	if (!args.v4l2Out.empty()) {
-		Result<std::unique_ptr<V4l2Output>> s =
-		        V4l2Output::open(args.v4l2Out, size.width, size.height, fps);
-		if (!s)
-			return s.error();
-		sinks.push_back(std::make_unique<V4l2OutSink>(std::move(*s)));
-	}
-	return sinks;
 }
 
 int runLive(LiveArgs &args)
@@ -151,7 +112,8 @@ int runLive(LiveArgs &args)
 	const cv::Size size = LivePipeline::outputSizeFor(args.live, format);
 	const double fps = format.fps > 0 ? format.fps : 25;
 	Result<std::vector<std::unique_ptr<LiveSink>>> sinks =
-	        openSinks(args, size, fps, audio ? audio->format() : AudioFormat{});
+	        openLiveOutputs({ args.out, args.frames, args.json, args.vmc, args.v4l2Out }, size,
+	                        fps, audio ? audio->format() : AudioFormat{});
 	if (!sinks)
 		return fail(sinks.error());
 	std::unique_ptr<StatsFile> statsFile;

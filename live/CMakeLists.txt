@@ -7,6 +7,7 @@ th_module(live
 		face_easing.cpp
 		frame_sinks.cpp
 		json_lines_sink.cpp
+		live_outputs.cpp
 		live_pipeline.cpp
 		live_stats.cpp
 		mp4_sink.cpp

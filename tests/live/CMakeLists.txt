@@ -3,6 +3,7 @@ th_test(live_test
 		blendshapes_test.cpp
 		face_easing_test.cpp
 		json_lines_sink_test.cpp
+		live_outputs_test.cpp
 		live_stats_test.cpp
 		one_euro_filter_test.cpp
 		v4l2_output_test.cpp
