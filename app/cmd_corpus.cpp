@@ -1,13 +1,12 @@
 // talkinghead corpus: add recordings to a corpus, check it and summarise it.
 
 #include <cstdio>
-#include <map>
-#include <set>
 
 #include "app/cli.h"
 #include "capture/corpus.h"
 #include "capture/corpus_check.h"
 #include "capture/corpus_layout.h"
+#include "capture/corpus_summary.h"
 #include "capture/take_import.h"
 #include "capture/take_list.h"
 #include "platform/htk_label.h"
@@ -48,43 +47,23 @@ int runInfo(const std::string &dir)
 	if (!corpus)
 		return fail(corpus.error());
 	const CorpusInfo &ci = corpus->info();
-	int64_t frames = 0;
-	double seconds = 0;
-	size_t phoneCount = 0, incomplete = 0;
-	std::map<std::string, size_t> phones;
-	std::set<std::string> diphones;
-	for (const std::string &id : ci.takes) {
-		Result<TakeInfo> take = corpus->readTake(id);
-		if (!take)
-			return fail(take.error());
-		frames += take->frameCount;
-		seconds += take->duration;
-		incomplete += take->complete ? 0 : 1;
-		Result<std::vector<Label>> labels =
-		        readHtkLabels(corpus->takeDir(id) / corpus_file::kPhones);
-		if (!labels)
-			continue; // not yet aligned: the summary says so below
-		for (size_t i = 0; i < labels->size(); ++i) {
-			const std::string &p = (*labels)[i].name;
-			if (p == "sil")
-				continue;
-			++phoneCount;
-			++phones[p];
-			if (i + 1 < labels->size() && (*labels)[i + 1].name != "sil")
-				diphones.insert(p + "-" + (*labels)[i + 1].name);
-		}
-	}
+	Result<CorpusSummary> sum = summariseCorpus(*corpus);
+	if (!sum)
+		return fail(sum.error());
 	std::printf("corpus      %s\n", dir.c_str());
 	std::printf("speaker     %s\n", ci.speaker.c_str());
 	std::printf("video       %dx%d at %g fps\n", ci.width, ci.height, ci.fps);
 	std::printf("audio       %d Hz, %d channel%s\n", ci.audioRate, ci.audioChannels,
 	            ci.audioChannels == 1 ? "" : "s");
-	std::printf("takes       %zu (%zu incomplete)\n", ci.takes.size(), incomplete);
-	std::printf("frames      %lld (%.1f s)\n", static_cast<long long>(frames), seconds);
-	std::printf("phones      %zu spoken, %zu distinct, %zu distinct diphones\n", phoneCount,
-	            phones.size(), diphones.size());
+	std::printf("takes       %zu (%zu incomplete)\n", sum->takes, sum->incompleteTakes);
+	std::printf("frames      %lld (%.1f s)\n", static_cast<long long>(sum->frames),
+	            sum->seconds);
+	std::printf("phones      %zu spoken, %zu distinct, %zu distinct diphones\n",
+	            sum->spokenPhones, sum->phones.size(), sum->diphones);
+	std::printf("labelled    %zu of %zu takes (%s)\n", sum->labelledTakes, sum->takes,
+	            corpus_file::kPhones);
 	std::printf("phone counts");
-	for (const auto &[p, n] : phones)
+	for (const auto &[p, n] : sum->phones)
 		std::printf(" %s:%zu", p.c_str(), n);
 	std::printf("\n");
 	return kExitOk;

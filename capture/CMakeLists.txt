@@ -36,6 +36,7 @@ th_module(capture
 		take_rules.cpp
 		take_writer.cpp
 		corpus_check.cpp
+		corpus_summary.cpp
 		take_import.cpp
 		take_list.cpp
 		image_file.cpp

@@ -9,6 +9,7 @@ th_test(capture_test
 	SOURCES
 		corpus_test.cpp
 		corpus_check_test.cpp
+		corpus_summary_test.cpp
 		sources_test.cpp
 		jpeg_header_test.cpp
 		mjpeg_decoder_test.cpp
