@@ -2,8 +2,8 @@
 // whatever EGL gives (llvmpipe here): the face texture's padding and upload,
 // render() (positions upload, texture, draw, read-back to BGR) with and without
 // 4x multisampling, and the whole frame with the RBF deformation (Eqs. 4-5) of a
-// ~10,000-vertex face. Issue 5's target: deformation + upload + render +
-// read-back at >= 120 frames per second, i.e. BM_Frame at most 8.3 ms (frames
+// ~10,000-vertex face. The target (docs/benchmarks.md): deformation + upload +
+// render + read-back at >= 120 frames per second, i.e. BM_Frame at most 8.3 ms (frames
 // per second = 1000 / ms). Google Benchmark, five repetitions of each frame
 // benchmark with their minimum (the machine is shared); the GL_RENDERER string
 // is in the context ("renderer").

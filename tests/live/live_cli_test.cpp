@@ -257,8 +257,8 @@ TEST_F(LiveCli, BlendshapesFollowTheFixturesTrueFace)
 		}
 	}
 	ASSERT_EQ(jaw.size(), 63u + 60u + 54u);
-	// The mouth opening: the inner lips apart (what the criterion
-	// names), and the jaw's drop (chin below the nose, what jawOpen measures).
+	// The mouth opening: the inner lips apart (the criterion for jawOpen in
+	// docs/live.md), and the jaw's drop (chin below the nose, what jawOpen measures).
 	const double r = pearson(jaw, trueGap);
 	const double rj = pearson(jaw, trueJaw);
 	std::printf("jawOpen against the true mouth opening: r = %.3f, against the true jaw drop: "
