@@ -1,6 +1,7 @@
 // talkinghead eval track: the tracker's accuracy against ground truth.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -25,13 +26,36 @@ namespace th::cli {
 namespace {
 
 struct EvalTrackArgs {
-	std::string video, truth, corpus, json, modelOut;
+	std::string video, truth, corpus, json, modelOut, trainRange, scoreRange;
 	double truthScale = 1;
 	std::vector<int> iod{ 36, 45 };
 	int trainCount = 30;
 	int holdout = 2;
 	FaceModelOptions options;
 };
+
+// "A-B" (0 <= A <= B) as two frame numbers.
+Result<std::array<int64_t, 2>> frameRange(const std::string &option, const std::string &text)
+{
+	long long a = -1, b = -1;
+	char tail = 0;
+	if (std::sscanf(text.c_str(), "%lld-%lld%c", &a, &b, &tail) != 2 || a < 0 || b < a)
+		return Error{ ErrorCode::InvalidArgument,
+			      option + " wants FIRST-LAST frame numbers, got \"" + text + "\"" };
+	return std::array<int64_t, 2>{ a, b };
+}
+
+nlohmann::json calibrationJson(const ConfidenceCalibration &c)
+{
+	return { { "threshold", c.threshold },
+		 { "pearson_r", c.pearson },
+		 { "spearman_r", c.spearman },
+		 { "accepted", c.accepted },
+		 { "rejected", c.rejected },
+		 { "accepted_mean_error", c.acceptedMean },
+		 { "accepted_max_error", c.acceptedMax },
+		 { "rejected_mean_error", c.rejectedMean } };
+}
 
 Status writeJson(const std::string &path, const nlohmann::json &j)
 {
@@ -58,6 +82,19 @@ int runVideo(const EvalTrackArgs &args)
 			            kExitUsage);
 	VideoEvaluationOptions options;
 	options.trainCount = args.trainCount;
+	if (!args.trainRange.empty()) {
+		Result<std::array<int64_t, 2>> r = frameRange("--train-range", args.trainRange);
+		if (!r)
+			return fail(r.error().message(), kExitUsage);
+		options.trainFrames = evenlySpacedFrames((*r)[0], (*r)[1], args.trainCount);
+	}
+	if (!args.scoreRange.empty()) {
+		Result<std::array<int64_t, 2>> r = frameRange("--score-range", args.scoreRange);
+		if (!r)
+			return fail(r.error().message(), kExitUsage);
+		options.scoreFrom = (*r)[0];
+		options.scoreTo = (*r)[1];
+	}
 	options.iod = { args.iod[0], args.iod[1] };
 	options.model = args.options;
 	Result<VideoEvaluation> e = evaluateVideoTracking(args.video, *truth, options);
@@ -79,6 +116,8 @@ int runVideo(const EvalTrackArgs &args)
 	j["p95_error_iod"] = err.quantile(0.95);
 	j["max_error_iod"] = err.max();
 	j["share_above_0.05"] = err.shareAbove(0.05);
+	j["scored_frames"] = { e->scoredFrames.front(), e->scoredFrames.back() };
+	j["confidence"] = calibrationJson(e->calibration);
 	j["reinitialised"] = stats.reinitialised;
 	j["detected"] = stats.detected;
 	j["low_confidence"] = stats.lowConfidence;
@@ -87,8 +126,18 @@ int runVideo(const EvalTrackArgs &args)
 	        static_cast<double>(stats.iterations) / static_cast<double>(stats.frames);
 	if (Status s = writeJson(args.json, j); !s)
 		return fail(s.error());
-	std::fprintf(stderr, "eval track: mean error %.4f IOD over %zu frames, %.2f%% above 0.05\n",
-	             err.mean(), err.errors.size(), 100 * err.shareAbove(0.05));
+	std::fprintf(stderr,
+	             "eval track: mean error %.4f IOD over %zu frames (%lld-%lld), %.2f%% above "
+	             "0.05, worst %.4f\n",
+	             err.mean(), err.errors.size(), static_cast<long long>(e->scoredFrames.front()),
+	             static_cast<long long>(e->scoredFrames.back()), 100 * err.shareAbove(0.05),
+	             err.max());
+	const ConfidenceCalibration &c = e->calibration;
+	std::fprintf(stderr,
+	             "eval track: confidence against error r %.3f (rank %.3f); %zu frames at or "
+	             "above %.2f, mean error %.4f, worst %.4f; %zu below, mean %.4f\n",
+	             c.pearson, c.spearman, c.accepted, c.threshold, c.acceptedMean, c.acceptedMax,
+	             c.rejected, c.rejectedMean);
 	return kExitOk;
 }
 
@@ -164,6 +213,11 @@ void addEvalCommand(CLI::App &app, int &exitCode)
 	        ->expected(2)
 	        ->delimiter(',')
 	        ->capture_default_str();
+	cmd->add_option("--train-range", args->trainRange,
+	                "Train on --train-count frames spread evenly over FIRST-LAST (default: "
+	                "chosen among all annotated frames to cover the appearance)");
+	cmd->add_option("--score-range", args->scoreRange,
+	                "Score only the annotated frames in FIRST-LAST");
 	cmd->add_option("--corpus", args->corpus, "Corpus with landmarks.csv ground truth");
 	cmd->add_option("--holdout", args->holdout, "Takes held out (the corpus's last)")
 	        ->capture_default_str();

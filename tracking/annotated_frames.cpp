@@ -104,4 +104,56 @@ Result<AnnotatedTrainingSet> chooseAnnotatedTrainingSet(const std::string &video
 	return out;
 }
 
+Result<AnnotatedTrainingSet> annotatedTrainingSet(const std::string &videoUri,
+                                                  const AnnotatedFrames &truth,
+                                                  const std::set<int64_t> &frames)
+{
+	if (frames.empty())
+		return Error{ ErrorCode::InvalidArgument, videoUri + ": no frames to train on" };
+	for (int64_t f : frames)
+		if (!truth.count(f))
+			return Error{ ErrorCode::InvalidArgument,
+				      videoUri + ": frame " + std::to_string(f) +
+				              " is not annotated and cannot be trained on" };
+	Result<std::unique_ptr<FrameSource>> src = openFrameSource(videoUri);
+	if (!src)
+		return src.error();
+	AnnotatedTrainingSet out;
+	Frame buffer;
+	Status read = forEachFrame(**src, buffer, [&](const Frame &frame) {
+		if (frame.index > *frames.rbegin())
+			return false;
+		if (frames.count(frame.index)) {
+			out.frames.insert(frame.index);
+			out.set.images.push_back(frame.image.clone());
+			out.set.shapes.push_back(truth.at(frame.index));
+			out.set.names.push_back(std::to_string(frame.index));
+		}
+		return true;
+	});
+	if (!read)
+		return read.error();
+	for (int64_t f : frames)
+		if (!out.frames.count(f))
+			return Error{ ErrorCode::InvalidArgument,
+				      videoUri + ": has no frame " + std::to_string(f) };
+	return out;
+}
+
+std::set<int64_t> evenlySpacedFrames(int64_t first, int64_t last, int count)
+{
+	std::set<int64_t> out;
+	if (count <= 1) {
+		if (count == 1)
+			out.insert(first);
+		return out;
+	}
+	for (int k = 0; k < count; ++k)
+		out.insert(first +
+		           static_cast<int64_t>(std::llround(static_cast<double>(k) *
+		                                             static_cast<double>(last - first) /
+		                                             static_cast<double>(count - 1))));
+	return out;
+}
+
 } // namespace th

@@ -39,4 +39,15 @@ struct AnnotatedTrainingSet {
 Result<AnnotatedTrainingSet> chooseAnnotatedTrainingSet(const std::string &videoUri,
                                                         const AnnotatedFrames &truth, int count);
 
+// The annotated frames `frames` of `videoUri` with their ground truth, as a
+// training set: the evaluation protocol's fixed frames. Errors: a frame that is
+// not annotated, or that the video does not have.
+Result<AnnotatedTrainingSet> annotatedTrainingSet(const std::string &videoUri,
+                                                  const AnnotatedFrames &truth,
+                                                  const std::set<int64_t> &frames);
+
+// `count` frames spread evenly over [first, last], both ends included:
+// first + round(k (last - first) / (count - 1)), k = 0 .. count - 1 (one: first).
+std::set<int64_t> evenlySpacedFrames(int64_t first, int64_t last, int count);
+
 } // namespace th

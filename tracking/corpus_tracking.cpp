@@ -25,7 +25,7 @@ void TrackStats::add(const TrackStats &o)
 
 Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
                                LandmarkTable &landmarks, FaceTrajectory *trajectory,
-                               std::unique_ptr<FaceDetector> detector)
+                               std::unique_ptr<FaceDetector> detector, int64_t lastFrame)
 {
 	Result<std::unique_ptr<FrameSource>> src = openFrameSource(uri);
 	if (!src)
@@ -44,6 +44,8 @@ Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
 	const auto t0 = std::chrono::steady_clock::now();
 	Frame buffer;
 	Status read = forEachFrame(**src, buffer, [&](const Frame &frame) {
+		if (lastFrame >= 0 && frame.index > lastFrame)
+			return false;
 		const TrackResult &r = tracker.track(frame.image);
 		landmarks.frame.push_back(frame.index);
 		landmarks.xy.insert(landmarks.xy.end(), r.shape.data(), r.shape.data() + 2 * n);

@@ -29,12 +29,13 @@ struct TrackStats {
 	void add(const TrackStats &o);
 };
 
-// Track every frame of `uri`; fills `landmarks` (with confidence) and, when not
-// null, the face-space trajectory. Without a detector, one is made when the model
-// has a box prior.
+// Track every frame of `uri` (up to frame `lastFrame` when it is not negative);
+// fills `landmarks` (with confidence) and, when not null, the face-space
+// trajectory. Without a detector, one is made when the model has a box prior.
 Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
                                LandmarkTable &landmarks, FaceTrajectory *trajectory,
-                               std::unique_ptr<FaceDetector> detector = nullptr);
+                               std::unique_ptr<FaceDetector> detector = nullptr,
+                               int64_t lastFrame = -1);
 
 // Track every take of a corpus, `threads` at a time (0: every core), writing
 // track.csv and track.params into each take. Progress: (done, all, take id).

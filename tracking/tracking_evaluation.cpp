@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "capture/corpus.h"
 #include "capture/corpus_layout.h"
 #include "platform/landmarks_csv.h"
+#include "tracking/face_tracker.h"
 #include "tracking/training_set.h"
 
 namespace th {
@@ -50,6 +52,82 @@ double meanPointError(const double *a, const double *b, int points)
 	return s / points;
 }
 
+namespace {
+
+double pearson(const std::vector<double> &x, const std::vector<double> &y)
+{
+	const size_t n = x.size();
+	if (n < 3)
+		return std::numeric_limits<double>::quiet_NaN();
+	double mx = 0, my = 0;
+	for (size_t i = 0; i < n; ++i) {
+		mx += x[i];
+		my += y[i];
+	}
+	mx /= static_cast<double>(n);
+	my /= static_cast<double>(n);
+	double sxy = 0, sxx = 0, syy = 0;
+	for (size_t i = 0; i < n; ++i) {
+		sxy += (x[i] - mx) * (y[i] - my);
+		sxx += (x[i] - mx) * (x[i] - mx);
+		syy += (y[i] - my) * (y[i] - my);
+	}
+	return sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy)
+	                          : std::numeric_limits<double>::quiet_NaN();
+}
+
+// Ranks from 1, ties given their mean rank.
+std::vector<double> ranks(const std::vector<double> &v)
+{
+	std::vector<size_t> order(v.size());
+	for (size_t i = 0; i < order.size(); ++i)
+		order[i] = i;
+	std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] < v[b]; });
+	std::vector<double> out(v.size());
+	for (size_t i = 0; i < order.size();) {
+		size_t j = i;
+		while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]])
+			++j;
+		const double rank = 0.5 * static_cast<double>(i + j) + 1;
+		for (size_t k = i; k <= j; ++k)
+			out[order[k]] = rank;
+		i = j + 1;
+	}
+	return out;
+}
+
+} // namespace
+
+ConfidenceCalibration calibrateConfidence(const std::vector<double> &errors,
+                                          const std::vector<double> &confidence, double threshold)
+{
+	ConfidenceCalibration c;
+	const double nan = std::numeric_limits<double>::quiet_NaN();
+	c.threshold = threshold;
+	c.pearson = c.spearman = c.acceptedMean = c.acceptedMax = c.rejectedMean = nan;
+	if (errors.size() != confidence.size())
+		return c;
+	c.pearson = pearson(confidence, errors);
+	c.spearman = pearson(ranks(confidence), ranks(errors));
+	double acc = 0, rej = 0;
+	for (size_t i = 0; i < errors.size(); ++i) {
+		if (confidence[i] >= threshold) {
+			++c.accepted;
+			acc += errors[i];
+			c.acceptedMax =
+			        c.accepted == 1 ? errors[i] : std::max(c.acceptedMax, errors[i]);
+		} else {
+			++c.rejected;
+			rej += errors[i];
+		}
+	}
+	if (c.accepted)
+		c.acceptedMean = acc / static_cast<double>(c.accepted);
+	if (c.rejected)
+		c.rejectedMean = rej / static_cast<double>(c.rejected);
+	return c;
+}
+
 Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
                                               const AnnotatedFrames &truth,
                                               const VideoEvaluationOptions &options)
@@ -63,7 +141,9 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 				      "the inter-ocular points name point " + std::to_string(p) +
 				              " of " + std::to_string(points) };
 	Result<AnnotatedTrainingSet> chosen =
-	        chooseAnnotatedTrainingSet(videoUri, truth, options.trainCount);
+	        options.trainFrames.empty()
+	                ? chooseAnnotatedTrainingSet(videoUri, truth, options.trainCount)
+	                : annotatedTrainingSet(videoUri, truth, options.trainFrames);
 	if (!chosen)
 		return chosen.error();
 	Result<FaceModel> model = trainFaceModel(chosen->set, options.model, true);
@@ -71,20 +151,35 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 		return model.error();
 	chosen->set.images.clear();
 
+	const int64_t lastScored = options.scoreTo >= 0
+	                                   ? std::min(options.scoreTo, truth.rbegin()->first)
+	                                   : truth.rbegin()->first;
 	LandmarkTable marks;
-	Result<TrackStats> stats = trackSource(*model, videoUri, marks, nullptr);
+	Result<TrackStats> stats =
+	        trackSource(*model, videoUri, marks, nullptr, nullptr, lastScored);
 	if (!stats)
 		return stats.error();
-	VideoEvaluation out{ std::move(*model), std::move(chosen->frames), *stats, {} };
+	VideoEvaluation out{ std::move(*model), std::move(chosen->frames), *stats, {}, {}, {}, {} };
 	const auto [a, b] = options.iod;
 	for (size_t r = 0; r < marks.rows(); ++r) {
-		auto it = truth.find(marks.frame[r]);
-		if (it == truth.end() || out.training.count(marks.frame[r]))
+		const int64_t f = marks.frame[r];
+		auto it = truth.find(f);
+		if (it == truth.end() || out.training.count(f) || f < options.scoreFrom ||
+		    f > lastScored)
 			continue;
 		const ShapeVector &g = it->second;
 		const double iod = std::hypot(g[2 * a] - g[2 * b], g[2 * a + 1] - g[2 * b + 1]);
 		out.errors.errors.push_back(meanPointError(marks.row(r), g.data(), points) / iod);
+		out.scoredFrames.push_back(f);
+		out.confidence.push_back(marks.confidence.empty() ? 1.0 : marks.confidence[r]);
 	}
+	if (out.errors.errors.empty())
+		return Error{ ErrorCode::InvalidArgument,
+			      videoUri + ": no annotated frame to score in " +
+			              std::to_string(options.scoreFrom) + "-" +
+			              std::to_string(lastScored) };
+	out.calibration = calibrateConfidence(out.errors.errors, out.confidence,
+	                                      TrackerOptions{}.minConfidence);
 	return out;
 }
 

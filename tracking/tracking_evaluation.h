@@ -31,11 +31,33 @@ struct ErrorStats {
 	double shareAbove(double threshold) const;
 };
 
+// How well the tracker's confidence predicts its error: what a live user needs
+// to know when the avatar cannot be trusted.
+struct ConfidenceCalibration {
+	double threshold = 0; // frames at or above it are accepted
+	double pearson = 0;   // r of confidence with error (negative is good)
+	double spearman = 0;  // the same on ranks
+	size_t accepted = 0, rejected = 0;
+	double acceptedMean = 0, acceptedMax = 0; // error of the accepted frames
+	double rejectedMean = 0;                  // NaN without rejected frames
+};
+
+// `errors` and `confidence` frame by frame (the same length); NaN figures
+// where there are too few frames.
+ConfidenceCalibration calibrateConfidence(const std::vector<double> &errors,
+                                          const std::vector<double> &confidence, double threshold);
+
 // The mean distance between corresponding points of two shapes of `points` points.
 double meanPointError(const double *a, const double *b, int points);
 
 struct VideoEvaluationOptions {
 	int trainCount = 30;
+	// The frames to train on; empty: trainCount annotated frames chosen to cover
+	// the face's appearance (as `label` chooses them).
+	std::set<int64_t> trainFrames;
+	// The annotated frames scored (those not trained on): [scoreFrom, scoreTo],
+	// scoreTo < 0: to the last. Tracking runs from frame 0 to the last scored.
+	int64_t scoreFrom = 0, scoreTo = -1;
 	std::array<int, 2> iod{ 36, 45 }; // the points whose distance normalises errors
 	FaceModelOptions model;
 };
@@ -44,7 +66,10 @@ struct VideoEvaluation {
 	FaceModel model;
 	std::set<int64_t> training; // the frames trained on
 	TrackStats stats;
-	ErrorStats errors; // per scored frame, in inter-ocular distances
+	ErrorStats errors;                 // per scored frame, in inter-ocular distances
+	std::vector<int64_t> scoredFrames; // the frame of each error
+	std::vector<double> confidence;    // the tracker's, per scored frame
+	ConfidenceCalibration calibration; // at the tracker's lost-fit threshold
 };
 
 // Errors: the annotation's and the video's, and InvalidArgument for --iod

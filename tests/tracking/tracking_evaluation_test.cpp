@@ -2,6 +2,8 @@
 // error summary, a corpus with held-out takes, and a take scored as an
 // annotated video.
 
+#include <cmath>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -75,6 +77,77 @@ TEST(TrackingEvaluationTest, ATakeAsAnAnnotatedVideo)
 	        evaluateVideoTracking(takeUri(kCorpus, "s0001"), truth, options);
 	ASSERT_FALSE(bad);
 	EXPECT_NE(bad.error().message().find("point 68 of 68"), std::string::npos);
+}
+
+TEST(TrackingEvaluationTest, TrainsOnFixedFramesAndScoresARangeLikeTheProtocol)
+{
+	Result<LandmarkTable> marks = readLandmarksCsv(kCorpus / corpus_file::kTakesDir / "s0001" /
+	                                               corpus_file::kLandmarks);
+	ASSERT_TRUE(marks) << marks.error().message();
+	AnnotatedFrames truth;
+	for (size_t r = 0; r < marks->rows(); ++r)
+		truth[marks->frame[r]] = Eigen::Map<const Eigen::VectorXd>(
+		        marks->row(r), 2 * static_cast<Eigen::Index>(marks->numPoints));
+	const int64_t last = truth.rbegin()->first, half = last / 2;
+	VideoEvaluationOptions options;
+	options.trainFrames = evenlySpacedFrames(0, half, 8);
+	options.scoreFrom = half + 1;
+	options.scoreTo = last;
+	Result<VideoEvaluation> e =
+	        evaluateVideoTracking(takeUri(kCorpus, "s0001"), truth, options);
+	ASSERT_TRUE(e) << e.error().message();
+	EXPECT_EQ(e->training, options.trainFrames);
+	// Only the second half is scored, every frame of it, with its confidence.
+	ASSERT_EQ(e->scoredFrames.size(), static_cast<size_t>(last - half));
+	EXPECT_EQ(e->scoredFrames.front(), half + 1);
+	EXPECT_EQ(e->scoredFrames.back(), last);
+	EXPECT_EQ(e->confidence.size(), e->scoredFrames.size());
+	EXPECT_EQ(e->calibration.accepted + e->calibration.rejected, e->scoredFrames.size());
+	EXPECT_LT(e->errors.mean(), 0.05);
+	// A frame to train on that is not annotated is refused, naming it.
+	options.trainFrames.insert(last + 100);
+	Result<VideoEvaluation> bad =
+	        evaluateVideoTracking(takeUri(kCorpus, "s0001"), truth, options);
+	ASSERT_FALSE(bad);
+	EXPECT_NE(bad.error().message().find(std::to_string(last + 100)), std::string::npos)
+	        << bad.error().message();
+	// And a range with nothing to score.
+	options.trainFrames = evenlySpacedFrames(0, half, 8);
+	options.scoreFrom = last + 1;
+	options.scoreTo = last + 10;
+	EXPECT_FALSE(evaluateVideoTracking(takeUri(kCorpus, "s0001"), truth, options));
+}
+
+TEST(TrackingEvaluationTest, EvenlySpacedFramesAreTheProtocolsFrames)
+{
+	const std::set<int64_t> f = evenlySpacedFrames(0, 499, 30);
+	ASSERT_EQ(f.size(), 30u);
+	int k = 0;
+	for (int64_t x : f)
+		EXPECT_EQ(x, std::llround(k++ * 499.0 / 29.0));
+	EXPECT_EQ(evenlySpacedFrames(10, 20, 1), (std::set<int64_t>{ 10 }));
+	EXPECT_TRUE(evenlySpacedFrames(10, 20, 0).empty());
+}
+
+TEST(TrackingEvaluationTest, ConfidenceCalibration)
+{
+	// Confidence falling as the error grows: r = -1 on ranks.
+	const std::vector<double> errors = { 0.01, 0.02, 0.03, 0.10, 0.20 };
+	const std::vector<double> confidence = { 0.9, 0.8, 0.7, 0.2, 0.1 };
+	const ConfidenceCalibration c = calibrateConfidence(errors, confidence, 0.3);
+	EXPECT_DOUBLE_EQ(c.threshold, 0.3);
+	EXPECT_LT(c.pearson, -0.9);
+	EXPECT_DOUBLE_EQ(c.spearman, -1.0);
+	EXPECT_EQ(c.accepted, 3u);
+	EXPECT_EQ(c.rejected, 2u);
+	EXPECT_DOUBLE_EQ(c.acceptedMean, 0.02);
+	EXPECT_DOUBLE_EQ(c.acceptedMax, 0.03);
+	EXPECT_DOUBLE_EQ(c.rejectedMean, 0.15);
+	// Nothing rejected, and too few frames for a correlation.
+	const ConfidenceCalibration few = calibrateConfidence({ 0.1, 0.2 }, { 0.9, 0.8 }, 0.3);
+	EXPECT_TRUE(std::isnan(few.pearson));
+	EXPECT_TRUE(std::isnan(few.rejectedMean));
+	EXPECT_EQ(few.accepted, 2u);
 }
 
 } // namespace
