@@ -2,6 +2,7 @@ th_module(platform
 	SOURCES
 		array_file.cpp
 		clock.cpp
+		correlation.cpp
 		error.cpp
 		file.cpp
 		output_set.cpp

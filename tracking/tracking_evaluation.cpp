@@ -6,6 +6,7 @@
 
 #include "capture/corpus.h"
 #include "capture/corpus_layout.h"
+#include "platform/correlation.h"
 #include "platform/landmarks_csv.h"
 #include "tracking/face_tracker.h"
 #include "tracking/training_set.h"
@@ -52,52 +53,6 @@ double meanPointError(const double *a, const double *b, int points)
 	return s / points;
 }
 
-namespace {
-
-double pearson(const std::vector<double> &x, const std::vector<double> &y)
-{
-	const size_t n = x.size();
-	if (n < 3)
-		return std::numeric_limits<double>::quiet_NaN();
-	double mx = 0, my = 0;
-	for (size_t i = 0; i < n; ++i) {
-		mx += x[i];
-		my += y[i];
-	}
-	mx /= static_cast<double>(n);
-	my /= static_cast<double>(n);
-	double sxy = 0, sxx = 0, syy = 0;
-	for (size_t i = 0; i < n; ++i) {
-		sxy += (x[i] - mx) * (y[i] - my);
-		sxx += (x[i] - mx) * (x[i] - mx);
-		syy += (y[i] - my) * (y[i] - my);
-	}
-	return sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy)
-	                          : std::numeric_limits<double>::quiet_NaN();
-}
-
-// Ranks from 1, ties given their mean rank.
-std::vector<double> ranks(const std::vector<double> &v)
-{
-	std::vector<size_t> order(v.size());
-	for (size_t i = 0; i < order.size(); ++i)
-		order[i] = i;
-	std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] < v[b]; });
-	std::vector<double> out(v.size());
-	for (size_t i = 0; i < order.size();) {
-		size_t j = i;
-		while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]])
-			++j;
-		const double rank = 0.5 * static_cast<double>(i + j) + 1;
-		for (size_t k = i; k <= j; ++k)
-			out[order[k]] = rank;
-		i = j + 1;
-	}
-	return out;
-}
-
-} // namespace
-
 ConfidenceCalibration calibrateConfidence(const std::vector<double> &errors,
                                           const std::vector<double> &confidence, double threshold)
 {
@@ -107,8 +62,8 @@ ConfidenceCalibration calibrateConfidence(const std::vector<double> &errors,
 	c.pearson = c.spearman = c.acceptedMean = c.acceptedMax = c.rejectedMean = nan;
 	if (errors.size() != confidence.size())
 		return c;
-	c.pearson = pearson(confidence, errors);
-	c.spearman = pearson(ranks(confidence), ranks(errors));
+	c.pearson = pearsonCorrelation(confidence, errors);
+	c.spearman = spearmanCorrelation(confidence, errors);
 	double acc = 0, rej = 0;
 	for (size_t i = 0; i < errors.size(); ++i) {
 		if (confidence[i] >= threshold) {

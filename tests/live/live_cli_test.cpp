@@ -23,6 +23,7 @@
 #include <unistd.h>
 
 #include "mp4_read_back.h"
+#include "platform/correlation.h"
 #include "platform/landmarks_csv.h"
 #include "platform/wav.h"
 #include "render/egl_context.h"
@@ -73,25 +74,6 @@ double bestLag(const std::vector<float> &a, const std::vector<float> &b, int rat
 		}
 	}
 	return static_cast<double>(bestK) / rate;
-}
-
-double pearson(const std::vector<double> &x, const std::vector<double> &y)
-{
-	const size_t n = x.size();
-	double mx = 0, my = 0;
-	for (size_t i = 0; i < n; ++i) {
-		mx += x[i];
-		my += y[i];
-	}
-	mx /= static_cast<double>(n);
-	my /= static_cast<double>(n);
-	double sxy = 0, sxx = 0, syy = 0;
-	for (size_t i = 0; i < n; ++i) {
-		sxy += (x[i] - mx) * (y[i] - my);
-		sxx += (x[i] - mx) * (x[i] - mx);
-		syy += (y[i] - my) * (y[i] - my);
-	}
-	return sxy / std::sqrt(sxx * syy);
 }
 
 double distance(const double *xy, int a, int b)
@@ -259,14 +241,14 @@ TEST_F(LiveCli, BlendshapesFollowTheFixturesTrueFace)
 	ASSERT_EQ(jaw.size(), 63u + 60u + 54u);
 	// The mouth opening: the inner lips apart (the criterion for jawOpen in
 	// docs/live.md), and the jaw's drop (chin below the nose, what jawOpen measures).
-	const double r = pearson(jaw, trueGap);
-	const double rj = pearson(jaw, trueJaw);
+	const double r = pearsonCorrelation(jaw, trueGap);
+	const double rj = pearsonCorrelation(jaw, trueJaw);
 	std::printf("jawOpen against the true mouth opening: r = %.3f, against the true jaw drop: "
 	            "r = %.3f, over %zu frames\n",
 	            r, rj, jaw.size());
 	EXPECT_GE(r, 0.9);
 	// A blink closes the lids; the blendshape rises as the true gap shrinks.
-	const double rb = pearson(blinkL, trueLid);
+	const double rb = pearsonCorrelation(blinkL, trueLid);
 	std::printf("eyeBlinkLeft against the true lid gap: r = %.3f\n", rb);
 	EXPECT_LT(rb, -0.5);
 }

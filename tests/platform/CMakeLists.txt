@@ -13,6 +13,11 @@ th_test(platform_array_file_test
 		array_file_test.cpp
 	LIBS th::platform)
 
+th_test(platform_correlation_test
+	SOURCES
+		correlation_test.cpp
+	LIBS th::platform)
+
 th_test(platform_file_test
 	SOURCES
 		file_test.cpp
