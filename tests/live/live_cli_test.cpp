@@ -6,6 +6,7 @@
 // fixture's ground truth; SIGINT leaving a playable MP4; a sink whose reader
 // goes away reported while the others finish. Skips without EGL.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -251,6 +252,83 @@ TEST_F(LiveCli, BlendshapesFollowTheFixturesTrueFace)
 	const double rb = pearsonCorrelation(blinkL, trueLid);
 	std::printf("eyeBlinkLeft against the true lid gap: r = %.3f\n", rb);
 	EXPECT_LT(rb, -0.5);
+}
+
+// Maximal runs of frames where `on` holds: (first, last) pairs.
+std::vector<std::pair<int, int>> runsOf(const std::vector<bool> &on)
+{
+	std::vector<std::pair<int, int>> out;
+	int start = -1;
+	for (int i = 0; i <= static_cast<int>(on.size()); ++i) {
+		const bool here = i < static_cast<int>(on.size()) && on[static_cast<size_t>(i)];
+		if (here && start < 0)
+			start = i;
+		if (!here && start >= 0) {
+			out.emplace_back(start, i - 1);
+			start = -1;
+		}
+	}
+	return out;
+}
+
+TEST_F(LiveCli, EyeBlinkFindsTheBlinksOfTakesTheModelNeverSaw)
+{
+	// A new session of the fixture talker (another seed, blinking at a
+	// conversation's rate, 26 a minute), tracked live by the model of the
+	// bundled corpus. A true blink: the left eye's lid gap below half its median
+	// over the take; a detected one: eyeBlinkLeft at 0.5 or more. They match when
+	// they overlap, give or take a frame.
+	const fs::path session = dir_->path() / "blinks";
+	ASSERT_EQ(shell(kBinary + " fixture --out " + session.string() +
+	                " --takes 12 --seed 11 --blink-rate 26 -q > /dev/null"),
+	          0);
+	int truths = 0, found = 0, detections = 0, right = 0;
+	for (int k = 1; k <= 12; ++k) {
+		char id[8];
+		std::snprintf(id, sizeof(id), "s%04d", k);
+		const fs::path lines = dir_->path() / (std::string("blink-") + id + ".json");
+		ASSERT_EQ(
+		        shell(kBinary + " live --model " + model_.string() +
+		              " --video take:" + (session / id).string() +
+		              " --every-frame --avatar-width 64 --avatar-height 48 -q --json - > " +
+		              lines.string()),
+		        0);
+		Result<LandmarkTable> truth =
+		        readLandmarksCsv(session / "takes" / id / "landmarks.csv");
+		ASSERT_TRUE(truth) << truth.error().message();
+		std::vector<double> gap;
+		for (size_t f = 0; f < truth->rows(); ++f) {
+			const double *xy = truth->row(f);
+			gap.push_back((distance(xy, 43, 47) + distance(xy, 44, 46)) /
+			              distance(xy, 36, 45));
+		}
+		std::vector<double> sorted = gap;
+		std::sort(sorted.begin(), sorted.end());
+		const double median = sorted[sorted.size() / 2];
+		std::vector<bool> shut, blink(gap.size(), false);
+		for (double g : gap)
+			shut.push_back(g < 0.5 * median);
+		for (const nlohmann::json &j : jsonLines(lines))
+			blink.at(j["seq"].get<size_t>()) =
+			        j["blendshapes"]["eyeBlinkLeft"].get<double>() >= 0.5;
+		const auto trueRuns = runsOf(shut), seenRuns = runsOf(blink);
+		auto meet = [](std::pair<int, int> a, std::pair<int, int> b) {
+			return a.first <= b.second + 1 && b.first <= a.second + 1;
+		};
+		for (const auto &t : trueRuns)
+			found += std::any_of(seenRuns.begin(), seenRuns.end(),
+			                     [&](const auto &d) { return meet(t, d); });
+		for (const auto &d : seenRuns)
+			right += std::any_of(trueRuns.begin(), trueRuns.end(),
+			                     [&](const auto &t) { return meet(t, d); });
+		truths += static_cast<int>(trueRuns.size());
+		detections += static_cast<int>(seenRuns.size());
+	}
+	std::printf("blinks: %d of %d found; %d of %d detections were blinks\n", found, truths,
+	            right, detections);
+	ASSERT_GE(truths, 5);               // enough blinks to say something
+	EXPECT_GE(found, 0.9 * truths);     // recall
+	EXPECT_GE(right, 0.9 * detections); // precision
 }
 
 TEST_F(LiveCli, SigintFinishesAPlayableMp4)
