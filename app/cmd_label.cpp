@@ -12,7 +12,9 @@ namespace {
 struct LabelArgs {
 	std::string video;
 	std::string out;
+	std::string fromTrack;
 	int count = 30;
+	int spacing = LabellingOptions{}.trackSpacing;
 	bool proposals = true;
 };
 
@@ -21,10 +23,12 @@ int runLabel(const LabelArgs &args)
 	LabellingOptions options;
 	options.count = args.count;
 	options.proposals = args.proposals;
+	options.fromTrack = args.fromTrack;
+	options.trackSpacing = args.spacing;
 	Result<LabellingReport> r = labelVideo(args.video, args.out, options);
 	if (!r)
 		return fail(r.error());
-	if (r->facesFound < args.count)
+	if (args.fromTrack.empty() && r->facesFound < args.count)
 		std::fprintf(stderr,
 		             "label: a face was found in only %d of %d frames: chose among whole "
 		             "frames\n",
@@ -40,12 +44,17 @@ int runLabel(const LabelArgs &args)
 	for (const std::string &name : r->notRemoved)
 		std::fprintf(stderr, "label: could not remove %s of an earlier run\n",
 		             name.c_str());
-	std::printf(
-	        "%d of %d frames (a face found in %d) chosen to cover the face's appearance; "
-	        "%d with proposed landmarks (dlib, iBUG 68, to be reviewed), %zu earlier labels "
-	        "kept, %d files of an earlier run removed; contact sheet %s\n",
-	        r->chosen, r->frames, r->facesFound, r->proposed, r->kept.size(), r->removed,
-	        r->contactSheet.c_str());
+	if (args.fromTrack.empty())
+		std::printf("%d of %d frames (a face found in %d) chosen to cover the face's "
+		            "appearance; ",
+		            r->chosen, r->frames, r->facesFound);
+	else
+		std::printf("%d of %d tracked frames chosen where the model explains the face "
+		            "worst (lowest confidence, %d frames apart at least); ",
+		            r->chosen, r->frames, args.spacing);
+	std::printf("%d with proposed landmarks (dlib, iBUG 68, to be reviewed), %zu earlier "
+	            "labels kept, %d files of an earlier run removed; contact sheet %s\n",
+	            r->proposed, r->kept.size(), r->removed, r->contactSheet.c_str());
 	return kExitOk;
 }
 
@@ -75,6 +84,13 @@ void addLabelCommand(CLI::App &app, int &exitCode)
 	        ->capture_default_str()
 	        ->check(CLI::Range(3, 1000));
 	cmd->add_option("--out", args->out, "Folder for the frames and proposals")->required();
+	cmd->add_option("--from-track", args->fromTrack,
+	                "The model's track of this video (track --out FILE.csv): pick the "
+	                "frames it explains worst, to extend the model where it is weakest");
+	cmd->add_option("--spacing", args->spacing,
+	                "With --from-track: frames at least this far apart")
+	        ->capture_default_str()
+	        ->check(CLI::Range(1, 100000));
 	cmd->add_flag("!--no-proposals", args->proposals, "Write the frames only, no landmarks");
 	cmd->callback([args, &exitCode] { exitCode = runLabel(*args); });
 }

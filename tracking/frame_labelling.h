@@ -11,12 +11,20 @@
 
 #include "platform/error.h"
 #include "platform/file.h"
+#include "platform/landmarks_csv.h"
 
 namespace th {
 
 struct LabellingOptions {
 	int count = 30;
 	bool proposals = true; // dlib's landmarks for each chosen frame
+	// A tracker's output for the video (track.csv, with confidence): choose the
+	// frames the model explains worst instead of frames covering the appearance,
+	// to extend a model where it is weakest.
+	fs::path fromTrack;
+	// With fromTrack: chosen frames are at least this many frames apart, so that
+	// one laugh does not take every pick.
+	int trackSpacing = 12;
 };
 
 struct LabellingReport {
@@ -30,6 +38,11 @@ struct LabellingReport {
 	int removed = 0;
 	fs::path contactSheet;
 };
+
+// The `count` frames of `track` with the lowest confidence, no two closer than
+// `spacing` frames, lowest first (ties: the earlier frame). InvalidArgument for
+// a track without confidence.
+Result<std::vector<int64_t>> weakestFrames(const LandmarkTable &track, int count, int spacing);
 
 Result<LabellingReport> labelVideo(const std::string &videoUri, const fs::path &out,
                                    const LabellingOptions &options);
