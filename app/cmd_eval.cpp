@@ -27,6 +27,7 @@ namespace {
 
 struct EvalTrackArgs {
 	std::string video, truth, corpus, json, modelOut, trainRange, scoreRange;
+	std::vector<std::string> add;
 	double truthScale = 1;
 	std::vector<int> iod{ 36, 45 };
 	int trainCount = 30;
@@ -82,6 +83,8 @@ int runVideo(const EvalTrackArgs &args)
 			            kExitUsage);
 	VideoEvaluationOptions options;
 	options.trainCount = args.trainCount;
+	options.add.assign(args.add.begin(), args.add.end());
+	options.addScale = args.truthScale;
 	if (!args.trainRange.empty()) {
 		Result<std::array<int64_t, 2>> r = frameRange("--train-range", args.trainRange);
 		if (!r)
@@ -218,6 +221,9 @@ void addEvalCommand(CLI::App &app, int &exitCode)
 	                "chosen among all annotated frames to cover the appearance)");
 	cmd->add_option("--score-range", args->scoreRange,
 	                "Score only the annotated frames in FIRST-LAST");
+	cmd->add_option("--add", args->add,
+	                "With --video: also train on a labelling folder's frames (label's "
+	                "output, .pts scaled by --truth-scale), not scored; repeatable");
 	cmd->add_option("--corpus", args->corpus, "Corpus with landmarks.csv ground truth");
 	cmd->add_option("--holdout", args->holdout, "Takes held out (the corpus's last)")
 	        ->capture_default_str();

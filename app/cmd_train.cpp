@@ -13,6 +13,7 @@ namespace {
 
 struct TrainArgs {
 	std::string images, landmarks, corpus, frames, out;
+	std::vector<std::string> add;
 	int count = 30;
 	double landmarkScale = 1;
 	FaceModelOptions options;
@@ -39,6 +40,8 @@ int runTrain(TrainArgs &args)
 	};
 	addFiles(args.images, false);
 	addFiles(args.landmarks, false);
+	for (const std::string &dir : args.add)
+		addFiles(dir, false);
 	if (!args.corpus.empty()) {
 		inputs.push_back((fs::path(args.corpus) / corpus_file::kCorpusJson).string());
 		addFiles((fs::path(args.corpus) / corpus_file::kTakesDir).string(), true);
@@ -67,6 +70,9 @@ int runTrain(TrainArgs &args)
 	}
 	if (!set)
 		return fail(set.error());
+	for (const std::string &dir : args.add)
+		if (Status a = addLabellingFolder(*set, dir); !a)
+			return fail(a.error());
 
 	Result<FaceModel> model = trainFaceModel(*set, args.options, args.detector);
 	if (!model)
@@ -128,6 +134,9 @@ void addTrainCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--count", args->count, "With --corpus and no --frames: frames to pick")
 	        ->capture_default_str()
 	        ->check(CLI::Range(3, 1000));
+	cmd->add_option("--add", args->add,
+	                "Also train on a labelling folder's labelled frames (label's output, "
+	                "e.g. label --from-track: where the model is weakest); repeatable");
 	cmd->add_option("--out", args->out, "Model file to write")->required();
 	cmd->add_flag("!--no-detector", args->detector,
 	              "Do not learn the face detector's box prior");

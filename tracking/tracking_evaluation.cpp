@@ -101,6 +101,17 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 	                : annotatedTrainingSet(videoUri, truth, options.trainFrames);
 	if (!chosen)
 		return chosen.error();
+	for (const fs::path &dir : options.add) {
+		const size_t before = chosen->set.names.size();
+		if (Status a = addLabellingFolder(chosen->set, dir, options.addScale); !a)
+			return a.error();
+		for (size_t i = before; i < chosen->set.names.size(); ++i) {
+			const int64_t f =
+			        trailingFrameNumber(fs::path(chosen->set.names[i]).stem());
+			if (f >= 0)
+				chosen->frames.insert(f);
+		}
+	}
 	Result<FaceModel> model = trainFaceModel(chosen->set, options.model, true);
 	if (!model)
 		return model.error();

@@ -55,6 +55,10 @@ struct VideoEvaluationOptions {
 	// The frames to train on; empty: trainCount annotated frames chosen to cover
 	// the face's appearance (as `label` chooses them).
 	std::set<int64_t> trainFrames;
+	// Labelling folders (frame_NNNNNN.png with .pts, as `label` writes them) whose
+	// frames are trained on too, and not scored; .pts coordinates times addScale.
+	std::vector<fs::path> add;
+	double addScale = 1;
 	// The annotated frames scored (those not trained on): [scoreFrom, scoreTo],
 	// scoreTo < 0: to the last. Tracking runs from frame 0 to the last scored.
 	int64_t scoreFrom = 0, scoreTo = -1;

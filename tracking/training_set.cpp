@@ -67,6 +67,25 @@ Result<TrainingSet> loadImageFolder(const fs::path &images, const fs::path &land
 	return set;
 }
 
+Status addLabellingFolder(TrainingSet &set, const fs::path &dir, double scale)
+{
+	Result<TrainingSet> more = loadImageFolder(dir, dir, scale);
+	if (!more)
+		return more.error();
+	if (!set.shapes.empty() && more->shapes.front().size() != set.shapes.front().size())
+		return Error{ ErrorCode::InvalidArgument,
+			      dir.string() + ": labels of " +
+			              std::to_string(more->shapes.front().size() / 2) +
+			              " points, the training set's have " +
+			              std::to_string(set.shapes.front().size() / 2) };
+	for (size_t i = 0; i < more->images.size(); ++i) {
+		set.images.push_back(std::move(more->images[i]));
+		set.shapes.push_back(std::move(more->shapes[i]));
+		set.names.push_back((dir / more->names[i]).string());
+	}
+	return {};
+}
+
 Result<TrainingSet> loadCorpusFrames(const fs::path &corpusDir,
                                      const std::vector<TakeFrame> &frames)
 {

@@ -41,6 +41,12 @@ Result<std::vector<TakeFrame>> parseFrameList(const std::string &spec);
 
 // Trains the model and, when the detector finds the training faces, the
 // relation from its box to the pose.
+// Adds the labelled frames of a labelling folder (`label`'s: frame PNGs with
+// .pts beside them; frames without a .pts are skipped) to `set`, named
+// "DIR/stem". Errors: a folder without labelled frames, or whose point count
+// differs from the set's.
+Status addLabellingFolder(TrainingSet &set, const fs::path &dir, double scale = 1);
+
 Result<FaceModel> trainFaceModel(const TrainingSet &set, const FaceModelOptions &options,
                                  bool learnDetectorPrior);
 

@@ -39,6 +39,38 @@ TEST(TrainingSetTest, PairsImagesWithLandmarksByStem)
 	EXPECT_NEAR(set->shapes[1][0], 2.0 * faces.shapes[1][0], 1e-9);
 }
 
+TEST(TrainingSetTest, AddsALabellingFoldersLabelledFrames)
+{
+	test::TempDir tmp;
+	fs::create_directories(tmp / "lab");
+	const test::FaceSet faces = test::trainingFaces(4);
+	TrainingSet set;
+	set.images = { faces.images[0], faces.images[1] };
+	set.shapes = { faces.shapes[0], faces.shapes[1] };
+	set.names = { "a", "b" };
+	// Two labelled frames, one frame without a label, and the contact sheet.
+	for (int i = 2; i < 4; ++i) {
+		const std::string stem = "frame_00000" + std::to_string(i);
+		ASSERT_TRUE(cv::imwrite((tmp / "lab" / (stem + ".png")).string(), faces.images[i]));
+		std::vector<double> xy(faces.shapes[i].data(),
+		                       faces.shapes[i].data() + faces.shapes[i].size());
+		ASSERT_TRUE(writePts(tmp / "lab" / (stem + ".pts"), xy));
+	}
+	ASSERT_TRUE(cv::imwrite((tmp / "lab" / "frame_000009.png").string(), faces.images[0]));
+	ASSERT_TRUE(cv::imwrite((tmp / "lab" / "contact_sheet.png").string(), faces.images[0]));
+	ASSERT_TRUE(addLabellingFolder(set, tmp / "lab"));
+	ASSERT_EQ(set.images.size(), 4u);
+	ASSERT_EQ(set.shapes.size(), 4u);
+	EXPECT_EQ(set.names[2], (tmp / "lab" / "frame_000002").string());
+	EXPECT_EQ(set.shapes[3], faces.shapes[3]);
+	// Labels of another point count are refused; an empty folder too.
+	ASSERT_TRUE(writePts(tmp / "lab" / "frame_000002.pts", std::vector<double>{ 1, 2, 3, 4 }));
+	EXPECT_FALSE(addLabellingFolder(set, tmp / "lab"));
+	fs::create_directories(tmp / "empty");
+	EXPECT_FALSE(addLabellingFolder(set, tmp / "empty"));
+	EXPECT_EQ(set.images.size(), 4u);
+}
+
 TEST(TrainingSetTest, RefusesAFolderWithoutPairs)
 {
 	test::TempDir tmp;
