@@ -28,6 +28,7 @@ namespace {
 struct EvalTrackArgs {
 	std::string video, truth, corpus, json, modelOut, trainRange, scoreRange;
 	std::vector<std::string> add;
+	std::string algorithm = "project-out";
 	double truthScale = 1;
 	std::vector<int> iod{ 36, 45 };
 	int trainCount = 30;
@@ -85,6 +86,10 @@ int runVideo(const EvalTrackArgs &args)
 	options.trainCount = args.trainCount;
 	options.add.assign(args.add.begin(), args.add.end());
 	options.addScale = args.truthScale;
+	Result<FittingAlgorithmKind> algorithm = fittingAlgorithmKind(args.algorithm);
+	if (!algorithm)
+		return fail(algorithm.error().message(), kExitUsage);
+	options.tracker.algorithm = *algorithm;
 	if (!args.trainRange.empty()) {
 		Result<std::array<int64_t, 2>> r = frameRange("--train-range", args.trainRange);
 		if (!r)
@@ -224,6 +229,9 @@ void addEvalCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--add", args->add,
 	                "With --video: also train on a labelling folder's frames (label's "
 	                "output, .pts scaled by --truth-scale), not scored; repeatable");
+	cmd->add_option("--algorithm", args->algorithm,
+	                "With --video: the fitting algorithm (project-out, robust-project-out)")
+	        ->capture_default_str();
 	cmd->add_option("--corpus", args->corpus, "Corpus with landmarks.csv ground truth");
 	cmd->add_option("--holdout", args->holdout, "Takes held out (the corpus's last)")
 	        ->capture_default_str();

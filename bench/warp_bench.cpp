@@ -20,6 +20,7 @@
 #include "tracking/appearance_model.h"
 #include "tracking/face_model.h"
 #include "tracking/project_out_ic.h"
+#include "tracking/robust_project_out_ic.h"
 
 namespace th {
 namespace {
@@ -150,13 +151,14 @@ void BM_WarpToReferenceColour(benchmark::State &state)
 }
 BENCHMARK(BM_WarpToReferenceColour);
 
-// One Gauss-Newton step of project-out inverse compositional on the finest level.
-void BM_ProjectOutIteration(benchmark::State &state)
+// One Gauss-Newton step of a fitting algorithm on the finest level.
+template <typename Algorithm>
+void iteration(benchmark::State &state)
 {
 	if (!ready(state))
 		return;
 	const Setup &s = setup();
-	ProjectOutInverseCompositional algorithm(s.model.shape(), s.model.fitLevels().front());
+	Algorithm algorithm(s.model.shape(), s.model.fitLevels().front());
 	cv::Mat grey;
 	toGreyFloat(s.frames.front(), grey);
 	const ShapeVector start = perturbed(s.shapes.front());
@@ -168,16 +170,16 @@ void BM_ProjectOutIteration(benchmark::State &state)
 	}
 	state.counters["params"] = algorithm.numParams();
 }
-BENCHMARK(BM_ProjectOutIteration);
 
 // A whole finest-level fit from a perturbed start (as tracking from the previous
 // frame), at the tracker's default iteration limit and tolerance.
-void BM_ProjectOutFit(benchmark::State &state)
+template <typename Algorithm>
+void wholeFit(benchmark::State &state)
 {
 	if (!ready(state))
 		return;
 	const Setup &s = setup();
-	ProjectOutInverseCompositional algorithm(s.model.shape(), s.model.fitLevels().front());
+	Algorithm algorithm(s.model.shape(), s.model.fitLevels().front());
 	cv::Mat grey;
 	toGreyFloat(s.frames.front(), grey);
 	const ShapeVector start = perturbed(s.shapes.front());
@@ -194,7 +196,31 @@ void BM_ProjectOutFit(benchmark::State &state)
 	state.counters["iterations_per_fit"] =
 	        static_cast<double>(iterations) / static_cast<double>(state.iterations());
 }
+
+void BM_ProjectOutIteration(benchmark::State &state)
+{
+	iteration<ProjectOutInverseCompositional>(state);
+}
+BENCHMARK(BM_ProjectOutIteration);
+
+void BM_ProjectOutFit(benchmark::State &state)
+{
+	wholeFit<ProjectOutInverseCompositional>(state);
+}
 BENCHMARK(BM_ProjectOutFit);
+
+// The robust variant (per-triangle Huber weights): its cost beside project-out's.
+void BM_RobustProjectOutIteration(benchmark::State &state)
+{
+	iteration<RobustProjectOutInverseCompositional>(state);
+}
+BENCHMARK(BM_RobustProjectOutIteration);
+
+void BM_RobustProjectOutFit(benchmark::State &state)
+{
+	wholeFit<RobustProjectOutInverseCompositional>(state);
+}
+BENCHMARK(BM_RobustProjectOutFit);
 
 // What the tracker does per frame before fitting: grey conversion and pyramid.
 void BM_FitterSetImage(benchmark::State &state)

@@ -21,6 +21,7 @@ th_module(tracking
 		pca.cpp
 		piecewise_affine_warp.cpp
 		project_out_ic.cpp
+		robust_project_out_ic.cpp
 		shape_model.cpp
 		similarity_transform.cpp
 		training_set.cpp

@@ -6,8 +6,30 @@
 
 #include "tracking/image_pyramid.h"
 #include "tracking/project_out_ic.h"
+#include "tracking/robust_project_out_ic.h"
 
 namespace th {
+
+Result<FittingAlgorithmKind> fittingAlgorithmKind(const std::string &name)
+{
+	if (name == "project-out")
+		return FittingAlgorithmKind::ProjectOut;
+	if (name == "robust-project-out")
+		return FittingAlgorithmKind::RobustProjectOut;
+	return Error{ ErrorCode::InvalidArgument,
+		      "no fitting algorithm \"" + name +
+		              "\" (there are project-out and robust-project-out)" };
+}
+
+AamFitter::AlgorithmFactory AamFitter::factoryFor(FittingAlgorithmKind kind)
+{
+	if (kind == FittingAlgorithmKind::RobustProjectOut)
+		return [](const ShapeModel &shape, const FitLevel &level) {
+			return std::unique_ptr<FittingAlgorithm>(
+			        new RobustProjectOutInverseCompositional(shape, level));
+		};
+	return {};
+}
 
 AamFitter::AamFitter(const FaceModel &model, const AlgorithmFactory &factory) : model_(model)
 {

@@ -5,10 +5,12 @@
 
 #include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "platform/error.h"
 #include "tracking/face_model.h"
 #include "tracking/fitting_algorithm.h"
 
@@ -28,6 +30,13 @@ struct FitResult {
 	double contrast = 0; // at the finest level: see LevelFit
 };
 
+// The fitting algorithms by name: "project-out" (ProjectOutInverseCompositional)
+// and "robust-project-out" (RobustProjectOutInverseCompositional).
+enum class FittingAlgorithmKind { ProjectOut, RobustProjectOut };
+
+// The kind a name stands for; InvalidArgument (naming the choices) otherwise.
+Result<FittingAlgorithmKind> fittingAlgorithmKind(const std::string &name);
+
 class AamFitter
 {
 public:
@@ -36,6 +45,8 @@ public:
 
 	// Borrows `model`. Without a factory: project-out inverse compositional.
 	explicit AamFitter(const FaceModel &model, const AlgorithmFactory &factory = {});
+	// The algorithm of that kind on every level.
+	static AlgorithmFactory factoryFor(FittingAlgorithmKind kind);
 
 	const FaceModel &model() const { return model_; }
 	const FittingAlgorithm &algorithm(int level) const

@@ -25,14 +25,15 @@ void TrackStats::add(const TrackStats &o)
 
 Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
                                LandmarkTable &landmarks, FaceTrajectory *trajectory,
-                               std::unique_ptr<FaceDetector> detector, int64_t lastFrame)
+                               std::unique_ptr<FaceDetector> detector, int64_t lastFrame,
+                               const TrackerOptions &trackerOptions)
 {
 	Result<std::unique_ptr<FrameSource>> src = openFrameSource(uri);
 	if (!src)
 		return src.error();
 	if (!detector && model.boxPrior())
 		detector = DlibFaceDetector::create(0);
-	FaceTracker tracker(model, std::move(detector));
+	FaceTracker tracker(model, std::move(detector), trackerOptions);
 	const int n = model.shape().numPoints();
 	landmarks = {};
 	landmarks.numPoints = n;

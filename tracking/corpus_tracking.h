@@ -14,6 +14,7 @@
 #include "platform/landmarks_csv.h"
 #include "tracking/face_detector.h"
 #include "tracking/face_model.h"
+#include "tracking/face_tracker.h"
 #include "tracking/face_trajectory.h"
 
 namespace th {
@@ -35,7 +36,7 @@ struct TrackStats {
 Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
                                LandmarkTable &landmarks, FaceTrajectory *trajectory,
                                std::unique_ptr<FaceDetector> detector = nullptr,
-                               int64_t lastFrame = -1);
+                               int64_t lastFrame = -1, const TrackerOptions &tracker = {});
 
 // Track every take of a corpus, `threads` at a time (0: every core), writing
 // track.csv and track.params into each take. Progress: (done, all, take id).

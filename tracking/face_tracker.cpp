@@ -12,7 +12,8 @@ TH_LOG_DEFINE_CATEGORY(FaceTracker)
 
 FaceTracker::FaceTracker(const FaceModel &model, std::unique_ptr<FaceDetector> detector,
                          const TrackerOptions &options)
-        : model_(model), fitter_(model), detector_(std::move(detector)), options_(options)
+        : model_(model), fitter_(model, AamFitter::factoryFor(options.algorithm)),
+          detector_(std::move(detector)), options_(options)
 {
 	const Eigen::VectorXf &a0 = model_.fitLevels().front().grey.mean();
 	modelContrast_ = std::sqrt(static_cast<double>((a0.array() - a0.mean()).square().mean()));

@@ -19,6 +19,7 @@ struct TrackerOptions {
 	// From a detection or the prior: the whole pyramid, and more iterations.
 	FitOptions init{ .maxIterations = 40, .tolerance = 0.02, .coarsestLevel = -1 };
 	double minConfidence = 0.3; // below this the fit counts as lost
+	FittingAlgorithmKind algorithm = FittingAlgorithmKind::ProjectOut;
 };
 
 struct TrackResult {

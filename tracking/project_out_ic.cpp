@@ -110,6 +110,7 @@ ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel 
 	app.col(ta + 1) = Eigen::VectorXd::Ones(npix).normalized();
 	apo_ = orthonormalColumns(app).cast<float>();
 	const Eigen::MatrixXf sdpo = sd - apo_ * (apo_.transpose() * sd);
+	sdpoT_ = sdpo.transpose();
 	const Eigen::MatrixXd h = (sdpo.transpose() * sdpo).cast<double>();
 	// A model without texture in some direction of motion (a flat region, a tiny
 	// reference frame) leaves H singular: the minimum-norm solution then simply
@@ -226,6 +227,35 @@ double ProjectOutInverseCompositional::residual(const cv::Mat &grey, const Shape
 	return f.residual;
 }
 
+bool ProjectOutInverseCompositional::advance(const Eigen::VectorXd &dp, ShapeVector &shape,
+                                             double tolerance, int iteration, LevelFit &result)
+{
+	compose(shape, dp, next_);
+	constrain(next_);
+	double moved = 0;
+	for (int v = 0; v < numPoints_; ++v)
+		moved = std::max(moved, std::hypot(next_[2 * v] - shape[2 * v],
+		                                   next_[2 * v + 1] - shape[2 * v + 1]));
+	result.iterations = iteration + 1;
+	if (moved < tolerance) {
+		// The last warp was taken less than `tolerance` from where the shape
+		// ends: measure there instead of warping once more.
+		measure(result);
+		shape = next_;
+		result.converged = true;
+		return true;
+	}
+	shape = next_;
+	return false;
+}
+
+void ProjectOutInverseCompositional::finish(const cv::Mat &grey, const ShapeVector &shape,
+                                            LevelFit &result)
+{
+	level_.warp.warpToReference(grey, shape, warped_.data());
+	measure(result);
+}
+
 LevelFit ProjectOutInverseCompositional::fit(const cv::Mat &grey, ShapeVector &shape,
                                              int maxIterations, double tolerance)
 {
@@ -238,25 +268,10 @@ LevelFit ProjectOutInverseCompositional::fit(const cv::Mat &grey, ShapeVector &s
 		dp_ = dpf_.cast<double>();
 		if (!dp_.allFinite())
 			break; // a non-finite image or shape: leave the shape where it was
-		compose(shape, dp_, next_);
-		constrain(next_);
-		double moved = 0;
-		for (int v = 0; v < numPoints_; ++v)
-			moved = std::max(moved, std::hypot(next_[2 * v] - shape[2 * v],
-			                                   next_[2 * v + 1] - shape[2 * v + 1]));
-		result.iterations = it + 1;
-		if (moved < tolerance) {
-			// The last warp was taken less than `tolerance` from where the
-			// shape ends: measure there instead of warping once more.
-			measure(result);
-			shape = next_;
-			result.converged = true;
+		if (advance(dp_, shape, tolerance, it, result))
 			return result;
-		}
-		shape = next_;
 	}
-	level_.warp.warpToReference(grey, shape, warped_.data());
-	measure(result);
+	finish(grey, shape, result);
 	return result;
 }
 

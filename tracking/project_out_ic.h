@@ -31,7 +31,7 @@ public:
 
 	int numParams() const { return static_cast<int>(basis_.cols()); }
 
-private:
+protected:
 	// W(x; p) <- W(x; p) ∘ W(x; Δp)^-1, by moving the reference mesh by -Δp and
 	// mapping it through the current piecewise affine warp, averaged over the
 	// triangles around each vertex (Matthews and Baker, Section 4.1.2).
@@ -40,6 +40,13 @@ private:
 	void constrain(ShapeVector &shape);
 	// Residual and contrast of the image in warped_ (error_ filled from it).
 	void measure(LevelFit &result);
+	// Takes the step `dp` of iteration `iteration`: composes and constrains it
+	// into `shape`. True when no landmark moved `tolerance` or more: `result` is
+	// then measured (at the last warp) and marked converged.
+	bool advance(const Eigen::VectorXd &dp, ShapeVector &shape, double tolerance, int iteration,
+	             LevelFit &result);
+	// After the last iteration: `result` measured at `shape`.
+	void finish(const cv::Mat &grey, const ShapeVector &shape, LevelFit &result);
 
 	const ShapeModel &shapeModel_;
 	const FitLevel &level_;
@@ -48,6 +55,7 @@ private:
 	Eigen::MatrixXd basis_;   // 2N x (4 + t_s): similarity then shape, orthonormal
 	Eigen::VectorXf a0_;      // mean grey appearance
 	Eigen::MatrixXf apo_;     // pixels x m: appearance subspace + gain + bias, orthonormal
+	Eigen::MatrixXf sdpoT_;   // (4 + t_s) x pixels: SD_po^T, the projected-out SD images
 	Eigen::MatrixXf update_;  // (4 + t_s) x pixels: H^-1 SD_po^T
 	Eigen::VectorXf update0_; // update_ * a0_: the step is update_ * I(W) - update0_
 

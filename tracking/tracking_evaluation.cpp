@@ -122,7 +122,7 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 	                                   : truth.rbegin()->first;
 	LandmarkTable marks;
 	Result<TrackStats> stats =
-	        trackSource(*model, videoUri, marks, nullptr, nullptr, lastScored);
+	        trackSource(*model, videoUri, marks, nullptr, nullptr, lastScored, options.tracker);
 	if (!stats)
 		return stats.error();
 	VideoEvaluation out{ std::move(*model), std::move(chosen->frames), *stats, {}, {}, {}, {} };

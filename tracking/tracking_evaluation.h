@@ -64,6 +64,7 @@ struct VideoEvaluationOptions {
 	int64_t scoreFrom = 0, scoreTo = -1;
 	std::array<int, 2> iod{ 36, 45 }; // the points whose distance normalises errors
 	FaceModelOptions model;
+	TrackerOptions tracker;
 };
 
 struct VideoEvaluation {

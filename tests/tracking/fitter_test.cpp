@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -6,6 +8,7 @@
 #include "synthetic_face.h"
 #include "tracking/aam_fitter.h"
 #include "tracking/project_out_ic.h"
+#include "tracking/robust_project_out_ic.h"
 
 namespace th {
 namespace {
@@ -100,6 +103,66 @@ TEST(ProjectOutInverseCompositional, IsBlindToGainAndBias)
 	algo.fit(grey, a, 30, 0.01);
 	algo.fit(brighter, b, 30, 0.01);
 	EXPECT_LT(test::rmsPointError(a, b), 0.05);
+}
+
+TEST(RobustProjectOutInverseCompositional, ConvergesLikeProjectOutOnACleanFace)
+{
+	const FaceModel &m = test::syntheticModel();
+	RobustProjectOutInverseCompositional algo(m.shape(), m.fitLevels()[0]);
+	const test::FaceParams p = unseenFace();
+	cv::Mat grey;
+	toGreyFloat(test::renderFace(p), grey);
+	const ShapeVector truth = test::faceLandmarks(p);
+	for (int sign : { 1, -1 }) {
+		ShapeVector shape = perturbed(truth, sign);
+		const LevelFit f = algo.fit(grey, shape, 30, 0.01);
+		EXPECT_TRUE(f.converged) << sign;
+		EXPECT_LT(test::rmsPointError(shape, truth), 0.25) << sign;
+		// A face the model explains: every triangle weighs fully.
+		for (double w : algo.triangleWeights())
+			EXPECT_DOUBLE_EQ(w, 1.0);
+	}
+}
+
+TEST(RobustProjectOutInverseCompositional, AnOccludedPatchWeighsLessAndPullsLess)
+{
+	const FaceModel &m = test::syntheticModel();
+	const FitLevel &level = m.fitLevels()[0];
+	const test::FaceParams p = unseenFace();
+	cv::Mat image = test::renderFace(p);
+	const ShapeVector truth = test::faceLandmarks(p);
+	// A bright block over one side of the face, as a hand would be.
+	const Eigen::Vector2d c = shapeCentroid(truth);
+	cv::rectangle(image,
+	              cv::Rect(static_cast<int>(c.x()), static_cast<int>(c.y()) - 12, 14, 14),
+	              cv::Scalar(255, 255, 255), cv::FILLED);
+	cv::Mat grey;
+	toGreyFloat(image, grey);
+	ProjectOutInverseCompositional plain(m.shape(), level);
+	RobustProjectOutInverseCompositional robust(m.shape(), level);
+	ShapeVector a = perturbed(truth), b = perturbed(truth);
+	plain.fit(grey, a, 30, 0.01);
+	robust.fit(grey, b, 30, 0.01);
+	const std::vector<double> &w = robust.triangleWeights();
+	EXPECT_LT(*std::min_element(w.begin(), w.end()), 0.5);
+	const double plainError = test::rmsPointError(a, truth);
+	const double robustError = test::rmsPointError(b, truth);
+	std::printf("occluded face: project-out %.3f px, robust %.3f px from the truth\n",
+	            plainError, robustError);
+	EXPECT_LT(robustError, 0.75 * plainError);
+}
+
+TEST(AamFitter, NamesItsAlgorithms)
+{
+	EXPECT_EQ(*fittingAlgorithmKind("project-out"), FittingAlgorithmKind::ProjectOut);
+	EXPECT_EQ(*fittingAlgorithmKind("robust-project-out"),
+	          FittingAlgorithmKind::RobustProjectOut);
+	Result<FittingAlgorithmKind> bad = fittingAlgorithmKind("simultaneous");
+	ASSERT_FALSE(bad);
+	EXPECT_NE(bad.error().message().find("robust-project-out"), std::string::npos);
+	const FaceModel &m = test::syntheticModel();
+	AamFitter fitter(m, AamFitter::factoryFor(FittingAlgorithmKind::RobustProjectOut));
+	EXPECT_STREQ(fitter.algorithm(0).name(), "robust project-out inverse compositional");
 }
 
 TEST(AamFitter, ConvergesOverThePyramid)
