@@ -44,6 +44,15 @@ expect_error "missing model" "nosuch.model" "$th" track --model "$tmp/nosuch.mod
 echo "not a video" > "$tmp/bad.avi"
 expect_error "unreadable video" "bad.avi" "$th" track --model "$tmp/model" --video "$tmp/bad.avi" --out "$tmp/x.csv"
 
+# Labelling where the model is weakest needs a track with confidence; extra
+# training folders must exist.
+expect_error "a track without confidence" "no confidence column" "$th" label --video "take:$tmp/c/$take" \
+	--from-track "$tmp/c/takes/$take/landmarks.csv" --count 3 --no-proposals --out "$tmp/weak"
+[ ! -e "$tmp/weak/frame_000000.png" ] || fail "label wrote frames for a track it refused"
+expect_error "a missing --add folder" "/nonexistent/labels" "$th" train --corpus "$tmp/c" --count 12 \
+	--add /nonexistent/labels --out "$tmp/added.model"
+[ ! -e "$tmp/added.model" ] || fail "train wrote a model after refusing --add"
+
 # A video with no face: every frame tracked, all with low confidence.
 mkdir -p "$tmp/blank"
 python3 - "$tmp/blank" <<'PY' || fail "could not write blank frames"
