@@ -284,7 +284,7 @@ TEST_F(LiveCli, EyeBlinkFindsTheBlinksOfTakesTheModelNeverSaw)
 	          0);
 	int truths = 0, found = 0, detections = 0, right = 0;
 	for (int k = 1; k <= 12; ++k) {
-		char id[8];
+		char id[16];
 		std::snprintf(id, sizeof(id), "s%04d", k);
 		const fs::path lines = dir_->path() / (std::string("blink-") + id + ".json");
 		ASSERT_EQ(
