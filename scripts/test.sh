@@ -30,7 +30,7 @@ cmake -S "$top" -B "$top/build-tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo 
 cmake --build "$top/build-tsan" -j "$jobs" --target thread_tests
 ctest --test-dir "$top/build-tsan" --output-on-failure -j "$jobs" -L threads
 
-# libFuzzer (issue 15): every fuzz target for 20 s from its seeds, two at a
+# libFuzzer: every fuzz target for 20 s from its seeds, two at a
 # time, built with clang into build-fuzz/ (only the libraries the readers
 # need); a crash, a leak or a timeout fails the run, and its input is kept in
 # build-fuzz/crashes/. Longer runs: bench/fuzz.sh [SECONDS].

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # train / track / label end to end on the committed fixture corpus, and the bad
-# inputs of issue 3: each a clear message and a non-zero exit, or low-confidence
+# inputs a user gives them: each a clear message and a non-zero exit, or low-confidence
 # frames, never a crash.
 th=$1
 corpus=$2
