@@ -7,7 +7,7 @@ namespace th {
 
 RobustProjectOutInverseCompositional::RobustProjectOutInverseCompositional(
         const ShapeModel &shape, const FitLevel &level, const RobustFitOptions &options)
-        : ProjectOutInverseCompositional(shape, level), options_(options)
+        : ProjectOutInverseCompositional(shape, level), options_(options), ldlt_(sdpoT_.rows())
 {
 	const PiecewiseAffineWarp &warp = level.warp;
 	const int npix = warp.numPixels();
@@ -32,7 +32,6 @@ RobustProjectOutInverseCompositional::RobustProjectOutInverseCompositional(
 	weights_.assign(triangles, 1.0);
 	hessian_.resize(np, np);
 	gradient_.resize(np);
-	ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(np);
 }
 
 LevelFit RobustProjectOutInverseCompositional::fit(const cv::Mat &grey, ShapeVector &shape,
