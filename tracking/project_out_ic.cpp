@@ -256,17 +256,22 @@ void ProjectOutInverseCompositional::finish(const cv::Mat &grey, const ShapeVect
 	measure(result);
 }
 
+bool ProjectOutInverseCompositional::step(Eigen::VectorXd &dp)
+{
+	// Δp = H^-1 SD_po^T (I(W(x; p)) - A0): A0's part is precomputed.
+	dpf_.noalias() = update_ * warped_;
+	dpf_ -= update0_;
+	dp = dpf_.cast<double>();
+	return dp.allFinite();
+}
+
 LevelFit ProjectOutInverseCompositional::fit(const cv::Mat &grey, ShapeVector &shape,
                                              int maxIterations, double tolerance)
 {
 	LevelFit result;
 	for (int it = 0; it < maxIterations; ++it) {
 		level_.warp.warpToReference(grey, shape, warped_.data());
-		// Δp = H^-1 SD_po^T (I(W(x; p)) - A0): A0's part is precomputed.
-		dpf_.noalias() = update_ * warped_;
-		dpf_ -= update0_;
-		dp_ = dpf_.cast<double>();
-		if (!dp_.allFinite())
+		if (!step(dp_))
 			break; // a non-finite image or shape: leave the shape where it was
 		if (advance(dp_, shape, tolerance, it, result))
 			return result;

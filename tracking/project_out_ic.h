@@ -40,6 +40,10 @@ protected:
 	void constrain(ShapeVector &shape);
 	// Residual and contrast of the image in warped_ (error_ filled from it).
 	void measure(LevelFit &result);
+	// The Gauss-Newton step from the image in warped_ (already warped at the
+	// current shape) into `dp`; false when it is not finite. The only part of
+	// an iteration a variant of project-out changes.
+	virtual bool step(Eigen::VectorXd &dp);
 	// Takes the step `dp` of iteration `iteration`: composes and constrains it
 	// into `shape`. True when no landmark moved `tolerance` or more: `result` is
 	// then measured (at the last warp) and marked converged.

@@ -34,49 +34,39 @@ RobustProjectOutInverseCompositional::RobustProjectOutInverseCompositional(
 	gradient_.resize(np);
 }
 
-LevelFit RobustProjectOutInverseCompositional::fit(const cv::Mat &grey, ShapeVector &shape,
-                                                   int maxIterations, double tolerance)
+bool RobustProjectOutInverseCompositional::step(Eigen::VectorXd &dp)
 {
-	LevelFit result;
 	const double limit = options_.huberK * scale_;
-	for (int it = 0; it < maxIterations; ++it) {
-		level_.warp.warpToReference(grey, shape, warped_.data());
-		// e_po = (I - A A^T)(I(W) - A0).
-		error_ = warped_ - a0_;
-		coeff_.noalias() = apo_.transpose() * error_;
-		residual_ = error_;
-		residual_.noalias() -= apo_ * coeff_;
-		// One Huber weight per triangle, from its RMS projected-out residual.
-		std::fill(sumSq_.begin(), sumSq_.end(), 0.0);
-		for (Eigen::Index i = 0; i < residual_.size(); ++i) {
-			const double r = static_cast<double>(residual_[i]);
-			sumSq_[static_cast<size_t>(triangleOf_[static_cast<size_t>(i)])] += r * r;
-		}
-		hessian_.setZero();
-		for (size_t t = 0; t < weights_.size(); ++t) {
-			const int n = trianglePixels_[t];
-			const double rms = n > 0 ? std::sqrt(sumSq_[t] / n) : 0.0;
-			weights_[t] = rms > limit ? limit / rms : 1.0;
-			if (n > 0)
-				hessian_.noalias() += weights_[t] * triangleHessians_[t];
-		}
-		for (Eigen::Index i = 0; i < residual_.size(); ++i)
-			weighted_[i] = static_cast<float>(
-			        weights_[static_cast<size_t>(triangleOf_[static_cast<size_t>(i)])] *
-			        static_cast<double>(residual_[i]));
-		dpf_.noalias() = sdpoT_ * weighted_;
-		gradient_ = dpf_.cast<double>();
-		ldlt_.compute(hessian_);
-		if (ldlt_.info() != Eigen::Success)
-			break;
-		dp_ = ldlt_.solve(gradient_);
-		if (!dp_.allFinite())
-			break; // a non-finite image or shape: leave the shape where it was
-		if (advance(dp_, shape, tolerance, it, result))
-			return result;
+	// e_po = (I - A A^T)(I(W) - A0).
+	error_ = warped_ - a0_;
+	coeff_.noalias() = apo_.transpose() * error_;
+	residual_ = error_;
+	residual_.noalias() -= apo_ * coeff_;
+	// One Huber weight per triangle, from its RMS projected-out residual.
+	std::fill(sumSq_.begin(), sumSq_.end(), 0.0);
+	for (Eigen::Index i = 0; i < residual_.size(); ++i) {
+		const double r = static_cast<double>(residual_[i]);
+		sumSq_[static_cast<size_t>(triangleOf_[static_cast<size_t>(i)])] += r * r;
 	}
-	finish(grey, shape, result);
-	return result;
+	hessian_.setZero();
+	for (size_t t = 0; t < weights_.size(); ++t) {
+		const int n = trianglePixels_[t];
+		const double rms = n > 0 ? std::sqrt(sumSq_[t] / n) : 0.0;
+		weights_[t] = rms > limit ? limit / rms : 1.0;
+		if (n > 0)
+			hessian_.noalias() += weights_[t] * triangleHessians_[t];
+	}
+	for (Eigen::Index i = 0; i < residual_.size(); ++i)
+		weighted_[i] = static_cast<float>(
+		        weights_[static_cast<size_t>(triangleOf_[static_cast<size_t>(i)])] *
+		        static_cast<double>(residual_[i]));
+	dpf_.noalias() = sdpoT_ * weighted_;
+	gradient_ = dpf_.cast<double>();
+	ldlt_.compute(hessian_);
+	if (ldlt_.info() != Eigen::Success)
+		return false;
+	dp = ldlt_.solve(gradient_);
+	return dp.allFinite();
 }
 
 } // namespace th

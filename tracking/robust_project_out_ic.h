@@ -35,11 +35,14 @@ public:
 	                                     const RobustFitOptions &options = {});
 
 	const char *name() const override { return "robust project-out inverse compositional"; }
-	LevelFit fit(const cv::Mat &grey, ShapeVector &shape, int maxIterations,
-	             double tolerance) override;
 
 	// The weights of the last iteration, one per triangle (for tests).
 	const std::vector<double> &triangleWeights() const { return weights_; }
+
+protected:
+	// The weighted step: per-triangle weights from the projected-out residual,
+	// then (sum_t w_t H_t)^-1 SD_po^T W e_po.
+	bool step(Eigen::VectorXd &dp) override;
 
 private:
 	RobustFitOptions options_;
