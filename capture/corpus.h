@@ -92,6 +92,11 @@ public:
 	{
 		return takesDir() / ("." + id + ".partial");
 	}
+	// Where a partial take is rebuilt by repairPartialTake (take_repair.h).
+	fs::path repairTakeDir(const std::string &id) const
+	{
+		return takesDir() / ("." + id + ".repair");
+	}
 
 	// Reads takes/<id>/take.json and checks it belongs to `id`.
 	Result<TakeInfo> readTake(const std::string &id) const;
@@ -115,7 +120,12 @@ class TakeWriter
 {
 public:
 	// Refuses an invalid id, or one whose folder (complete or partial) exists.
+	// Writes take.json (complete = false) and the transcript at once, so that
+	// an interrupted take can be told apart and repaired.
 	static Result<std::unique_ptr<TakeWriter>> begin(Corpus &corpus, TakeInfo info);
+	// As begin, but into the repair folder of a take whose partial folder
+	// exists (replacing what an earlier, unfinished repair left there).
+	static Result<std::unique_ptr<TakeWriter>> beginRepair(Corpus &corpus, TakeInfo info);
 	~TakeWriter(); // without commit: finishes the files, keeps the .partial folder
 	TakeWriter(const TakeWriter &) = delete;
 	TakeWriter &operator=(const TakeWriter &) = delete;
@@ -132,7 +142,17 @@ public:
 	// Appended to audio.wav as it comes (the corpus's rate and channels).
 	Status writeAudio(std::span<const int16_t> interleaved);
 
-	void setAudioStartNs(int64_t ns) { info_.audioStartNs = ns; }
+	void setAudioStartNs(int64_t ns)
+	{
+		info_.audioStartNs = ns;
+		infoDirty_ = true;
+	}
+
+	// Makes everything written so far survive the process being killed: the
+	// video and audio reach the kernel, frames.csv gains the frames' rows and
+	// take.json the audio start. A recorder calls it a few times a second;
+	// repairPartialTake then recovers the take up to the last flush.
+	Status flush();
 	void setPhones(std::vector<Label> phones) { phones_ = std::move(phones); }
 	void setLandmarks(LandmarkTable table) { landmarks_ = std::move(table); }
 
@@ -150,7 +170,9 @@ public:
 	const fs::path &partialDir() const { return partialDir_; }
 
 private:
-	TakeWriter(Corpus &corpus, TakeInfo info);
+	TakeWriter(Corpus &corpus, TakeInfo info, fs::path dir);
+	static Result<std::unique_ptr<TakeWriter>> beginIn(Corpus &corpus, TakeInfo info,
+	                                                   fs::path dir);
 	Status checkTimestamp(int64_t timestampNs) const;
 	Status validateForCommit() const;
 	Status finishFiles(bool complete);
@@ -168,6 +190,10 @@ private:
 	std::unique_ptr<MjpegAviWriter> video_;
 	std::unique_ptr<WavWriter> audio_;
 	std::vector<int64_t> timestamps_;
+	AppendFile framesJournal_; // frames.csv while the take is written
+	size_t journalled_ = 0;    // timestamps_ already in the journal
+	std::string journalRows_;  // reused row buffer
+	bool infoDirty_ = false;   // take.json on disk is older than info_
 	std::vector<Label> phones_;
 	LandmarkTable landmarks_;
 	std::vector<uint8_t> jpeg_; // reused encode buffer

@@ -117,6 +117,17 @@ Status MjpegAviWriter::write(std::span<const uint8_t> jpeg)
 	return {};
 }
 
+Status MjpegAviWriter::flush()
+{
+	if (finished_)
+		return {};
+	avio_flush(context_->pb);
+	if (context_->pb->error < 0)
+		return Error{ ErrorCode::Io,
+			      path_.string() + ": cannot write: " + avError(context_->pb->error) };
+	return {};
+}
+
 Status MjpegAviWriter::finish()
 {
 	if (finished_)

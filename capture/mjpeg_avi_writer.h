@@ -28,6 +28,10 @@ public:
 
 	// One frame; the caller checks that the bytes are a JPEG of the right size.
 	Status write(std::span<const uint8_t> jpeg);
+	// Hands what libavformat buffered to the kernel. An AVI cut off after a
+	// flush (its header and index never written) still reads back, frame by
+	// frame, up to the last whole frame: how a recording survives a kill.
+	Status flush();
 	Status finish();
 
 	int64_t frames() const { return frames_; }

@@ -18,10 +18,10 @@ namespace th {
 
 TH_LOG_DEFINE_CATEGORY(TakeWriter)
 
-TakeWriter::TakeWriter(Corpus &corpus, TakeInfo info)
+TakeWriter::TakeWriter(Corpus &corpus, TakeInfo info, fs::path dir)
         : corpus_(corpus), width_(corpus.info().width), height_(corpus.info().height),
           fps_(corpus.info().fps), audioRate_(corpus.info().audioRate), info_(std::move(info)),
-          partialDir_(corpus.partialTakeDir(info_.id))
+          partialDir_(std::move(dir))
 {}
 
 void TakeWriter::setJpegQuality(int quality)
@@ -48,14 +48,43 @@ Result<std::unique_ptr<TakeWriter>> TakeWriter::begin(Corpus &corpus, TakeInfo i
 			ErrorCode::InvalidArgument,
 			where + "an interrupted write left " +
 			        corpus.partialTakeDir(info.id).string() +
-			        "; move it away (it holds captured data) before recording again"
+			        " (it holds captured data): run `talkinghead corpus repair` to "
+			        "finish it, or move it away"
 		};
 
+	fs::path dir = corpus.partialTakeDir(info.id);
+	return beginIn(corpus, std::move(info), std::move(dir));
+}
+
+Result<std::unique_ptr<TakeWriter>> TakeWriter::beginRepair(Corpus &corpus, TakeInfo info)
+{
+	const std::string where = corpus.dir().string() + ": take \"" + info.id + "\": ";
+	if (!isValidTakeId(info.id))
+		return Error{ ErrorCode::InvalidArgument, where + "invalid id" };
+	std::error_code ec;
+	if (fs::exists(corpus.takeDir(info.id), ec))
+		return Error{ ErrorCode::InvalidArgument,
+			      where + "folder " + corpus.takeDir(info.id).string() + " exists" };
+	if (!fs::is_directory(corpus.partialTakeDir(info.id), ec))
+		return Error{ ErrorCode::NotFound,
+			      where + "no partial folder " +
+			              corpus.partialTakeDir(info.id).string() };
+	// A repair folder holds only what an earlier repair derived from the
+	// partial take, which is still there: it can go.
+	fs::path dir = corpus.repairTakeDir(info.id);
+	fs::remove_all(dir, ec);
+	if (ec)
+		return Error{ ErrorCode::Io, dir.string() + ": cannot remove: " + ec.message() };
+	return beginIn(corpus, std::move(info), std::move(dir));
+}
+
+Result<std::unique_ptr<TakeWriter>> TakeWriter::beginIn(Corpus &corpus, TakeInfo info, fs::path dir)
+{
 	info.complete = false;
 	info.frameCount = 0;
 	info.duration = 0;
 	const CorpusInfo &ci = corpus.info();
-	std::unique_ptr<TakeWriter> w(new TakeWriter(corpus, std::move(info)));
+	std::unique_ptr<TakeWriter> w(new TakeWriter(corpus, std::move(info), std::move(dir)));
 	if (Status s = createDirectories(w->partialDir_); !s)
 		return s.error();
 	// Nothing has been captured yet: a failed start leaves nothing behind.
@@ -80,6 +109,20 @@ Result<std::unique_ptr<TakeWriter>> TakeWriter::begin(Corpus &corpus, TakeInfo i
 			return abandon(audio.error());
 		w->audio_ = std::move(*audio);
 	}
+	// What a repair needs to finish the take if this process dies: who the
+	// take is (take.json, complete = false) and the frames' times so far.
+	auto journal = AppendFile::create(w->partialDir_ / corpus_file::kFrames);
+	if (!journal)
+		return abandon(journal.error());
+	w->framesJournal_ = std::move(*journal);
+	if (Status s = w->framesJournal_.append("frame,timestamp_ns\n"); !s)
+		return abandon(s.error());
+	if (Status s = writeTakeJson(w->partialDir_ / corpus_file::kTakeJson, w->info_); !s)
+		return abandon(s.error());
+	if (Status s = writeFileAtomic(w->partialDir_ / corpus_file::kTranscript,
+	                               w->info_.transcript + "\n");
+	    !s)
+		return abandon(s.error());
 	TH_LOG(TakeWriter, Debug) << "writing " << w->partialDir_.string();
 	return w;
 }
@@ -187,6 +230,39 @@ Status TakeWriter::writeAudio(std::span<const int16_t> interleaved)
 	return audio_->write(interleaved);
 }
 
+Status TakeWriter::flush()
+{
+	if (finished_)
+		return {};
+	Status first;
+	auto keep = [&first](Status st) {
+		if (first && !st)
+			first = std::move(st);
+	};
+	keep(video_->flush());
+	// audio.wav's header is kept up to date by every write (WavWriter).
+	if (journalled_ < timestamps_.size()) {
+		journalRows_.clear();
+		for (size_t i = journalled_; i < timestamps_.size(); i++) {
+			journalRows_ += std::to_string(i);
+			journalRows_ += ',';
+			journalRows_ += std::to_string(timestamps_[i]);
+			journalRows_ += '\n';
+		}
+		Status st = framesJournal_.append(journalRows_);
+		if (st)
+			journalled_ = timestamps_.size();
+		keep(std::move(st));
+	}
+	if (infoDirty_) {
+		Status st = writeTakeJson(partialDir_ / corpus_file::kTakeJson, info_);
+		if (st)
+			infoDirty_ = false;
+		keep(std::move(st));
+	}
+	return first;
+}
+
 Status TakeWriter::validateForCommit() const
 {
 	const std::string where = partialDir_.string() + "/";
@@ -239,6 +315,7 @@ Status TakeWriter::finishFiles(bool complete)
 		keep(video_->finish());
 	if (audio_)
 		keep(audio_->close());
+	keep(framesJournal_.close());
 	keep(writeFramesCsv(partialDir_ / corpus_file::kFrames, timestamps_));
 	if (!phones_.empty())
 		keep(writeHtkLabels(partialDir_ / corpus_file::kPhones, phones_));

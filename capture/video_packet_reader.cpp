@@ -88,6 +88,12 @@ Result<bool> VideoPacketReader::next(std::vector<uint8_t> &data)
 			return Error{ ErrorCode::Corrupt, path_.string() + ": frame of " +
 				                                  std::to_string(packet_->size) +
 				                                  " bytes" };
+		// libavformat marks a packet the file ended inside of: a recording
+		// that was cut off, whose last frame is not whole.
+		if (packet_->flags & AV_PKT_FLAG_CORRUPT)
+			return Error{ ErrorCode::Corrupt,
+				      path_.string() +
+				              ": a frame is cut short (the file ends inside it)" };
 		data.assign(packet_->data, packet_->data + packet_->size);
 		return true;
 	}

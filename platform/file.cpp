@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstring>
+#include <utility>
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -161,24 +162,84 @@ Status commitRename(const fs::path &from, const fs::path &to)
 	return {};
 }
 
+namespace {
+
+// write(2) until every byte is written (a signal may end a write early).
+bool writeAllBytes(int fd, std::string_view data)
+{
+	size_t done = 0;
+	while (done < data.size()) {
+		ssize_t n = ::write(fd, data.data() + done, data.size() - done);
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n < 0)
+			return false;
+		done += static_cast<size_t>(n);
+	}
+	return true;
+}
+
+} // namespace
+
+Result<AppendFile> AppendFile::create(const fs::path &path)
+{
+	if (Status s = checkOutputFile(path); !s)
+		return s.error();
+	int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+	if (fd < 0)
+		return ioError(path, "cannot create");
+	return AppendFile(path, fd);
+}
+
+AppendFile::AppendFile(AppendFile &&other) noexcept
+        : path_(std::move(other.path_)), fd_(std::exchange(other.fd_, -1))
+{}
+
+AppendFile &AppendFile::operator=(AppendFile &&other) noexcept
+{
+	if (this != &other) {
+		(void)close();
+		path_ = std::move(other.path_);
+		fd_ = std::exchange(other.fd_, -1);
+	}
+	return *this;
+}
+
+AppendFile::~AppendFile()
+{
+	(void)close();
+}
+
+Status AppendFile::append(std::string_view data)
+{
+	if (fd_ < 0)
+		return Error{ ErrorCode::InvalidArgument, path_.string() + ": not open" };
+	if (!writeAllBytes(fd_, data))
+		return ioError(path_, "write failed");
+	return {};
+}
+
+Status AppendFile::close()
+{
+	if (fd_ < 0)
+		return {};
+	const int fd = std::exchange(fd_, -1);
+	if (::close(fd) != 0)
+		return ioError(path_, "cannot close");
+	return {};
+}
+
 Status writeFileAtomic(const fs::path &path, std::string_view data)
 {
 	fs::path tmp = temporarySibling(path);
 	int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
 	if (fd < 0)
 		return ioError(path, "cannot create temporary file");
-	size_t done = 0;
-	while (done < data.size()) {
-		ssize_t n = ::write(fd, data.data() + done, data.size() - done);
-		if (n < 0 && errno == EINTR)
-			continue;
-		if (n < 0) {
-			Error e = ioError(path, "write failed");
-			::close(fd);
-			::unlink(tmp.c_str());
-			return e;
-		}
-		done += static_cast<size_t>(n);
+	if (!writeAllBytes(fd, data)) {
+		Error e = ioError(path, "write failed");
+		::close(fd);
+		::unlink(tmp.c_str());
+		return e;
 	}
 	if (::fsync(fd) != 0 || ::close(fd) != 0) {
 		Error e = ioError(path, "cannot flush");

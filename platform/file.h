@@ -47,6 +47,33 @@ Status checkOutputNotInput(const fs::path &output, std::span<const fs::path> inp
 
 Status createDirectories(const fs::path &path);
 
+// A journal written as it grows: each append() reaches the kernel at once, so
+// that what was appended survives the process being killed (not a power cut:
+// there is no fsync). For files that are rewritten whole when finished, such as
+// a take's frames.csv while it is recorded.
+class AppendFile
+{
+public:
+	// Creates `path`, or empties it.
+	static Result<AppendFile> create(const fs::path &path);
+	AppendFile() = default; // closed
+	AppendFile(AppendFile &&other) noexcept;
+	AppendFile &operator=(AppendFile &&other) noexcept;
+	~AppendFile();
+	AppendFile(const AppendFile &) = delete;
+	AppendFile &operator=(const AppendFile &) = delete;
+
+	Status append(std::string_view data);
+	Status close();
+	bool isOpen() const { return fd_ >= 0; }
+
+private:
+	AppendFile(fs::path path, int fd) : path_(std::move(path)), fd_(fd) {}
+
+	fs::path path_;
+	int fd_ = -1;
+};
+
 // CRC-32 (zlib's polynomial), for checksums in model and codebook files.
 uint32_t crc32(std::span<const uint8_t> data, uint32_t crc = 0);
 uint32_t crc32(std::string_view data, uint32_t crc = 0);

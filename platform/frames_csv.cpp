@@ -22,13 +22,18 @@ Result<std::vector<int64_t>> readFramesCsv(const fs::path &path)
 	Result<std::string> text = readFile(path);
 	if (!text)
 		return text.error();
-	LineCursor cursor(*text);
+	return parseFramesCsv(*text, path);
+}
+
+Result<std::vector<int64_t>> parseFramesCsv(std::string_view text, const fs::path &path)
+{
+	LineCursor cursor(text);
 	std::string_view line;
 	if (!cursor.next(line) || trimSpaces(line) != kHeader)
 		return corrupt(path, 1, "header must be \"frame,timestamp_ns\"");
 
 	size_t lines = 0;
-	for (char c : *text)
+	for (char c : text)
 		lines += c == '\n';
 	std::vector<int64_t> ts;
 	ts.reserve(lines);

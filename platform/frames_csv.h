@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "platform/error.h"
@@ -15,6 +16,8 @@ namespace th {
 
 // Timestamps indexed by frame.
 Result<std::vector<int64_t>> readFramesCsv(const fs::path &path);
+// The same from the file's text; `path` names it in messages.
+Result<std::vector<int64_t>> parseFramesCsv(std::string_view text, const fs::path &path);
 
 // Atomic; refuses decreasing timestamps.
 Status writeFramesCsv(const fs::path &path, std::span<const int64_t> timestampsNs);

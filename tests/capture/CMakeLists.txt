@@ -17,6 +17,7 @@ th_test(capture_test
 		v4l2_frame_source_test.cpp
 		image_file_test.cpp
 		take_list_test.cpp
+		take_repair_test.cpp
 	LIBS th_fake_v4l2 th::capture th::platform PkgConfig::SNDFILE
 	LABELS threads)
 
