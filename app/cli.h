@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "capture/corpus.h"
 #include "platform/error.h"
 #include "render/avatar_video.h"
 #include "synth/speech/corpus_alignment.h"
@@ -48,6 +49,13 @@ void addAvatarOptions(CLI::App &cmd, AvatarVideoOptions &options);
 // Prints "<command>: done/all takes (id)" on stderr as takes finish; nothing
 // when `quiet`.
 TakeProgress takeProgress(const std::string &command, bool quiet);
+
+// Repairs every partial take of `corpus` (capture/take_repair.h), printing one
+// line a take on stderr: what was kept, or why it could not be.
+struct RepairOutcome {
+	size_t found = 0, repaired = 0, failed = 0;
+};
+RepairOutcome repairCorpusTakes(Corpus &corpus);
 
 // A command: `summary` is its one line in its parent's --help; `details`, the
 // paragraph that explains it, is shown by its own --help.

@@ -9,11 +9,35 @@
 #include "capture/corpus_summary.h"
 #include "capture/take_import.h"
 #include "capture/take_list.h"
+#include "capture/take_repair.h"
 #include "platform/htk_label.h"
 #include "synth/speech/phone_set.h"
 #include "tracking/corpus_tracking.h"
 
 namespace th::cli {
+
+RepairOutcome repairCorpusTakes(Corpus &corpus)
+{
+	RepairOutcome outcome;
+	for (const std::string &id : partialTakes(corpus)) {
+		outcome.found++;
+		Result<TakeRepair> r = repairPartialTake(corpus, id);
+		if (!r) {
+			outcome.failed++;
+			std::fprintf(stderr, "talkinghead: %s\n", r.error().message().c_str());
+			continue;
+		}
+		outcome.repaired++;
+		std::fprintf(stderr,
+		             "repaired take %s: %lld frames (%.2f s) kept of %lld recorded, "
+		             "%lld of %lld audio samples\n",
+		             id.c_str(), static_cast<long long>(r->framesKept), r->seconds,
+		             static_cast<long long>(r->framesFound),
+		             static_cast<long long>(r->audioFramesKept),
+		             static_cast<long long>(r->audioFramesFound));
+	}
+	return outcome;
+}
 
 namespace {
 
@@ -39,6 +63,18 @@ int runCheck(const std::string &dir)
 		return fail(corpus.error());
 	std::printf("%s: ok (%zu takes)\n", dir.c_str(), corpus->info().takes.size());
 	return kExitOk;
+}
+
+// Also what `record` runs on start (repairCorpusTakes in cli.h).
+int runRepair(const std::string &dir)
+{
+	Result<Corpus> corpus = Corpus::open(dir);
+	if (!corpus)
+		return fail(corpus.error());
+	const RepairOutcome outcome = repairCorpusTakes(*corpus);
+	if (outcome.found == 0)
+		std::printf("%s: no interrupted takes\n", dir.c_str());
+	return outcome.failed == 0 ? kExitOk : kExitFailure;
 }
 
 int runInfo(const std::string &dir)
@@ -195,6 +231,18 @@ void addCorpusCommand(CLI::App &app, int &exitCode)
 	        "its fault and exits 1 when there is any.");
 	check->add_option("DIR", *checkDir, "Corpus folder")->required();
 	check->callback([checkDir, &exitCode] { exitCode = runCheck(*checkDir); });
+
+	auto repairDir = std::make_shared<std::string>();
+	CLI::App *repair = addCommand(
+	        *cmd, "repair", "Finish the takes an interrupted recording left behind",
+	        "Finish every take an interrupted recording left in DIR/takes/.ID.partial\n"
+	        "(the recorder killed, the machine reset, the disk full): the frames that\n"
+	        "are whole in both video.avi and frames.csv are kept, with the audio up to\n"
+	        "the same time, and the take is registered. `record` does this on start.\n"
+	        "A take that cannot be repaired is named with its fault and left as it\n"
+	        "was; the command then exits 1.");
+	repair->add_option("DIR", *repairDir, "Corpus folder")->required();
+	repair->callback([repairDir, &exitCode] { exitCode = runRepair(*repairDir); });
 
 	auto infoDir = std::make_shared<std::string>();
 	CLI::App *info = cmd->add_subcommand(

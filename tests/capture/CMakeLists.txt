@@ -18,6 +18,7 @@ th_test(capture_test
 		image_file_test.cpp
 		take_list_test.cpp
 		take_repair_test.cpp
+		take_recorder_test.cpp
 	LIBS th_fake_v4l2 th::capture th::platform PkgConfig::SNDFILE
 	LABELS threads)
 

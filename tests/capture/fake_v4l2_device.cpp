@@ -704,8 +704,12 @@ bool FakeV4l2Device::frameReadyLocked(int64_t now, int64_t &waitNs) const
 		return false;
 	if (!paced_)
 		return true;
+	// A frame is ready a frame period after its timestamp (the start of its
+	// exposure), and a dropped frame's time passes too: frames never arrive
+	// before their own timestamps, as with a real camera.
+	const uint64_t next = uint64_t{ sequence_ } + static_cast<uint64_t>(dropNext_);
 	const int64_t due =
-	        streamStartNs_ + static_cast<int64_t>(std::llround((served_ + 1) * 1e9 / fps_));
+	        streamStartNs_ + static_cast<int64_t>(std::llround((next + 1) * 1e9 / fps_));
 	waitNs = due - now;
 	return waitNs <= 0;
 }

@@ -1,0 +1,256 @@
+// TakeRecorder: takes recorded from replayed takes (frames and audio as they
+// were stored) and from the fake V4L2 camera (its drops, corrupt buffers and
+// an unplug), with the take's start and end cut on the frames' times.
+
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "capture/corpus_check.h"
+#include "capture/corpus_layout.h"
+#include "capture/source_factory.h"
+#include "capture/take_recorder.h"
+#include "capture/v4l2_frame_source.h"
+#include "capture/video_packet_reader.h"
+#include "fake_v4l2_device.h"
+#include "platform/frames_csv.h"
+#include "platform/wav.h"
+#include "synthetic_take.h"
+
+namespace th {
+namespace {
+
+using test::SyntheticSpec;
+using test::TempDir;
+
+std::vector<std::vector<uint8_t>> packetsOf(const fs::path &avi)
+{
+	std::vector<std::vector<uint8_t>> out;
+	auto reader = VideoPacketReader::open(avi);
+	EXPECT_TRUE(reader) << reader.error().message();
+	if (!reader)
+		return out;
+	std::vector<uint8_t> p;
+	while (true) {
+		Result<bool> got = (*reader)->next(p);
+		if (!got || !*got)
+			break;
+		out.push_back(p);
+	}
+	return out;
+}
+
+// Waits (up to 10 s) for a take that ends by itself.
+std::optional<TakeResult> waitForTake(TakeRecorder &recorder)
+{
+	for (int i = 0; i < 1000; i++) {
+		if (std::optional<TakeResult> r = recorder.takeEnded())
+			return r;
+		std::this_thread::sleep_for(std::chrono::milliseconds(10));
+	}
+	return std::nullopt;
+}
+
+TakeInfo takeInfo(const std::string &id)
+{
+	TakeInfo info;
+	info.id = id;
+	info.transcript = "the words of " + id;
+	info.source = "test";
+	return info;
+}
+
+class RecordReplay : public ::testing::Test
+{
+protected:
+	void SetUp() override
+	{
+		spec_.frames = 40;
+		source_ = std::make_unique<Corpus>(test::makeSyntheticCorpus(dir_, spec_, "src"));
+		Result<Corpus> dst =
+		        Corpus::create(dir_ / "recorded", test::syntheticCorpusInfo(spec_));
+		ASSERT_TRUE(dst) << dst.error().message();
+		recorded_ = std::make_unique<Corpus>(std::move(*dst));
+	}
+
+	std::unique_ptr<TakeRecorder> makeRecorder(RecorderOptions o = {})
+	{
+		const std::string uri = takeUri(source_->dir(), "src");
+		auto video = openFrameSource(uri);
+		auto audio = openAudioSource(uri);
+		EXPECT_TRUE(video && audio);
+		if (!video || !audio)
+			return nullptr;
+		auto r = TakeRecorder::create(*recorded_, std::move(*video), std::move(*audio), o);
+		EXPECT_TRUE(r) << r.error().message();
+		return r ? std::move(*r) : nullptr;
+	}
+
+	TempDir dir_;
+	SyntheticSpec spec_;
+	std::unique_ptr<Corpus> source_;
+	std::unique_ptr<Corpus> recorded_;
+};
+
+TEST_F(RecordReplay, AWholeTakeIsStoredAsDeliveredWithItsAudioFromTheFirstFrame)
+{
+	std::unique_ptr<TakeRecorder> rec = makeRecorder();
+	ASSERT_TRUE(rec);
+	// Armed before capture starts, so that the take starts at frame 0.
+	ASSERT_TRUE(rec->beginTake(takeInfo("copy")));
+	ASSERT_TRUE(rec->start());
+	std::optional<TakeResult> r = waitForTake(*rec);
+	ASSERT_TRUE(r) << "the take did not end with its source";
+	ASSERT_TRUE(r->committed) << r->error;
+	EXPECT_EQ(r->frames, 40);
+	EXPECT_EQ(r->dropped, 0u);
+	rec.reset();
+
+	const fs::path src = source_->takeDir("src");
+	const fs::path got = recorded_->takeDir("copy");
+	EXPECT_EQ(packetsOf(got / corpus_file::kVideo), packetsOf(src / corpus_file::kVideo));
+	EXPECT_EQ(*readFramesCsv(got / corpus_file::kFrames),
+	          *readFramesCsv(src / corpus_file::kFrames));
+	// The source's audio starts 12 ms (96 samples) before its first frame;
+	// the recorded take's starts at the frame.
+	Result<TakeInfo> info = recorded_->readTake("copy");
+	ASSERT_TRUE(info);
+	EXPECT_EQ(info->audioStartNs, spec_.firstFrameNs);
+	EXPECT_EQ(info->transcript, "the words of copy");
+	Result<AudioClip> srcAudio = readWav(src / corpus_file::kAudio);
+	Result<AudioClip> gotAudio = readWav(got / corpus_file::kAudio);
+	ASSERT_TRUE(srcAudio && gotAudio);
+	const size_t lead = 96;
+	ASSERT_EQ(gotAudio->samples.size(), srcAudio->samples.size() - lead);
+	EXPECT_TRUE(std::equal(gotAudio->samples.begin(), gotAudio->samples.end(),
+	                       srcAudio->samples.begin() + lead));
+	EXPECT_TRUE(checkCorpus(recorded_->dir()).empty());
+}
+
+TEST_F(RecordReplay, ATakeOfASetLengthEndsByItselfWithItsAudioCutAtTheLastFrame)
+{
+	std::unique_ptr<TakeRecorder> rec = makeRecorder();
+	ASSERT_TRUE(rec);
+	ASSERT_TRUE(rec->beginTake(takeInfo("short"), 10));
+	ASSERT_TRUE(rec->start());
+	std::optional<TakeResult> r = waitForTake(*rec);
+	ASSERT_TRUE(r);
+	ASSERT_TRUE(r->committed) << r->error;
+	EXPECT_EQ(r->frames, 10);
+	// 10 frames at 50 fps: 0.2 s, 1600 samples from the first frame's time.
+	EXPECT_EQ(r->audioFrames, 1600);
+	rec.reset();
+	const auto packets = packetsOf(recorded_->takeDir("short") / corpus_file::kVideo);
+	const auto source = packetsOf(source_->takeDir("src") / corpus_file::kVideo);
+	ASSERT_EQ(packets.size(), 10u);
+	EXPECT_TRUE(std::equal(packets.begin(), packets.end(), source.begin()));
+	EXPECT_TRUE(checkCorpus(recorded_->dir()).empty());
+}
+
+TEST_F(RecordReplay, ADiscardedTakeLeavesNothing)
+{
+	std::unique_ptr<TakeRecorder> rec = makeRecorder();
+	ASSERT_TRUE(rec);
+	ASSERT_TRUE(rec->beginTake(takeInfo("redo")));
+	EXPECT_FALSE(rec->beginTake(takeInfo("other"))); // one take at a time
+	ASSERT_TRUE(rec->start());
+	ASSERT_TRUE(rec->discardTake());
+	EXPECT_FALSE(fs::exists(recorded_->partialTakeDir("redo")));
+	EXPECT_FALSE(fs::exists(recorded_->takeDir("redo")));
+	EXPECT_FALSE(rec->endTake()); // nothing to end
+	EXPECT_TRUE(recorded_->info().takes.empty());
+}
+
+TEST_F(RecordReplay, ATakeEndedBeforeCaptureStartsIsDroppedAtOnce)
+{
+	std::unique_ptr<TakeRecorder> rec = makeRecorder();
+	ASSERT_TRUE(rec);
+	ASSERT_TRUE(rec->beginTake(takeInfo("early")));
+	Result<TakeResult> r = rec->endTake();
+	ASSERT_TRUE(r);
+	EXPECT_FALSE(r->committed);
+	EXPECT_FALSE(fs::exists(recorded_->partialTakeDir("early")));
+}
+
+TEST_F(RecordReplay, ASourceOfAnotherFormatIsRefused)
+{
+	CorpusInfo other = test::syntheticCorpusInfo(spec_);
+	other.width = 320;
+	Result<Corpus> c = Corpus::create(dir_ / "other", other);
+	ASSERT_TRUE(c);
+	const std::string uri = takeUri(source_->dir(), "src");
+	auto video = openFrameSource(uri);
+	auto audio = openAudioSource(uri);
+	ASSERT_TRUE(video && audio);
+	auto r = TakeRecorder::create(*c, std::move(*video), std::move(*audio));
+	ASSERT_FALSE(r);
+	EXPECT_NE(r.error().message().find("64x48"), std::string::npos) << r.error().message();
+}
+
+// The fake camera: drops, a corrupt buffer and an unplug while recording.
+TEST(RecordCamera, DropsAndCorruptBuffersAreCountedAndAnUnplugIsReopened)
+{
+	TempDir dir;
+	CorpusInfo ci;
+	ci.width = 320;
+	ci.height = 240;
+	ci.fps = 30;
+	ci.audioRate = 0;
+	Result<Corpus> corpus = Corpus::create(dir / "c", ci);
+	ASSERT_TRUE(corpus);
+	test::FakeV4l2Device fake;
+	fake.setPaced(true);
+	V4l2Options o;
+	o.width = 320;
+	o.height = 240;
+	o.fps = 30;
+	o.timeoutMs = 200;
+	auto video = V4l2FrameSource::open(fake, "/dev/video0", o, "v4l2:/dev/video0");
+	ASSERT_TRUE(video) << video.error().message();
+	RecorderOptions ro;
+	ro.reopenTimeoutMs = 200;
+	auto rec = TakeRecorder::create(*corpus, std::move(*video), nullptr, ro);
+	ASSERT_TRUE(rec) << rec.error().message();
+	ASSERT_TRUE((*rec)->beginTake(takeInfo("cam")));
+	ASSERT_TRUE((*rec)->start());
+	auto waitFrames = [&](uint64_t n) {
+		for (int i = 0; i < 500 && (*rec)->stats().frames < n; i++)
+			std::this_thread::sleep_for(std::chrono::milliseconds(10));
+		return (*rec)->stats().frames >= n;
+	};
+	ASSERT_TRUE(waitFrames(5));
+	fake.dropFrames(3);
+	fake.corruptNext();
+	ASSERT_TRUE(waitFrames(10));
+	fake.vanish();
+	for (int i = 0; i < 200 && (*rec)->stats().deviceLost == 0; i++)
+		std::this_thread::sleep_for(std::chrono::milliseconds(10));
+	fake.comeBack();
+	const uint64_t before = (*rec)->stats().frames;
+	ASSERT_TRUE(waitFrames(before + 5));
+	Result<TakeResult> r = (*rec)->endTake();
+	ASSERT_TRUE(r) << r.error().message();
+	ASSERT_TRUE(r->committed) << r->error;
+	const RecorderStats s = (*rec)->stats();
+	// The corrupt buffer is skipped, so it is missing from the sequence too.
+	EXPECT_EQ(s.dropped, 4u);
+	EXPECT_EQ(s.corrupt, 1u);
+	EXPECT_EQ(s.deviceLost, 1u);
+	EXPECT_FALSE(s.sourceLost);
+	EXPECT_EQ(r->dropped, 4u);
+	EXPECT_GE(r->frames, 15);
+	(*rec).reset();
+	EXPECT_TRUE(checkCorpus(corpus->dir()).empty());
+	// The frames' times come from the device and keep the unplug's gap.
+	Result<std::vector<int64_t>> times = readFramesCsv(corpus->takeDir("cam") / "frames.csv");
+	ASSERT_TRUE(times);
+	int64_t widest = 0;
+	for (size_t i = 1; i < times->size(); i++)
+		widest = std::max(widest, (*times)[i] - (*times)[i - 1]);
+	EXPECT_GT(widest, 100'000'000); // the camera was gone for longer than 100 ms
+}
+
+} // namespace
+} // namespace th
