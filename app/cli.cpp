@@ -130,4 +130,21 @@ TakeProgress takeProgress(const std::string &command, bool quiet)
 	};
 }
 
+std::string audioUriFor(const std::string &audio, const std::string &video)
+{
+	if (audio != "auto")
+		return audio;
+	Result<SourceUri> uri = parseSourceUri(video);
+	return uri && uri->scheme == "take" ? video : "none";
+}
+
+Result<std::unique_ptr<AudioSource>>
+openAudioOption(const std::string &audio, const std::string &video, const SourceOptions &options)
+{
+	const std::string uri = audioUriFor(audio, video);
+	if (uri == "none")
+		return std::unique_ptr<AudioSource>{};
+	return openAudioSource(uri, options);
+}
+
 } // namespace th::cli

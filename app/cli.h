@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "capture/corpus.h"
+#include "capture/source_factory.h"
 #include "platform/error.h"
 #include "render/avatar_video.h"
 #include "synth/speech/corpus_alignment.h"
@@ -50,6 +51,14 @@ void addAvatarOptions(CLI::App &cmd, AvatarVideoOptions &options);
 // when `quiet`.
 TakeProgress takeProgress(const std::string &command, bool quiet);
 
+// The --audio option of live and record: a URI, "none", or "auto" (a take
+// carries its own audio; a camera or a plain file has none that belongs to it
+// for certain). audioUriFor gives the URI to open, or "none"; openAudioOption
+// opens it (null for none).
+std::string audioUriFor(const std::string &audio, const std::string &video);
+Result<std::unique_ptr<AudioSource>>
+openAudioOption(const std::string &audio, const std::string &video, const SourceOptions &options);
+
 // Repairs every partial take of `corpus` (capture/take_repair.h), printing one
 // line a take on stderr: what was kept, or why it could not be.
 struct RepairOutcome {
@@ -71,6 +80,8 @@ void addFixtureCommand(CLI::App &app, int &exitCode);
 // `devices` (app/cmd_devices.cpp): what can be captured from.
 void addDevicesCommand(CLI::App &app, int &exitCode);
 void addCorpusCommand(CLI::App &app, int &exitCode);
+// `record` (app/cmd_record.cpp): a corpus from a camera and a microphone.
+void addRecordCommand(CLI::App &app, int &exitCode);
 void addLabelCommand(CLI::App &app, int &exitCode);
 void addTrainCommand(CLI::App &app, int &exitCode);
 void addTrackCommand(CLI::App &app, int &exitCode);

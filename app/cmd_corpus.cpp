@@ -28,6 +28,13 @@ RepairOutcome repairCorpusTakes(Corpus &corpus)
 			continue;
 		}
 		outcome.repaired++;
+		if (r->removed) {
+			std::fprintf(stderr,
+			             "removed take %s: it was cut off before anything of it was "
+			             "written for good\n",
+			             id.c_str());
+			continue;
+		}
 		std::fprintf(stderr,
 		             "repaired take %s: %lld frames (%.2f s) kept of %lld recorded, "
 		             "%lld of %lld audio samples\n",

@@ -84,20 +84,12 @@ int runLive(LiveArgs &args)
 	if (!video)
 		return fail(video.error());
 	const FrameFormat format = (*video)->format();
-	std::string audioUri = args.audio;
-	if (audioUri == "auto") {
-		// A take carries its own audio; a camera or a plain file has none
-		// that belongs to it for certain.
-		Result<SourceUri> uri = parseSourceUri(args.video);
-		audioUri = uri && uri->scheme == "take" ? args.video : "none";
-	}
-	std::unique_ptr<AudioSource> audio;
-	if (audioUri != "none") {
-		Result<std::unique_ptr<AudioSource>> a = openAudioSource(audioUri, sourceOptions);
-		if (!a)
-			return fail(a.error());
-		audio = std::move(*a);
-	}
+	const std::string audioUri = audioUriFor(args.audio, args.video);
+	Result<std::unique_ptr<AudioSource>> audioSource =
+	        openAudioOption(args.audio, args.video, sourceOptions);
+	if (!audioSource)
+		return fail(audioSource.error());
+	std::unique_ptr<AudioSource> audio = std::move(*audioSource);
 	say("video " + args.video + " (" + std::to_string(format.width) + "x" +
 	    std::to_string(format.height) + " " + format.pixelFormat + " at " +
 	    std::to_string(static_cast<int>(std::lround(format.fps))) + " fps)" +

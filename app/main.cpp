@@ -31,6 +31,7 @@ int main(int argc, char **argv)
 	int exitCode = th::cli::kExitOk;
 	th::cli::addFixtureCommand(app, exitCode);
 	th::cli::addCorpusCommand(app, exitCode);
+	th::cli::addRecordCommand(app, exitCode);
 	th::cli::addLabelCommand(app, exitCode);
 	th::cli::addTrainCommand(app, exitCode);
 	th::cli::addTrackCommand(app, exitCode);

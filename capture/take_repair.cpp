@@ -110,6 +110,18 @@ Result<TakeRepair> repairPartialTake(Corpus &corpus, const std::string &id)
 	if (!times)
 		return times.error().withContext(where + "cannot repair (the data stays)");
 	report.framesFound = static_cast<int64_t>(times->size());
+	if (report.framesFound == 0) {
+		// Cut off before its first flush: what the folder holds has no frame
+		// times, so it cannot become a take, and it is less than a flush
+		// interval of capture. Left, it would only block the prompt's id.
+		std::error_code ec;
+		fs::remove_all(dir, ec);
+		if (ec)
+			return Error{ ErrorCode::Io, where + "cannot remove: " + ec.message() };
+		TH_LOG(TakeRepair, Info) << where << "no frame was flushed; removed";
+		report.removed = true;
+		return report;
+	}
 	Result<int64_t> packets =
 	        forWholeFrames(dir / corpus_file::kVideo, ci, report.framesFound,
 	                       [](int64_t, const std::vector<uint8_t> &) { return Status{}; });

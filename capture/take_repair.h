@@ -27,14 +27,17 @@ struct TakeRepair {
 	int64_t audioFramesFound = 0; // sample frames in audio.wav
 	int64_t audioFramesKept = 0;
 	double seconds = 0; // length of the repaired take
+	// The take was cut off before its first flush: nothing of it was durable
+	// (frames.csv has no row), so its folder was removed and no take made.
+	bool removed = false;
 };
 
 // The ids of the takes an interrupted write left in `corpus` (their partial
 // folders), sorted.
 std::vector<std::string> partialTakes(const Corpus &corpus);
 
-// Repairs the partial take `id`. An error (no readable take.json, not one
-// whole frame) leaves the partial folder as it was.
+// Repairs the partial take `id`. An error (no readable take.json, rows in
+// frames.csv but not one whole frame) leaves the partial folder as it was.
 Result<TakeRepair> repairPartialTake(Corpus &corpus, const std::string &id);
 
 } // namespace th

@@ -28,6 +28,15 @@ add_test(NAME app.corpus_add_cli
 	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/corpus_add_cli_test.sh $<TARGET_FILE:talkinghead>
 		 $<TARGET_FILE:take_to_mp4> ${PROJECT_SOURCE_DIR}/fixtures/corpus)
 set_tests_properties(app.corpus_add_cli PROPERTIES TIMEOUT 900)
+# record end to end on replayed takes, each take compared with its source.
+add_executable(take_diff take_diff.cpp)
+target_link_libraries(take_diff PRIVATE th::capture th::platform)
+target_include_directories(take_diff PRIVATE ${PROJECT_SOURCE_DIR})
+th_warnings(take_diff)
+add_test(NAME app.record_cli
+	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_cli_test.sh $<TARGET_FILE:talkinghead>
+		 $<TARGET_FILE:take_diff>)
+set_tests_properties(app.record_cli PROPERTIES TIMEOUT 300)
 add_test(NAME app.hostile_cli
 	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hostile_cli_test.sh $<TARGET_FILE:talkinghead>
 		 ${PROJECT_SOURCE_DIR}/fixtures/corpus)

@@ -192,11 +192,26 @@ TEST_F(TakeRepairTest, AudioLongerThanTheVideoIsCutToIt)
 	EXPECT_TRUE(checkCorpus(corpusDir()).empty());
 }
 
-TEST_F(TakeRepairTest, NothingToRecoverLeavesThePartialTake)
+TEST_F(TakeRepairTest, ATakeKilledBeforeItsFirstFlushIsRemoved)
 {
 	recordAndDie(corpusDir(), 3, 100); // never flushed
 	Result<Corpus> c = Corpus::open(corpusDir());
 	ASSERT_TRUE(c);
+	Result<TakeRepair> r = repairPartialTake(*c, "cut");
+	ASSERT_TRUE(r) << r.error().message();
+	EXPECT_TRUE(r->removed);
+	EXPECT_EQ(r->framesKept, 0);
+	EXPECT_FALSE(fs::exists(c->partialTakeDir("cut")));
+	EXPECT_FALSE(fs::exists(c->takeDir("cut")));
+	EXPECT_TRUE(checkCorpus(corpusDir()).empty());
+}
+
+TEST_F(TakeRepairTest, FrameTimesWithoutWholeFramesLeaveThePartialTake)
+{
+	recordAndDie(corpusDir(), 10, 5);
+	Result<Corpus> c = Corpus::open(corpusDir());
+	ASSERT_TRUE(c);
+	fs::resize_file(c->partialTakeDir("cut") / corpus_file::kVideo, 100);
 	Result<TakeRepair> r = repairPartialTake(*c, "cut");
 	ASSERT_FALSE(r);
 	EXPECT_NE(r.error().message().find("not one whole frame"), std::string::npos)

@@ -1,0 +1,121 @@
+#!/bin/bash
+# talkinghead record end to end, on replayed fixture takes (paced at their
+# real rate, as a camera delivers): takes of a set length, takes started and
+# stopped by line commands, SIGINT, and kill -9 at three moments followed by
+# the repair. Every recorded take is compared with its source by take_diff:
+# frames byte for byte at the source's frame times, audio sample for sample.
+# usage: record_cli_test.sh TALKINGHEAD TAKE_DIFF
+. "$(dirname "$0")/common.sh"
+th=$1
+diff_take=$2
+
+"$th" fixture --out "$tmp/src" --takes 2 --seed 3 >/dev/null 2>&1 || fail "fixture failed"
+src=$tmp/src/takes/s0002 # 63 frames, 2.52 s
+uri=take:$tmp/src/s0002
+
+check_takes() { # corpus
+	"$th" corpus check "$1" >/dev/null 2>&1 || fail "corpus check of $1: $("$th" corpus check "$1" 2>&1)"
+	for t in "$1"/takes/*/; do
+		"$diff_take" "$t" "$src" >/dev/null || fail "take_diff $t: $("$diff_take" "$t" "$src" 2>&1)"
+	done
+}
+
+# Takes of 0.6 s one after another until the source ends.
+out=$("$th" record --video "$uri" --corpus "$tmp/a" --take-seconds 0.6 </dev/null 2>&1) ||
+	fail "record --take-seconds failed: $out"
+echo "$out" | grep -q "the source ended" || fail "record did not say why it ended: $out"
+[ "$(ls "$tmp/a/takes" | wc -l)" -ge 3 ] || fail "fewer than 3 takes: $(ls "$tmp/a/takes")"
+grep -q '"frame_count": 15' "$tmp/a/takes/take0001/take.json" || fail "take0001 is not 15 frames"
+grep -q '"transcript": "but you he this know like more ever"' "$tmp/a/takes/take0001/take.json" ||
+	fail "take0001 does not have the first prompt"
+check_takes "$tmp/a"
+
+# Prompts with ids, started and stopped by line commands.
+printf 'p1\tthe first prompt\np2\tthe second prompt\n' >"$tmp/prompts.txt"
+out=$({ sleep 0.3; echo start; sleep 0.8; echo stop; sleep 0.2; echo quit; } |
+	"$th" record --video "$uri" --corpus "$tmp/b" --prompts "$tmp/prompts.txt" 2>&1) ||
+	fail "record with line commands failed: $out"
+[ "$(ls "$tmp/b/takes")" = p1 ] || fail "expected take p1 alone: $(ls "$tmp/b/takes")"
+frames=$(sed -n 's/.*"frame_count": \([0-9]*\).*/\1/p' "$tmp/b/takes/p1/take.json")
+[ "$frames" -ge 15 ] && [ "$frames" -le 25 ] || fail "a 0.8 s take has $frames frames"
+grep -q '"transcript": "the first prompt"' "$tmp/b/takes/p1/take.json" || fail "p1's transcript"
+check_takes "$tmp/b"
+# The next session goes on at the next prompt.
+out=$("$th" record --video "$uri" --corpus "$tmp/b" --prompts "$tmp/prompts.txt" \
+	--take-seconds 0.4 </dev/null 2>&1) || fail "second session failed: $out"
+echo "$out" | grep -q "1 of 2 prompts already recorded; going on at p2" ||
+	fail "the second session did not resume: $out"
+[ -d "$tmp/b/takes/p2" ] || fail "p2 was not recorded"
+echo "$out" | grep -q "every prompt is recorded" || fail "did not stop after the prompts: $out"
+
+# SIGINT ends the take in progress and keeps it.
+"$th" record --video "$uri" --corpus "$tmp/c" </dev/null >"$tmp/c.log" 2>&1 &
+pid=$!
+sleep 0.4
+kill -INT $pid 2>/dev/null
+wait $pid
+rc=$?
+# stdin at its end with no --take-seconds quits at once: no take, exit 0.
+[ $rc -eq 0 ] || fail "record exited $rc: $(cat "$tmp/c.log")"
+(sleep 0.3; echo start; sleep 5) |
+	"$th" record --video "$uri" --corpus "$tmp/d" >"$tmp/d.log" 2>&1 &
+sleep 1.2
+pkill -INT -f -- "--corpus $tmp/d" || fail "no recorder to interrupt"
+wait $!
+grep -q "interrupted; finishing" "$tmp/d.log" || fail "SIGINT not reported: $(cat "$tmp/d.log")"
+[ -d "$tmp/d/takes/take0001" ] || fail "the interrupted take was not kept: $(cat "$tmp/d.log")"
+check_takes "$tmp/d"
+
+# kill -9 at three moments: finished takes stay intact, the one cut off is
+# repaired with at most a second lost (against the last status line printed).
+for delay in 0.9 1.5 2.2; do
+	dir=$tmp/k$delay
+	"$th" record --video "$uri" --corpus "$dir" --take-seconds 0.8 --status-seconds 0.1 \
+		</dev/null >"$dir.log" 2>&1 &
+	pid=$!
+	sleep "$delay"
+	kill -9 $pid
+	wait $pid 2>/dev/null
+	last=$(grep -o 'recording take[0-9]* [0-9.]* s' "$dir.log" | tail -1)
+	out=$("$th" corpus repair "$dir" 2>&1) || fail "corpus repair after kill at $delay s: $out"
+	if [ -n "$last" ]; then
+		id=$(echo "$last" | awk '{print $2}')
+		seen=$(echo "$last" | awk '{print $3}')
+		if echo "$out" | grep -q "removed take $id"; then
+			# Killed before the take's first flush: nothing was durable.
+			awk -v s="$seen" 'BEGIN { exit !(s <= 1.0) }' ||
+				fail "kill at $delay s: take $id removed after $seen s"
+		elif echo "$out" | grep -q "repaired take $id"; then
+			kept=$(sed -n 's/.*"duration": \([0-9.]*\).*/\1/p' "$dir/takes/$id/take.json")
+			awk -v k="$kept" -v s="$seen" 'BEGIN { exit !(k >= s - 1.0) }' ||
+				fail "kill at $delay s: take $id kept $kept s of at least $seen s"
+		else
+			# The kill fell between takes: the last one seen was committed.
+			[ -d "$dir/takes/$id" ] || fail "kill at $delay s: take $id lost: $out"
+		fi
+	fi
+	check_takes "$dir"
+done
+
+# A partial take is also repaired when the next session starts.
+dir=$tmp/k0.9
+"$th" record --video "$uri" --corpus "$dir" --take-seconds 1.2 --status-seconds 0.1 \
+	</dev/null >"$dir.log2" 2>&1 &
+pid=$!
+sleep 1.0
+kill -9 $pid
+wait $pid 2>/dev/null
+if ls -a "$dir/takes" | grep -q '\.partial$'; then
+	out=$("$th" record --video "$uri" --corpus "$dir" --take-seconds 0.4 --count 1 </dev/null 2>&1) ||
+		fail "record after a kill failed: $out"
+	echo "$out" | grep -q "repaired take" || fail "record did not repair on start: $out"
+	check_takes "$dir"
+fi
+
+# Bad input.
+expect_error "no audio for a corpus with audio" "give an audio source" \
+	"$th" record --video "file:$tmp/src/takes/s0001/video.avi" --audio none --corpus "$tmp/a" \
+	--take-seconds 0.2
+expect_error "a missing source" "nosuch" \
+	"$th" record --video "take:$tmp/src/nosuch" --corpus "$tmp/e" --take-seconds 0.2
+echo "record: all good"
