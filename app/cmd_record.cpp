@@ -288,7 +288,8 @@ int runRecord(RecordArgs &args)
 		}
 	};
 	auto beginTake = [&] {
-		if (takeOpen || next >= prompts.size())
+		if (takeOpen || next >= prompts.size() ||
+		    (args.count > 0 && takesDone >= args.count))
 			return;
 		TakeInfo info;
 		info.id = prompts[next].id;

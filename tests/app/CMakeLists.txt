@@ -33,9 +33,18 @@ add_executable(take_diff take_diff.cpp)
 target_link_libraries(take_diff PRIVATE th::capture th::platform)
 target_include_directories(take_diff PRIVATE ${PROJECT_SOURCE_DIR})
 th_warnings(take_diff)
+# The fake camera inside the real binary, by LD_PRELOAD (fake_camera_preload.cpp).
+add_library(th_fake_camera_preload MODULE fake_camera_preload.cpp
+	${PROJECT_SOURCE_DIR}/tests/capture/fake_v4l2_device.cpp
+	${PROJECT_SOURCE_DIR}/capture/v4l2_device.cpp)
+target_include_directories(th_fake_camera_preload PRIVATE ${PROJECT_SOURCE_DIR}
+	${PROJECT_SOURCE_DIR}/tests/capture)
+target_link_libraries(th_fake_camera_preload PRIVATE opencv_core opencv_imgproc opencv_imgcodecs
+	${CMAKE_DL_LIBS})
+th_warnings(th_fake_camera_preload)
 add_test(NAME app.record_cli
 	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_cli_test.sh $<TARGET_FILE:talkinghead>
-		 $<TARGET_FILE:take_diff>)
+		 $<TARGET_FILE:take_diff> $<TARGET_FILE:th_fake_camera_preload>)
 set_tests_properties(app.record_cli PROPERTIES TIMEOUT 300)
 add_test(NAME app.hostile_cli
 	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hostile_cli_test.sh $<TARGET_FILE:talkinghead>

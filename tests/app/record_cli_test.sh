@@ -4,10 +4,15 @@
 # stopped by line commands, SIGINT, and kill -9 at three moments followed by
 # the repair. Every recorded take is compared with its source by take_diff:
 # frames byte for byte at the source's frame times, audio sample for sample.
-# usage: record_cli_test.sh TALKINGHEAD TAKE_DIFF
+# Then the real V4L2 backend in the real binary, against the fake camera put
+# at a device path by LD_PRELOAD (fake_camera_preload.cpp), serving the
+# source's MJPEG frames: the stored frames are the bytes it served, the frame
+# times the device's, and an unplug mid-take is reopened with the gap kept.
+# usage: record_cli_test.sh TALKINGHEAD TAKE_DIFF FAKE_CAMERA_PRELOAD
 . "$(dirname "$0")/common.sh"
 th=$1
 diff_take=$2
+preload=$3
 
 "$th" fixture --out "$tmp/src" --takes 2 --seed 3 >/dev/null 2>&1 || fail "fixture failed"
 src=$tmp/src/takes/s0002 # 63 frames, 2.52 s
@@ -111,6 +116,29 @@ if ls -a "$dir/takes" | grep -q '\.partial$'; then
 	echo "$out" | grep -q "repaired take" || fail "record did not repair on start: $out"
 	check_takes "$dir"
 fi
+
+# The fake camera. A sanitizer build's runtime must come first among the
+# libraries; the preloaded one is built with it, so the order does not matter.
+"$diff_take" --extract "$src" "$tmp/frames" >/dev/null || fail "cannot extract the frames"
+camera() { # record arguments...
+	env LD_PRELOAD="$preload" TH_FAKE_CAMERA_FRAMES="$tmp/frames" \
+		ASAN_OPTIONS="${ASAN_OPTIONS:-}:verify_asan_link_order=0" \
+		"$th" record --video "v4l2:/dev/video-th0?width=360&height=288&fps=25" --audio none "$@"
+}
+out=$(camera --corpus "$tmp/cam" --take-seconds 0.8 --count 2 </dev/null 2>&1) ||
+	fail "record from the fake camera failed: $out"
+[ "$(ls "$tmp/cam/takes" | wc -l)" -eq 2 ] || fail "expected 2 camera takes: $out"
+"$th" corpus check "$tmp/cam" >/dev/null 2>&1 || fail "corpus check of the camera takes"
+for t in "$tmp"/cam/takes/*/; do
+	r=$("$diff_take" --camera "$t" "$src" 25) || fail "camera take $t: $r"
+	echo "$r" | grep -q "20 frames identical.* 1 stream segment" || fail "camera take $t: $r"
+done
+out=$(TH_FAKE_CAMERA_VANISH=500:400 camera --corpus "$tmp/unplug" --take-seconds 1.5 --count 1 \
+	</dev/null 2>&1) || fail "record through an unplug failed: $out"
+echo "$out" | grep -q "CAMERA LOST (reopening)" || fail "the unplug was not shown: $out"
+r=$("$diff_take" --camera "$tmp/unplug/takes/take0001" "$src" 25) || fail "unplugged take: $r"
+echo "$r" | grep -q "2 stream segment" || fail "the unplug's gap is not in the frame times: $r"
+"$th" corpus check "$tmp/unplug" >/dev/null 2>&1 || fail "corpus check after the unplug"
 
 # Bad input.
 expect_error "no audio for a corpus with audio" "give an audio source" \

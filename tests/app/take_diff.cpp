@@ -4,9 +4,19 @@
 // run of the source's samples, sample for sample, placed in time within 1 ms
 // of where the source has them. Prints what it compared; exits 1 on the first
 // difference.
+//
+// take_diff --camera RECORDED_TAKE_DIR SOURCE_TAKE_DIR FPS: a take recorded
+// from the fake camera serving the source's frames in a cycle. The frame
+// times must be the device's (whole frame periods apart, to its microsecond
+// timestamps), and each frame the source frame the device served at that
+// time, byte for byte.
+//
+// take_diff --extract TAKE_DIR OUT_DIR: the take's MJPEG frames as
+// OUT_DIR/000000.jpg, ..., for the fake camera to serve.
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <string>
 #include <vector>
@@ -44,11 +54,90 @@ th::Result<std::vector<std::vector<uint8_t>>> packets(const th::fs::path &avi)
 
 } // namespace
 
+int extract(const th::fs::path &take, const th::fs::path &out)
+{
+	auto frames = packets(take / th::corpus_file::kVideo);
+	if (!frames)
+		return fail(frames.error().message());
+	std::error_code ec;
+	th::fs::create_directories(out, ec);
+	for (size_t i = 0; i < frames->size(); i++) {
+		char name[32];
+		std::snprintf(name, sizeof name, "%06zu.jpg", i);
+		std::FILE *f = std::fopen((out / name).c_str(), "wb");
+		if (!f || std::fwrite((*frames)[i].data(), 1, (*frames)[i].size(), f) !=
+		                  (*frames)[i].size())
+			return fail("cannot write " + (out / name).string());
+		std::fclose(f);
+	}
+	std::printf("%zu frames\n", frames->size());
+	return 0;
+}
+
+int compareCamera(const th::fs::path &rec, const th::fs::path &src, double fps)
+{
+	using namespace th;
+	auto times = readFramesCsv(rec / corpus_file::kFrames);
+	auto got = packets(rec / corpus_file::kVideo);
+	auto served = packets(src / corpus_file::kVideo);
+	if (!times || !got || !served || got->empty() || served->empty() ||
+	    times->size() != got->size())
+		return fail("cannot read the frames of " + rec.string() + " or " + src.string());
+	// A segment runs until the device was lost and reopened (a new stream,
+	// on its own time grid): its first frame tells where in the cycle it is.
+	const double period = 1e9 / fps;
+	int64_t skipped = 0;
+	int segments = 0;
+	size_t start = 0, first = 0;
+	for (size_t i = 0; i < got->size(); i++) {
+		double periods = static_cast<double>((*times)[i] - (*times)[start]) / period;
+		long long k = std::llround(periods);
+		const bool reopened =
+		        i > 0 &&
+		        static_cast<double>((*times)[i] - (*times)[i - 1]) > 1.5 * period &&
+		        std::abs(periods - static_cast<double>(k)) * period > 2000;
+		if (i == 0 || reopened) {
+			segments++;
+			start = i;
+			periods = 0;
+			k = 0;
+			first = served->size();
+			for (size_t j = 0; j < served->size(); j++)
+				if ((*served)[j] == (*got)[i]) {
+					first = j;
+					break;
+				}
+			if (first == served->size())
+				return fail(rec.string() + ": frame " + std::to_string(i) +
+				            " is none of the source's frames");
+		}
+		if (std::abs(periods - static_cast<double>(k)) * period > 2000)
+			return fail(rec.string() + ": frame " + std::to_string(i) +
+			            " is not a whole number of frame periods after frame " +
+			            std::to_string(start));
+		skipped = k - static_cast<long long>(i - start);
+		const size_t j = (first + static_cast<size_t>(k)) % served->size();
+		if ((*got)[i] != (*served)[j])
+			return fail(rec.string() + ": frame " + std::to_string(i) +
+			            " is not source frame " + std::to_string(j) +
+			            ", the one served at its time");
+	}
+	std::printf("%zu frames identical to the source frames served at their device times; "
+	            "%d stream segment(s); %lld frame periods skipped in the last\n",
+	            got->size(), segments, static_cast<long long>(skipped));
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	using namespace th;
+	if (argc == 4 && std::string(argv[1]) == "--extract")
+		return extract(argv[2], argv[3]);
+	if (argc == 5 && std::string(argv[1]) == "--camera")
+		return compareCamera(argv[2], argv[3], std::atof(argv[4]));
 	if (argc != 3)
-		return fail("usage: take_diff RECORDED_TAKE_DIR SOURCE_TAKE_DIR");
+		return fail("usage: take_diff RECORDED_TAKE_DIR SOURCE_TAKE_DIR | --camera "
+		            "RECORDED_TAKE_DIR SOURCE_TAKE_DIR FPS | --extract TAKE_DIR OUT_DIR");
 	const fs::path rec = argv[1], src = argv[2];
 	auto recTimes = readFramesCsv(rec / corpus_file::kFrames);
 	auto srcTimes = readFramesCsv(src / corpus_file::kFrames);
