@@ -48,8 +48,10 @@ th_test(live_cli_test
 		nlohmann_json::nlohmann_json)
 target_include_directories(live_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform
 			   ${CMAKE_CURRENT_SOURCE_DIR}/../render)
-target_compile_definitions(live_cli_test PRIVATE TH_TALKINGHEAD="$<TARGET_FILE:talkinghead>")
-add_dependencies(live_cli_test talkinghead)
+target_compile_definitions(live_cli_test PRIVATE TH_TALKINGHEAD="$<TARGET_FILE:talkinghead>"
+	TH_TAKE_DIFF="$<TARGET_FILE:take_diff>"
+	TH_FAKE_CAMERA_PRELOAD="$<TARGET_FILE:th_fake_camera_preload>")
+add_dependencies(live_cli_test talkinghead take_diff th_fake_camera_preload)
 
 # Its own executable: counting_allocator.cpp replaces the global operator new.
 th_test(live_pipeline_allocation_test

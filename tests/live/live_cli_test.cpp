@@ -384,6 +384,48 @@ TEST_F(LiveCli, SigintFinishesAPlayableMp4)
 	EXPECT_FALSE(m.audio.empty());
 }
 
+// The real V4L2 backend in the real binary, against the fake camera put at a
+// device path by LD_PRELOAD (tests/app/fake_camera_preload.cpp), unplugged
+// for 600 ms after 800 ms: the process reports it, reopens the camera and
+// goes on tracking; frames flow on both sides of the hole.
+TEST_F(LiveCli, ACameraUnpluggedMidStreamIsReopenedAndTrackingGoesOn)
+{
+	const fs::path out = dir_->path() / "unplug";
+	fs::create_directories(out);
+	ASSERT_EQ(shell(std::string(TH_TAKE_DIFF) + " --extract " +
+	                (corpus_ / "takes" / "s0002").string() + " " + (out / "frames").string() +
+	                " > /dev/null"),
+	          0);
+	const int rc =
+	        shell("env LD_PRELOAD=" + std::string(TH_FAKE_CAMERA_PRELOAD) +
+	              " TH_FAKE_CAMERA_FRAMES=" + (out / "frames").string() +
+	              " TH_FAKE_CAMERA_VANISH=800:600 "
+	              "ASAN_OPTIONS=${ASAN_OPTIONS:-}:verify_asan_link_order=0 " +
+	              live() +
+	              " --video \"v4l2:/dev/video-th0?width=360&height=288&fps=25\" --audio none "
+	              "--duration 3 --avatar-width 64 --avatar-height 48 --json - > " +
+	              (out / "l.json").string() + " 2> " + (out / "err").string());
+	std::ifstream err(out / "err");
+	const std::string text((std::istreambuf_iterator<char>(err)), {});
+	ASSERT_EQ(rc, 0) << text;
+	EXPECT_NE(text.find("device lost"), std::string::npos) << text;
+	EXPECT_NE(text.find("reopening"), std::string::npos) << text;
+	const std::vector<nlohmann::json> lines = jsonLines(out / "l.json");
+	ASSERT_GT(lines.size(), 20u) << text;
+	int64_t widest = 0;
+	size_t after = 0;
+	for (size_t i = 1; i < lines.size(); i++) {
+		const int64_t gap = lines[i]["t_capture_ns"].get<int64_t>() -
+		                    lines[i - 1]["t_capture_ns"].get<int64_t>();
+		if (gap > widest) {
+			widest = gap;
+			after = lines.size() - i;
+		}
+	}
+	EXPECT_GT(widest, 400'000'000) << "no hole where the camera was gone";
+	EXPECT_GE(after, 10u) << "too few frames after the camera came back";
+}
+
 TEST_F(LiveCli, ASinkWhoseReaderGoesAwayIsReportedAndTheOthersFinish)
 {
 	const fs::path out = dir_->path() / "reader";
