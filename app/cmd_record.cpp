@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include <opencv2/imgcodecs.hpp>
 #include <poll.h>
 #include <pthread.h>
 #include <sys/signalfd.h>
@@ -24,6 +25,8 @@
 #include "capture/take_recorder.h"
 #include "fixtures/sentences/sentences.h"
 #include "platform/clock.h"
+#include "tracking/async_face_detector.h"
+#include "tracking/framing_check.h"
 
 namespace th::cli {
 
@@ -35,6 +38,7 @@ struct RecordArgs {
 	int count = 0;
 	double statusSeconds = 0.5;
 	bool plain = false;
+	bool noFramingCheck = false;
 };
 
 // The terminal in "one key at a time" mode for as long as this lives; Ctrl-C
@@ -257,6 +261,35 @@ int runRecord(RecordArgs &args)
 	if (Status s = rec.start(); !s)
 		return fail(s.error());
 
+	// The framing check: dlib's detector, built and run on a side thread, on
+	// a frame every status tick; the status line says when the face is not
+	// found or touches an edge.
+	std::unique_ptr<AsyncFaceDetector> detector;
+	if (!args.noFramingCheck) {
+		AsyncDetectorOptions o;
+		o.maxAgeSeconds = std::max(2.0, 3 * args.statusSeconds);
+		detector = std::make_unique<AsyncFaceDetector>(
+		        [] { return std::unique_ptr<FaceDetector>(DlibFaceDetector::create(0)); },
+		        o);
+		rec.requestFrame();
+	}
+	std::vector<uint8_t> checkJpeg;
+	cv::Mat checkImage;
+	std::string framing;
+	auto checkFraming = [&] {
+		if (!detector || !rec.takeFrame(checkJpeg, checkImage))
+			return;
+		if (!checkJpeg.empty())
+			checkImage = cv::imdecode(checkJpeg, cv::IMREAD_COLOR);
+		if (!checkImage.empty()) {
+			const std::vector<FaceBox> boxes = detector->detect(checkImage);
+			// Before the detector's first result there is nothing to say.
+			if (detector->ready() && detector->finished() > 0)
+				framing = framingWarning(boxes, checkImage.size());
+		}
+		rec.requestFrame();
+	};
+
 	int takesDone = 0;
 	double secondsDone = 0;
 	int failures = 0;
@@ -422,7 +455,10 @@ int runRecord(RecordArgs &args)
 		const int64_t now = monotonicNs();
 		if (now - lastStatusNs >= static_cast<int64_t>(args.statusSeconds * 1e9)) {
 			lastStatusNs = now;
-			const std::string line = statusText(rec.stats(), hasAudio);
+			checkFraming();
+			std::string line = statusText(rec.stats(), hasAudio);
+			if (!framing.empty())
+				line += " | FRAMING: " + framing;
 			if (interactive)
 				std::fprintf(stderr, "\r\033[K%s", line.c_str());
 			else
@@ -465,7 +501,9 @@ void addRecordCommand(CLI::App &app, int &exitCode)
 	        "frame on.\n"
 	        "On a terminal: space starts and stops a take, r redoes it, s skips the\n"
 	        "prompt, q quits; the status line shows the frame rate, drops and the audio\n"
-	        "level. Without one, stdin takes the lines start, stop, redo, skip and quit,\n"
+	        "level, and warns when the face detector finds no face or the face touches an\n"
+	        "edge of the frame. Without one, stdin takes the lines start, stop, redo, skip and "
+	        "quit,\n"
 	        "and a status line is printed twice a second. With --take-seconds, takes of\n"
 	        "that length follow one another by themselves.\n"
 	        "SIGINT or SIGTERM ends the take in progress (kept, with what was said) and\n"
@@ -493,6 +531,9 @@ void addRecordCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--status-seconds", args->statusSeconds, "How often the status is shown")
 	        ->capture_default_str()
 	        ->check(CLI::Range(0.05, 60.0));
+	cmd->add_flag("--no-framing-check", args->noFramingCheck,
+	              "Do not run the face detector on the live frames to warn when the face "
+	              "leaves the frame");
 	cmd->add_flag("--plain", args->plain,
 	              "Line commands on stdin and status lines, even on a terminal");
 	cmd->callback([args, &exitCode] { exitCode = runRecord(*args); });

@@ -122,13 +122,15 @@ Status TakeRecorder::start()
 {
 	if (started_)
 		return Error{ ErrorCode::InvalidArgument, "record: already started" };
-	started_ = true;
+	{
+		std::lock_guard lock(mutex_);
+		started_ = true;
+		audioDone_ = !audio_;
+	}
 	writerThread_ = std::thread([this] { writerLoop(); });
 	videoThread_ = std::thread([this] { videoLoop(); });
 	if (audio_)
 		audioThread_ = std::thread([this] { audioLoop(); });
-	else
-		audioDone_ = true;
 	return {};
 }
 
@@ -177,6 +179,8 @@ void TakeRecorder::push(std::unique_ptr<Item> item)
 		queuedBytes_ += item->bytes();
 		if (item->kind == Item::Kind::Frame)
 			queuedFrames_++;
+		else
+			queuedAudio_++;
 		queue_.push_back(std::move(item));
 	}
 	wake_.notify_all();
@@ -290,6 +294,12 @@ void TakeRecorder::videoLoop()
 				item->gap = 0;
 			}
 			lastSequence_ = sequence;
+			if (frameWanted_.exchange(false)) {
+				frameJpeg_ = item->jpeg;
+				if (item->jpeg.empty())
+					item->bgr.copyTo(frameBgr_);
+				frameReady_ = true;
+			}
 			recentFrameNs_.push_back(item->timestampNs);
 			while (recentFrameNs_.size() > 1 &&
 			       recentFrameNs_.front() < item->timestampNs - 1'000'000'000)
@@ -470,6 +480,23 @@ std::optional<TakeResult> TakeRecorder::takeEnded()
 	return r;
 }
 
+void TakeRecorder::requestFrame()
+{
+	frameWanted_ = true;
+}
+
+bool TakeRecorder::takeFrame(std::vector<uint8_t> &jpeg, cv::Mat &bgr)
+{
+	std::lock_guard lock(mutex_);
+	if (!frameReady_)
+		return false;
+	frameReady_ = false;
+	jpeg.swap(frameJpeg_);
+	if (jpeg.empty())
+		frameBgr_.copyTo(bgr);
+	return true;
+}
+
 RecorderStats TakeRecorder::stats() const
 {
 	std::lock_guard lock(mutex_);
@@ -509,11 +536,15 @@ void TakeRecorder::writerLoop()
 				queuedBytes_ -= item->bytes();
 				if (item->kind == Item::Kind::Frame)
 					queuedFrames_--;
+				else
+					queuedAudio_--;
 			}
 			exiting = writerExit_ && queue_.empty() && !item;
 			videoOver = videoDone_ && queuedFrames_ == 0 &&
 			            !(item && item->kind == Item::Kind::Frame);
-			audioOver = audioDone_;
+			// Over once the audio thread is done and its last block is
+			// out of the queue (this one is written before the check).
+			audioOver = audioDone_ && queuedAudio_ == 0;
 			discard = discardRequested_;
 			end = endRequested_;
 			if (queuedBytes_ > options_.maxQueuedBytes && take_ && !takeFaulted_) {

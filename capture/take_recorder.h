@@ -138,6 +138,12 @@ public:
 	RecorderStats stats() const;
 	const FrameFormat &videoFormat() const;
 
+	// A copy of a captured frame for another thread (a preview, a framing
+	// check): requestFrame() asks for the next one, takeFrame() hands it over
+	// once it came: the JPEG as delivered, or else the decoded image.
+	void requestFrame();
+	bool takeFrame(std::vector<uint8_t> &jpeg, cv::Mat &bgr);
+
 	struct Item;
 
 private:
@@ -187,6 +193,7 @@ private:
 	std::vector<std::unique_ptr<Item>> spare_;
 	size_t queuedBytes_ = 0;
 	size_t queuedFrames_ = 0;
+	size_t queuedAudio_ = 0;
 	bool videoDone_ = false;
 	bool audioDone_ = false;
 	bool writerExit_ = false;
@@ -199,6 +206,10 @@ private:
 	std::optional<TakeResult> autoResult_; // of a take that ended by itself
 	std::condition_variable resultReady_;
 	RecorderStats stats_;
+	std::atomic<bool> frameWanted_{ false };
+	bool frameReady_ = false; // under mutex_, with the two below
+	std::vector<uint8_t> frameJpeg_;
+	cv::Mat frameBgr_;
 	int64_t lastSequence_ = -1;                       // video thread's, reset on reopen
 	std::deque<int64_t> recentFrameNs_;               // the last second of frame times
 	std::deque<std::pair<int64_t, int>> recentPeaks_; // (block time, peak)

@@ -9,6 +9,7 @@ th_module(tracking
 		contact_sheet.cpp
 		corpus_tracking.cpp
 		face_detector.cpp
+		framing_check.cpp
 		face_model.cpp
 		face_tracker.cpp
 		face_trajectory.cpp

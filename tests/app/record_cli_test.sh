@@ -28,6 +28,7 @@ check_takes() { # corpus
 # Takes of 0.6 s one after another until the source ends.
 out=$("$th" record --video "$uri" --corpus "$tmp/a" --take-seconds 0.6 </dev/null 2>&1) ||
 	fail "record --take-seconds failed: $out"
+echo "$out" | grep -q "FRAMING" && fail "a framing warning on the fixture's face: $out"
 echo "$out" | grep -q "the source ended" || fail "record did not say why it ended: $out"
 [ "$(ls "$tmp/a/takes" | wc -l)" -ge 3 ] || fail "fewer than 3 takes: $(ls "$tmp/a/takes")"
 grep -q '"frame_count": 15' "$tmp/a/takes/take0001/take.json" || fail "take0001 is not 15 frames"
@@ -76,7 +77,7 @@ check_takes "$tmp/d"
 for delay in 0.9 1.5 2.2; do
 	dir=$tmp/k$delay
 	"$th" record --video "$uri" --corpus "$dir" --take-seconds 0.8 --status-seconds 0.1 \
-		</dev/null >"$dir.log" 2>&1 &
+		--no-framing-check </dev/null >"$dir.log" 2>&1 &
 	pid=$!
 	sleep "$delay"
 	kill -9 $pid
@@ -105,7 +106,7 @@ done
 # A partial take is also repaired when the next session starts.
 dir=$tmp/k0.9
 "$th" record --video "$uri" --corpus "$dir" --take-seconds 1.2 --status-seconds 0.1 \
-	</dev/null >"$dir.log2" 2>&1 &
+	--no-framing-check </dev/null >"$dir.log2" 2>&1 &
 pid=$!
 sleep 1.0
 kill -9 $pid
@@ -139,6 +140,21 @@ echo "$out" | grep -q "CAMERA LOST (reopening)" || fail "the unplug was not show
 r=$("$diff_take" --camera "$tmp/unplug/takes/take0001" "$src" 25) || fail "unplugged take: $r"
 echo "$r" | grep -q "2 stream segment" || fail "the unplug's gap is not in the frame times: $r"
 "$th" corpus check "$tmp/unplug" >/dev/null 2>&1 || fail "corpus check after the unplug"
+# The framing check: the fake's test pattern has no face, and the status says so
+# once dlib's detector (built on a side thread: seconds, more under a sanitizer)
+# has looked. The recorder is interrupted once it has.
+env LD_PRELOAD="$preload" ASAN_OPTIONS="${ASAN_OPTIONS:-}:verify_asan_link_order=0" \
+	"$th" record --video "v4l2:/dev/video-th0?width=320&height=240&fps=15" --audio none \
+	--corpus "$tmp/pattern" --take-seconds 60 --count 1 </dev/null >"$tmp/pattern.log" 2>&1 &
+pid=$!
+for _ in $(seq 600); do
+	grep -q "FRAMING: no face in the frame" "$tmp/pattern.log" && break
+	sleep 0.1
+done
+kill -INT $pid
+wait $pid || fail "record from the pattern failed: $(cat "$tmp/pattern.log")"
+grep -q "FRAMING: no face in the frame" "$tmp/pattern.log" ||
+	fail "no framing warning in 60 s: $(cat "$tmp/pattern.log")"
 
 # Bad input.
 expect_error "no audio for a corpus with audio" "give an audio source" \

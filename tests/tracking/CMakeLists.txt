@@ -13,6 +13,7 @@ th_test(tracking_test
 		fitter_test.cpp
 		face_tracker_test.cpp
 		face_detector_test.cpp
+		framing_check_test.cpp
 		face_trajectory_test.cpp
 		frame_selection_test.cpp
 		training_set_test.cpp
