@@ -44,7 +44,8 @@ target_link_libraries(th_fake_camera_preload PRIVATE opencv_core opencv_imgproc 
 th_warnings(th_fake_camera_preload)
 add_test(NAME app.record_cli
 	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/record_cli_test.sh $<TARGET_FILE:talkinghead>
-		 $<TARGET_FILE:take_diff> $<TARGET_FILE:th_fake_camera_preload>)
+		 $<TARGET_FILE:take_diff> $<TARGET_FILE:th_fake_camera_preload>
+		 $<TARGET_FILE:alsa_test_card>)
 set_tests_properties(app.record_cli PROPERTIES TIMEOUT 300)
 add_test(NAME app.hostile_cli
 	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/hostile_cli_test.sh $<TARGET_FILE:talkinghead>

@@ -8,11 +8,16 @@
 # at a device path by LD_PRELOAD (fake_camera_preload.cpp), serving the
 # source's MJPEG frames: the stored frames are the bytes it served, the frame
 # times the device's, and an unplug mid-take is reopened with the gap kept.
-# usage: record_cli_test.sh TALKINGHEAD TAKE_DIFF FAKE_CAMERA_PRELOAD
+# Last, camera and microphone together: the fake camera, and the ALSA file
+# plugin reading the source's samples over the test sound card in real time
+# (tests/capture/alsa_test_card.cpp): the audio is the source's, sample for
+# sample, and its start time the capture time of its first sample within 1 ms.
+# usage: record_cli_test.sh TALKINGHEAD TAKE_DIFF FAKE_CAMERA_PRELOAD ALSA_TEST_CARD
 . "$(dirname "$0")/common.sh"
 th=$1
 diff_take=$2
-preload=$3
+preload=$(realpath "$3")
+card=$(realpath "$4")
 
 "$th" fixture --out "$tmp/src" --takes 2 --seed 3 >/dev/null 2>&1 || fail "fixture failed"
 src=$tmp/src/takes/s0002 # 63 frames, 2.52 s
@@ -155,6 +160,27 @@ kill -INT $pid
 wait $pid || fail "record from the pattern failed: $(cat "$tmp/pattern.log")"
 grep -q "FRAMING: no face in the frame" "$tmp/pattern.log" ||
 	fail "no framing warning in 60 s: $(cat "$tmp/pattern.log")"
+
+# Camera and microphone.
+cat >"$tmp/alsa.conf" <<EOF
+pcm_type.th_test_card { lib "$card" }
+pcm.fixture { type file slave.pcm { type th_test_card } file "/dev/null"
+	infile "$tmp/frames/audio.raw" format "raw" }
+EOF
+out=$(env ALSA_CONFIG_PATH="/usr/share/alsa/alsa.conf:$tmp/alsa.conf" TH_TEST_CARD_REALTIME=1 \
+	TH_TEST_CARD_LOG="$tmp/card.log" LD_PRELOAD="$preload" TH_FAKE_CAMERA_FRAMES="$tmp/frames" \
+	ASAN_OPTIONS="${ASAN_OPTIONS:-}:verify_asan_link_order=0" \
+	"$th" record --video "v4l2:/dev/video-th0?width=360&height=288&fps=25" \
+	--audio "alsa:fixture?rate=22050&channels=1" --corpus "$tmp/both" --take-seconds 0.8 \
+	--count 2 --no-framing-check </dev/null 2>&1) || fail "record from camera and ALSA failed: $out"
+"$th" corpus check "$tmp/both" >/dev/null 2>&1 || fail "corpus check of the ALSA takes: $out"
+[ "$(ls "$tmp/both/takes" | wc -l)" -eq 2 ] || fail "expected 2 takes: $out"
+for t in "$tmp"/both/takes/*/; do
+	r=$("$diff_take" --camera "$t" "$src" 25) || fail "camera and ALSA take $t: $r"
+	r=$("$diff_take" --alsa "$t" "$tmp/frames/audio.raw" "$tmp/card.log") ||
+		fail "camera and ALSA take $t: $r"
+	echo "$t: $r"
+done
 
 # Bad input.
 expect_error "no audio for a corpus with audio" "give an audio source" \

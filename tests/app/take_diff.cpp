@@ -11,12 +11,20 @@
 // timestamps), and each frame the source frame the device served at that
 // time, byte for byte.
 //
+// take_diff --alsa RECORDED_TAKE_DIR RAW CARD_LOG: a take whose audio came
+// from the ALSA file plugin reading RAW (S16 mono) over the test card in real
+// time, which logged when it started. The recorded audio must be a run of
+// RAW's samples, sample for sample, and its start time (audio_start_ns) that
+// run's capture time to within 1 ms.
+//
 // take_diff --extract TAKE_DIR OUT_DIR: the take's MJPEG frames as
-// OUT_DIR/000000.jpg, ..., for the fake camera to serve.
+// OUT_DIR/000000.jpg, ..., for the fake camera to serve, and its audio as
+// OUT_DIR/audio.raw (S16, for the ALSA file plugin).
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <string>
 #include <vector>
@@ -24,6 +32,7 @@
 #include "capture/corpus.h"
 #include "capture/corpus_layout.h"
 #include "capture/video_packet_reader.h"
+#include "platform/file.h"
 #include "platform/frames_csv.h"
 #include "platform/wav.h"
 
@@ -70,8 +79,56 @@ int extract(const th::fs::path &take, const th::fs::path &out)
 			return fail("cannot write " + (out / name).string());
 		std::fclose(f);
 	}
-	std::printf("%zu frames\n", frames->size());
+	auto audio = th::readWav(take / th::corpus_file::kAudio);
+	if (!audio)
+		return fail(audio.error().message());
+	std::FILE *f = std::fopen((out / "audio.raw").c_str(), "wb");
+	if (!f || std::fwrite(audio->samples.data(), sizeof(int16_t), audio->samples.size(), f) !=
+	                  audio->samples.size())
+		return fail("cannot write " + (out / "audio.raw").string());
+	std::fclose(f);
+	std::printf("%zu frames, %zu audio samples\n", frames->size(), audio->samples.size());
 	return 0;
+}
+
+int compareAlsa(const th::fs::path &rec, const th::fs::path &raw, const th::fs::path &log)
+{
+	using namespace th;
+	auto info = readTakeJson(rec / corpus_file::kTakeJson);
+	auto audio = readWav(rec / corpus_file::kAudio);
+	auto rawText = readFile(raw);
+	auto logText = readFile(log);
+	if (!info || !audio || !rawText || !logText || audio->channels != 1)
+		return fail("cannot read " + rec.string() + ", " + raw.string() + " or " +
+		            log.string());
+	long long startNs = 0;
+	if (std::sscanf(logText->c_str(), "start %lld", &startNs) != 1)
+		return fail(log.string() + ": no start time");
+	std::vector<int16_t> source(rawText->size() / 2);
+	std::memcpy(source.data(), rawText->data(), source.size() * 2);
+	const double rate = audio->sampleRate;
+	const size_t n = audio->samples.size();
+	const double at = static_cast<double>(info->audioStartNs - startNs) / 1e9 * rate;
+	// The run of the source's samples the take holds, searched within 10 ms
+	// of where its start time says.
+	const long long guess = std::llround(at), window = std::llround(0.01 * rate);
+	for (long long k = std::max(0LL, guess - window); k <= guess + window; k++) {
+		if (static_cast<size_t>(k) + n > source.size())
+			break;
+		if (std::equal(audio->samples.begin(), audio->samples.end(), source.begin() + k)) {
+			const double offsetMs = (at - static_cast<double>(k)) / rate * 1e3;
+			std::printf(
+			        "%zu audio samples identical from source sample %lld; the take's "
+			        "audio start is %.3f ms from that sample's capture time\n",
+			        n, k, offsetMs);
+			if (std::abs(offsetMs) > 1.0)
+				return fail(rec.string() + ": audio start " +
+				            std::to_string(offsetMs) + " ms off its capture time");
+			return 0;
+		}
+	}
+	return fail(rec.string() + ": the audio is no run of " + raw.string() +
+	            "'s samples near its start time");
 }
 
 int compareCamera(const th::fs::path &rec, const th::fs::path &src, double fps)
@@ -133,6 +190,8 @@ int main(int argc, char **argv)
 	using namespace th;
 	if (argc == 4 && std::string(argv[1]) == "--extract")
 		return extract(argv[2], argv[3]);
+	if (argc == 5 && std::string(argv[1]) == "--alsa")
+		return compareAlsa(argv[2], argv[3], argv[4]);
 	if (argc == 5 && std::string(argv[1]) == "--camera")
 		return compareCamera(argv[2], argv[3], std::atof(argv[4]));
 	if (argc != 3)

@@ -2,10 +2,14 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
 
 #include <alsa/asoundlib.h>
 #include <alsa/pcm_external.h>
 #include <sys/eventfd.h>
+#include <sys/timerfd.h>
 #include <unistd.h>
 
 namespace th::test {
@@ -20,6 +24,26 @@ bool running = false;
 snd_pcm_ioplug_t card{};
 snd_pcm_ioplug_callback_t callbacks{};
 
+// Real-time mode (TH_TEST_CARD_REALTIME set when the card is opened), for a
+// program that is not a test and cannot drive the clock: the card's clock is
+// CLOCK_MONOTONIC, a timer wakes the reader every period, and the moment of
+// each start is appended to the file TH_TEST_CARD_LOG ("start NS"), so that a
+// test can tell when the file's first sample was captured.
+bool realtime = false;
+int timerFd = -1;
+
+int64_t monotonicNow()
+{
+	timespec ts{};
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return static_cast<int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+int64_t cardNow()
+{
+	return realtime ? monotonicNow() : clockNs.load();
+}
+
 // Readable only while there is a wait step.
 int pollFd()
 {
@@ -32,14 +56,29 @@ int64_t capturedFrames(const snd_pcm_ioplug_t *io)
 {
 	if (!running)
 		return 0;
-	return (clockNs.load() - startNs) * static_cast<int64_t>(io->rate) / 1000000000;
+	return (cardNow() - startNs) * static_cast<int64_t>(io->rate) / 1000000000;
 }
 
-int cardStart(snd_pcm_ioplug_t *)
+int cardStart(snd_pcm_ioplug_t *io)
 {
-	startNs = clockNs.load();
+	startNs = cardNow();
 	running = true;
 	starts++;
+	if (realtime) {
+		const int64_t period = static_cast<int64_t>(io->period_size) * 1000000000 /
+		                       static_cast<int64_t>(io->rate);
+		itimerspec t{};
+		t.it_interval.tv_sec = period / 1000000000;
+		t.it_interval.tv_nsec = period % 1000000000;
+		t.it_value = t.it_interval;
+		timerfd_settime(timerFd, 0, &t, nullptr);
+		if (const char *log = std::getenv("TH_TEST_CARD_LOG")) {
+			if (std::FILE *f = std::fopen(log, "a")) {
+				std::fprintf(f, "start %lld\n", static_cast<long long>(startNs));
+				std::fclose(f);
+			}
+		}
+	}
 	return 0;
 }
 
@@ -72,7 +111,10 @@ snd_pcm_sframes_t cardTransfer(snd_pcm_ioplug_t *, const snd_pcm_channel_area_t 
 
 int cardPollRevents(snd_pcm_ioplug_t *io, struct pollfd *, unsigned int, unsigned short *revents)
 {
-	if (capturedFrames(io) <= static_cast<int64_t>(io->appl_ptr))
+	if (realtime) {
+		uint64_t ticks = 0;
+		[[maybe_unused]] ssize_t n = read(timerFd, &ticks, sizeof(ticks));
+	} else if (capturedFrames(io) <= static_cast<int64_t>(io->appl_ptr))
 		clockNs += waitStepNs.load();
 	*revents = capturedFrames(io) > static_cast<int64_t>(io->appl_ptr) ? POLLIN : 0;
 	return 0;
@@ -144,7 +186,10 @@ _snd_pcm_th_test_card_open(snd_pcm_t **pcmp, const char *name, snd_config_t *, s
 	card.version = SND_PCM_IOPLUG_VERSION;
 	card.name = "th test card";
 	card.callback = &callbacks;
-	card.poll_fd = pollFd();
+	realtime = std::getenv("TH_TEST_CARD_REALTIME") != nullptr;
+	if (realtime && timerFd < 0)
+		timerFd = timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK);
+	card.poll_fd = realtime ? timerFd : pollFd();
 	card.poll_events = POLLIN;
 	int err = snd_pcm_ioplug_create(&card, name, stream, mode);
 	if (err < 0)
