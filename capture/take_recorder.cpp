@@ -855,8 +855,8 @@ void TakeRecorder::finishTake(bool requested)
 			r.frames = repaired->framesKept;
 			r.audioFrames = repaired->audioFramesKept;
 			r.seconds = repaired->seconds;
-			r.error = why + "; repaired to " + std::to_string(repaired->framesKept) +
-			          " frames";
+			r.error = "the take ended early: " + why + "; kept the " +
+			          std::to_string(repaired->framesKept) + " frames written whole";
 		} else {
 			r.error = why + "; " + repaired.error().message() +
 			          " (`talkinghead corpus repair` finishes it later)";

@@ -4,13 +4,20 @@
 // untouched.
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 
 #include "capture/corpus.h"
+#include "capture/corpus_check.h"
+#include "capture/source_factory.h"
+#include "capture/take_recorder.h"
+#include "capture/take_repair.h"
 #include "limited_child.h"
 #include "synthetic_take.h"
 #include "write_faults.h"
@@ -85,6 +92,60 @@ TEST(TakeWriterFaults, AFullDiskWhileRecordingKeepsWhatWasCaptured)
 	                                   [&] { return record(corpus, "t2", 30); });
 	EXPECT_TRUE(ok.ok()) << ok.describe();
 	EXPECT_TRUE(fs::is_directory(corpus.takeDir("t2")));
+}
+
+// The recorder on a full disk: the take ends with what fit and says so; it is
+// repaired at once to the frames whose every file was written, and committed.
+TEST(TakeRecorderFaults, AFullDiskEndsTheTakeWithWhatFitAndSaysSo)
+{
+	test::TempDir dir;
+	test::SyntheticSpec spec;
+	spec.frames = 200;
+	Corpus source = test::makeSyntheticCorpus(dir, spec, "src");
+	Result<Corpus> made = Corpus::create(dir / "rec", test::syntheticCorpusInfo(spec));
+	ASSERT_TRUE(made);
+	Corpus &rec = *made;
+	// The child reports the take's result as its message: "committed N: why".
+	const ChildOutcome out = runLimited(fileSizeLimit(20000), [&]() -> Status {
+		const std::string uri = takeUri(source.dir(), "src");
+		auto video = openFrameSource(uri);
+		auto audio = openAudioSource(uri);
+		if (!video || !audio)
+			return Error{ ErrorCode::Internal, "cannot open the source" };
+		auto r = TakeRecorder::create(rec, std::move(*video), std::move(*audio));
+		if (!r)
+			return r.error();
+		TakeInfo info;
+		info.id = "full";
+		info.transcript = "a take on a full disk";
+		if (Status s = (*r)->beginTake(info); !s)
+			return s;
+		if (Status s = (*r)->start(); !s)
+			return s;
+		for (int i = 0; i < 1000; i++) {
+			if (std::optional<TakeResult> t = (*r)->takeEnded())
+				return Error{ ErrorCode::Io,
+					      std::string(t->committed ? "committed " : "kept ") +
+					              std::to_string(t->frames) + ": " + t->error };
+			std::this_thread::sleep_for(std::chrono::milliseconds(10));
+		}
+		return Error{ ErrorCode::Internal, "the take did not end" };
+	});
+	ASSERT_TRUE(out.failedCleanly()) << out.describe();
+	EXPECT_EQ(out.message.rfind("committed ", 0), 0u) << out.message;
+	EXPECT_NE(out.message.find(std::strerror(EFBIG)), std::string::npos) << out.message;
+	Result<Corpus> after = Corpus::open(rec.dir());
+	ASSERT_TRUE(after);
+	ASSERT_EQ(after->info().takes, std::vector<std::string>{ "full" });
+	Result<TakeInfo> take = after->readTake("full");
+	ASSERT_TRUE(take);
+	EXPECT_GT(take->frameCount, 10);
+	EXPECT_LT(take->frameCount, 200);
+	EXPECT_NE(out.message.find("committed " + std::to_string(take->frameCount) + ":"),
+	          std::string::npos)
+	        << out.message;
+	EXPECT_FALSE(fs::exists(rec.partialTakeDir("full")));
+	EXPECT_TRUE(checkCorpus(rec.dir()).empty());
 }
 
 TEST(CorpusFaults, RegisteringATakeOnAFullDiskChangesNothing)
