@@ -39,6 +39,8 @@ struct RecordArgs {
 	double statusSeconds = 0.5;
 	bool plain = false;
 	bool noFramingCheck = false;
+	bool autoTakes = false;
+	double preRollSeconds = 0.3;
 };
 
 // The terminal in "one key at a time" mode for as long as this lives; Ctrl-C
@@ -298,6 +300,7 @@ int runRecord(RecordArgs &args)
 	bool stdinOpen = true;
 	std::string lineBuffer;
 	int64_t lastStatusNs = 0;
+	int64_t lastSpeechNs = 0; // the speech that started the last automatic take
 
 	auto report = [&](const TakeResult &r) {
 		takeOpen = false;
@@ -320,7 +323,7 @@ int runRecord(RecordArgs &args)
 			             interactive ? "\r\033[K" : "", r.id.c_str(), r.error.c_str());
 		}
 	};
-	auto beginTake = [&] {
+	auto beginTake = [&](int64_t startAtNs = -1) {
 		if (takeOpen || next >= prompts.size() ||
 		    (args.count > 0 && takesDone >= args.count))
 			return;
@@ -328,7 +331,7 @@ int runRecord(RecordArgs &args)
 		info.id = prompts[next].id;
 		info.transcript = prompts[next].text;
 		info.source = args.video;
-		if (Status s = rec.beginTake(info, maxFrames); !s) {
+		if (Status s = rec.beginTake(info, maxFrames, startAtNs); !s) {
 			std::fprintf(stderr, "record: %s\n", s.error().message().c_str());
 			quitting = true;
 			return;
@@ -416,6 +419,18 @@ int runRecord(RecordArgs &args)
 			report(*r);
 		if (maxFrames > 0 && !takeOpen && !stats.videoEnded)
 			beginTake();
+		if (args.autoTakes && !stats.videoEnded) {
+			// A take starts with speech (a little before it) and ends once the
+			// speech has been followed by trailing silence.
+			if (!takeOpen && stats.speaking && stats.speechStartNs > lastSpeechNs) {
+				lastSpeechNs = stats.speechStartNs;
+				beginTake(stats.speechStartNs -
+				          static_cast<int64_t>(args.preRollSeconds * 1e9));
+			} else if (takeOpen && !stats.speaking &&
+			           stats.silenceStartNs > lastSpeechNs) {
+				endTake();
+			}
+		}
 
 		pollfd fds[2] = { { sigFd, POLLIN, 0 }, { STDIN_FILENO, POLLIN, 0 } };
 		const int nfds = stdinOpen ? 2 : 1;
@@ -437,7 +452,7 @@ int runRecord(RecordArgs &args)
 				if (n <= 0) {
 					stdinOpen = false;
 					// No more commands: only takes of a set length can go on.
-					if (maxFrames == 0 && !interactive)
+					if (maxFrames == 0 && !args.autoTakes && !interactive)
 						quitting = true;
 				}
 				for (ssize_t i = 0; i < n; i++) {
@@ -505,7 +520,8 @@ void addRecordCommand(CLI::App &app, int &exitCode)
 	        "edge of the frame. Without one, stdin takes the lines start, stop, redo, skip and "
 	        "quit,\n"
 	        "and a status line is printed twice a second. With --take-seconds, takes of\n"
-	        "that length follow one another by themselves.\n"
+	        "that length follow one another by themselves; with --auto, a take starts\n"
+	        "when the speaker starts speaking and ends after 0.7 s of silence.\n"
 	        "SIGINT or SIGTERM ends the take in progress (kept, with what was said) and\n"
 	        "exits. A killed recorder loses at most the last quarter second of its take:\n"
 	        "the next start, or `corpus repair`, finishes it.");
@@ -531,6 +547,13 @@ void addRecordCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--status-seconds", args->statusSeconds, "How often the status is shown")
 	        ->capture_default_str()
 	        ->check(CLI::Range(0.05, 60.0));
+	cmd->add_flag("--auto", args->autoTakes,
+	              "Start a take when speech begins (with --pre-roll before it) and end it "
+	              "after trailing silence");
+	cmd->add_option("--pre-roll", args->preRollSeconds,
+	                "With --auto, seconds before the speech a take starts")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.0, 1.0));
 	cmd->add_flag("--no-framing-check", args->noFramingCheck,
 	              "Do not run the face detector on the live frames to warn when the face "
 	              "leaves the frame");

@@ -34,6 +34,7 @@ th_module(capture
 		video_packet_reader.cpp
 		corpus.cpp
 		take_rules.cpp
+		speech_detector.cpp
 		take_recorder.cpp
 		take_repair.cpp
 		take_writer.cpp

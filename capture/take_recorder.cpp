@@ -16,7 +16,7 @@ TH_LOG_DEFINE_CATEGORY(TakeRecorder)
 namespace {
 
 constexpr int kGrabTimeoutMs = 500;
-constexpr int64_t kAudioRingNs = 1'000'000'000; // audio kept for a take's start
+constexpr int64_t kAudioRingNs = 1'000'000'000; // audio kept for a take's start, and more
 constexpr int64_t kLevelWindowNs = 100'000'000;
 
 } // namespace
@@ -360,8 +360,12 @@ void TakeRecorder::audioLoop()
 			peak = std::max(peak, a);
 			clipped += a >= 32767;
 		}
+		speech_.feed(item->audio.samples, audioChannels_, audioRate_, item->timestampNs);
 		{
 			std::lock_guard lock(mutex_);
+			stats_.speaking = speech_.speaking();
+			stats_.speechStartNs = speech_.speechStartNs();
+			stats_.silenceStartNs = speech_.silenceStartNs();
 			stats_.clipped += clipped;
 			if (item->audio.lostFrames > 0) {
 				stats_.overruns++;
@@ -387,7 +391,7 @@ void TakeRecorder::audioLoop()
 
 // ---- the take, requested from the caller's thread -----------------------
 
-Status TakeRecorder::beginTake(const TakeInfo &info, int64_t maxFrames)
+Status TakeRecorder::beginTake(const TakeInfo &info, int64_t maxFrames, int64_t startAtNs)
 {
 	{
 		std::lock_guard lock(mutex_);
@@ -406,6 +410,7 @@ Status TakeRecorder::beginTake(const TakeInfo &info, int64_t maxFrames)
 		std::lock_guard lock(mutex_);
 		pendingTake_ = std::move(*writer);
 		pendingMaxFrames_ = std::max<int64_t>(0, maxFrames);
+		pendingStartAtNs_ = startAtNs;
 		takeOpen_ = true;
 		endRequested_ = false;
 		discardRequested_ = false;
@@ -517,6 +522,8 @@ void TakeRecorder::writerLoop()
 		bool audioOver = false;
 		bool discard = false;
 		bool end = false;
+		bool arming = false;
+		int64_t armAtNs = -1;
 		{
 			std::unique_lock lock(mutex_);
 			wake_.wait_for(lock, std::chrono::milliseconds(50), [this] {
@@ -527,6 +534,8 @@ void TakeRecorder::writerLoop()
 			if (pendingTake_ && !take_) {
 				take_ = std::move(pendingTake_);
 				maxFrames_ = pendingMaxFrames_;
+				armAtNs = pendingStartAtNs_;
+				arming = true;
 				state_ = RecorderState::Armed;
 				stats_.state = state_;
 			}
@@ -555,6 +564,8 @@ void TakeRecorder::writerLoop()
 			}
 		}
 
+		if (arming)
+			armTake(armAtNs, framePeriodNs);
 		if (take_ && discard) {
 			take_->abandon();
 			take_.reset();
@@ -564,7 +575,9 @@ void TakeRecorder::writerLoop()
 			deliver(std::move(r), true);
 		}
 		if (item) {
-			if (item->kind == Item::Kind::Frame)
+			if (item->kind == Item::Kind::Frame && state_ == RecorderState::Idle)
+				keepFrame(item);
+			else if (item->kind == Item::Kind::Frame)
 				onFrame(*item, framePeriodNs);
 			else
 				onAudio(item);
@@ -583,6 +596,9 @@ void TakeRecorder::writerLoop()
 	for (auto &i : heldAudio_)
 		spare_.push_back(std::move(i));
 	heldAudio_.clear();
+	for (auto &i : videoRing_)
+		spare_.push_back(std::move(i));
+	videoRing_.clear();
 }
 
 // What the take does after an item: start finishing when asked to, or when
@@ -636,10 +652,27 @@ void TakeRecorder::beginFinishing(int64_t endNs)
 	stats_.state = state_;
 }
 
+// A take that starts in the past starts with the frames kept for that; the
+// rest of what was kept is not the take's.
+void TakeRecorder::armTake(int64_t startAtNs, int64_t framePeriodNs)
+{
+	startAtNs_ = startAtNs;
+	std::deque<std::unique_ptr<Item>> kept;
+	kept.swap(videoRing_);
+	for (auto &frame : kept) {
+		if (startAtNs >= 0 && frame->timestampNs >= startAtNs && take_)
+			onFrame(*frame, framePeriodNs);
+		recycle(std::move(frame));
+	}
+}
+
 void TakeRecorder::onFrame(Item &item, int64_t framePeriodNs)
 {
-	if (state_ == RecorderState::Armed)
+	if (state_ == RecorderState::Armed) {
+		if (startAtNs_ >= 0 && item.timestampNs < startAtNs_)
+			return;
 		startTake(item);
+	}
 	if (state_ != RecorderState::Recording || takeFaulted_)
 		return;
 	if (maxFrames_ > 0 && take_->frameCount() >= maxFrames_) {
@@ -702,11 +735,24 @@ void TakeRecorder::onAudio(std::unique_ptr<Item> &item)
 	keepForNextTake(std::move(item));
 }
 
+void TakeRecorder::keepFrame(std::unique_ptr<Item> &item)
+{
+	videoRing_.push_back(std::move(item));
+	const int64_t keepNs = int64_t{ options_.preRollMs } * 1'000'000;
+	while (!videoRing_.empty() &&
+	       videoRing_.front()->timestampNs < videoRing_.back()->timestampNs - keepNs) {
+		recycle(std::move(videoRing_.front()));
+		videoRing_.pop_front();
+	}
+}
+
 void TakeRecorder::keepForNextTake(std::unique_ptr<Item> item)
 {
 	audioRing_.push_back(std::move(item));
+	// As far back as a take may start, and half a second more.
+	const int64_t keepNs = kAudioRingNs / 2 + int64_t{ options_.preRollMs } * 1'000'000;
 	while (audioRing_.size() > 1 &&
-	       audioRing_.front()->timestampNs < audioRing_.back()->timestampNs - kAudioRingNs) {
+	       audioRing_.front()->timestampNs < audioRing_.back()->timestampNs - keepNs) {
 		recycle(std::move(audioRing_.front()));
 		audioRing_.pop_front();
 	}

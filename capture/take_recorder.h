@@ -37,6 +37,7 @@
 #include "capture/audio_source.h"
 #include "capture/corpus.h"
 #include "capture/frame_source.h"
+#include "capture/speech_detector.h"
 #include "platform/error.h"
 
 namespace th {
@@ -54,6 +55,11 @@ struct RecorderOptions {
 	// before it ends the take with the audio it has.
 	int audioWaitMs = 1000;
 	int jpegQuality = TakeWriter::kDefaultJpegQuality; // raw (YUYV, NV12) frames only
+	// Frames kept while no take runs, so that a take can start before it was
+	// asked for (beginTake's startAtNs: a take started by speech).
+	int preRollMs = 1000;
+	// The speech detector on the audio (RecorderStats::speaking).
+	SpeechDetectorOptions speech;
 };
 
 enum class RecorderState {
@@ -82,6 +88,11 @@ struct RecorderStats {
 	uint64_t overruns = 0; // audio overruns (each written as silence)
 	int64_t lostAudioFrames = 0;
 	bool audioEnded = false;
+	// The speech detector (speech_detector.h): whether someone speaks, where
+	// the speech began, and where the silence after it began (0: none yet).
+	bool speaking = false;
+	int64_t speechStartNs = 0;
+	int64_t silenceStartNs = 0;
 	// The take being written.
 	std::string takeId;
 	int64_t takeFrames = 0;
@@ -122,10 +133,12 @@ public:
 	// Ends capture and the take in progress (committed). Safe more than once.
 	void stop();
 
-	// Starts a take at the next frame. `maxFrames` > 0 ends it by itself
-	// after that many frames (a take of a set length). The take's folder is
-	// created here, so a bad or taken id is refused at once.
-	Status beginTake(const TakeInfo &info, int64_t maxFrames = 0);
+	// Starts a take at the next frame, or with `startAtNs` >= 0 at the first
+	// frame captured at or after that time, which may be up to preRollMs in
+	// the past (a take started by speech begins just before it). `maxFrames`
+	// > 0 ends it by itself after that many frames (a take of a set length).
+	// The take's folder is created here, so a bad or taken id is refused at once.
+	Status beginTake(const TakeInfo &info, int64_t maxFrames = 0, int64_t startAtNs = -1);
 	// Ends the take and waits until it is committed (or has failed). A take
 	// that already ended by itself (maxFrames, the source's end, a full disk)
 	// returns its result.
@@ -163,6 +176,8 @@ private:
 	int64_t writeAudio(Item &item, int64_t limitNs);
 	void releaseAudio(int64_t limitNs);
 	void keepForNextTake(std::unique_ptr<Item> item);
+	void armTake(int64_t startAtNs, int64_t framePeriodNs);
+	void keepFrame(std::unique_ptr<Item> &item);
 	bool audioReached(int64_t ns) const;
 	void startTake(const Item &first);
 	void advanceTake(bool end, bool videoOver, bool audioOver, bool exiting,
@@ -199,6 +214,7 @@ private:
 	bool writerExit_ = false;
 	std::unique_ptr<TakeWriter> pendingTake_; // begun, not yet the writer's
 	int64_t pendingMaxFrames_ = 0;
+	int64_t pendingStartAtNs_ = -1;
 	bool takeOpen_ = false; // from beginTake until its result
 	bool endRequested_ = false;
 	bool discardRequested_ = false;
@@ -218,6 +234,7 @@ private:
 	std::unique_ptr<TakeWriter> take_;
 	RecorderState state_ = RecorderState::Idle;
 	int64_t maxFrames_ = 0;
+	int64_t startAtNs_ = -1; // the armed take's first frame is at or after this
 	int64_t takeStartNs_ = 0;
 	int64_t takeEndNs_ = 0;
 	int64_t lastFrameNs_ = 0;
@@ -230,6 +247,8 @@ private:
 	uint64_t takeDropped_ = 0;
 	std::deque<std::unique_ptr<Item>> audioRing_; // the last second, for a take's start
 	std::deque<std::unique_ptr<Item>> heldAudio_; // the take's, ahead of its frames
+	std::deque<std::unique_ptr<Item>> videoRing_; // the last preRollMs, while no take runs
+	SpeechDetector speech_;                       // the audio thread's (results in stats_)
 	std::vector<int16_t> silence_;
 	int64_t lastFlushNs_ = 0;
 };

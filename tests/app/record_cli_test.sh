@@ -182,6 +182,27 @@ for t in "$tmp"/both/takes/*/; do
 	echo "$t: $r"
 done
 
+# Automatic takes: the same audio after a second of silence and before two.
+# The take starts 0.3 s (--pre-roll) before the speech, and ends after 0.7 s
+# of trailing silence.
+head -c 44100 /dev/zero >"$tmp/second.raw"
+cat "$tmp/second.raw" "$tmp/frames/audio.raw" "$tmp/second.raw" "$tmp/second.raw" >"$tmp/speech.raw"
+sed "s|$tmp/frames/audio.raw|$tmp/speech.raw|" "$tmp/alsa.conf" >"$tmp/speech.conf"
+out=$(env ALSA_CONFIG_PATH="/usr/share/alsa/alsa.conf:$tmp/speech.conf" TH_TEST_CARD_REALTIME=1 \
+	TH_TEST_CARD_LOG="$tmp/card2.log" LD_PRELOAD="$preload" TH_FAKE_CAMERA_FRAMES="$tmp/frames" \
+	ASAN_OPTIONS="${ASAN_OPTIONS:-}:verify_asan_link_order=0" \
+	"$th" record --video "v4l2:/dev/video-th0?width=360&height=288&fps=25" \
+	--audio "alsa:fixture?rate=22050&channels=1" --corpus "$tmp/auto" --auto --count 1 \
+	--no-framing-check </dev/null 2>&1) || fail "record --auto failed: $out"
+t=$tmp/auto/takes/take0001
+r=$("$diff_take" --alsa "$t" "$tmp/speech.raw" "$tmp/card2.log") || fail "record --auto: $r"
+first=$(echo "$r" | sed -n 's/.*from source sample \([0-9]*\);.*/\1/p')
+awk -v k="$first" 'BEGIN { exit !(k >= 0.6 * 22050 && k <= 0.8 * 22050) }' ||
+	fail "the automatic take starts at sample $first, not 0.3 s before the speech (22050)"
+length=$(sed -n 's/.*"duration": \([0-9.]*\).*/\1/p' "$t/take.json")
+awk -v d="$length" 'BEGIN { exit !(d >= 3.2 && d <= 3.9) }' ||
+	fail "the automatic take lasts $length s, not 0.3 + 2.52 + 0.7"
+
 # Bad input.
 expect_error "no audio for a corpus with audio" "give an audio source" \
 	"$th" record --video "file:$tmp/src/takes/s0001/video.avi" --audio none --corpus "$tmp/a" \

@@ -19,6 +19,7 @@ th_test(capture_test
 		take_list_test.cpp
 		take_repair_test.cpp
 		take_recorder_test.cpp
+		speech_detector_test.cpp
 	LIBS th_fake_v4l2 th::capture th::platform PkgConfig::SNDFILE
 	LABELS threads)
 

@@ -254,3 +254,52 @@ TEST(RecordCamera, DropsAndCorruptBuffersAreCountedAndAnUnplugIsReopened)
 
 } // namespace
 } // namespace th
+
+namespace th {
+namespace {
+
+// A take may start in the past (a take started by speech begins just
+// before it): its first frame is the first kept frame at or after the time.
+TEST(RecordCamera, ATakeStartsAtAPastTimeFromTheFramesKept)
+{
+	TempDir dir;
+	CorpusInfo ci;
+	ci.width = 320;
+	ci.height = 240;
+	ci.fps = 30;
+	ci.audioRate = 0;
+	Result<Corpus> corpus = Corpus::create(dir / "c", ci);
+	ASSERT_TRUE(corpus);
+	test::FakeV4l2Device fake;
+	fake.setPaced(true);
+	V4l2Options o;
+	o.width = 320;
+	o.height = 240;
+	o.fps = 30;
+	auto video = V4l2FrameSource::open(fake, "/dev/video0", o, "v4l2:/dev/video0");
+	ASSERT_TRUE(video) << video.error().message();
+	auto rec = TakeRecorder::create(*corpus, std::move(*video), nullptr);
+	ASSERT_TRUE(rec);
+	ASSERT_TRUE((*rec)->start());
+	for (int i = 0; i < 500 && (*rec)->stats().frames < 20; i++)
+		std::this_thread::sleep_for(std::chrono::milliseconds(10));
+	ASSERT_GE((*rec)->stats().frames, 20u);
+	timespec now{};
+	clock_gettime(CLOCK_MONOTONIC, &now);
+	const int64_t startAt = now.tv_sec * 1'000'000'000LL + now.tv_nsec - 300'000'000;
+	ASSERT_TRUE((*rec)->beginTake(takeInfo("past"), 0, startAt));
+	const uint64_t before = (*rec)->stats().frames;
+	for (int i = 0; i < 500 && (*rec)->stats().frames < before + 3; i++)
+		std::this_thread::sleep_for(std::chrono::milliseconds(10));
+	Result<TakeResult> r = (*rec)->endTake();
+	ASSERT_TRUE(r && r->committed) << (r ? r->error : r.error().message());
+	EXPECT_GE(r->frames, 10); // 300 ms in the past and three frames on, at 30 fps
+	(*rec).reset();
+	Result<std::vector<int64_t>> times = readFramesCsv(corpus->takeDir("past") / "frames.csv");
+	ASSERT_TRUE(times && !times->empty());
+	EXPECT_GE(times->front(), startAt);
+	EXPECT_LT(times->front(), startAt + 34'000'000); // the first frame at or after it
+}
+
+} // namespace
+} // namespace th
