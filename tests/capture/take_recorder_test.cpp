@@ -190,17 +190,20 @@ TEST_F(RecordReplay, ASourceOfAnotherFormatIsRefused)
 }
 
 // The fake camera: drops, a corrupt buffer and an unplug while recording.
-TEST(RecordCamera, DropsAndCorruptBuffersAreCountedAndAnUnplugIsReopened)
+// A silent 320x240 corpus at 30 fps in `dir`, and a recorder on the fake
+// camera (paced, its pattern) into it.
+Result<std::unique_ptr<TakeRecorder>> recordFake(test::FakeV4l2Device &fake, const TempDir &dir,
+                                                 std::unique_ptr<Corpus> &corpus)
 {
-	TempDir dir;
 	CorpusInfo ci;
 	ci.width = 320;
 	ci.height = 240;
 	ci.fps = 30;
 	ci.audioRate = 0;
-	Result<Corpus> corpus = Corpus::create(dir / "c", ci);
-	ASSERT_TRUE(corpus);
-	test::FakeV4l2Device fake;
+	Result<Corpus> c = Corpus::create(dir / "c", ci);
+	if (!c)
+		return c.error();
+	corpus = std::make_unique<Corpus>(std::move(*c));
 	fake.setPaced(true);
 	V4l2Options o;
 	o.width = 320;
@@ -208,10 +211,19 @@ TEST(RecordCamera, DropsAndCorruptBuffersAreCountedAndAnUnplugIsReopened)
 	o.fps = 30;
 	o.timeoutMs = 200;
 	auto video = V4l2FrameSource::open(fake, "/dev/video0", o, "v4l2:/dev/video0");
-	ASSERT_TRUE(video) << video.error().message();
+	if (!video)
+		return video.error();
 	RecorderOptions ro;
 	ro.reopenTimeoutMs = 200;
-	auto rec = TakeRecorder::create(*corpus, std::move(*video), nullptr, ro);
+	return TakeRecorder::create(*corpus, std::move(*video), nullptr, ro);
+}
+
+TEST(RecordCamera, DropsAndCorruptBuffersAreCountedAndAnUnplugIsReopened)
+{
+	TempDir dir;
+	test::FakeV4l2Device fake;
+	std::unique_ptr<Corpus> corpus;
+	auto rec = recordFake(fake, dir, corpus);
 	ASSERT_TRUE(rec) << rec.error().message();
 	ASSERT_TRUE((*rec)->beginTake(takeInfo("cam")));
 	ASSERT_TRUE((*rec)->start());
@@ -252,34 +264,15 @@ TEST(RecordCamera, DropsAndCorruptBuffersAreCountedAndAnUnplugIsReopened)
 	EXPECT_GT(widest, 100'000'000); // the camera was gone for longer than 100 ms
 }
 
-} // namespace
-} // namespace th
-
-namespace th {
-namespace {
-
 // A take may start in the past (a take started by speech begins just
 // before it): its first frame is the first kept frame at or after the time.
 TEST(RecordCamera, ATakeStartsAtAPastTimeFromTheFramesKept)
 {
 	TempDir dir;
-	CorpusInfo ci;
-	ci.width = 320;
-	ci.height = 240;
-	ci.fps = 30;
-	ci.audioRate = 0;
-	Result<Corpus> corpus = Corpus::create(dir / "c", ci);
-	ASSERT_TRUE(corpus);
 	test::FakeV4l2Device fake;
-	fake.setPaced(true);
-	V4l2Options o;
-	o.width = 320;
-	o.height = 240;
-	o.fps = 30;
-	auto video = V4l2FrameSource::open(fake, "/dev/video0", o, "v4l2:/dev/video0");
-	ASSERT_TRUE(video) << video.error().message();
-	auto rec = TakeRecorder::create(*corpus, std::move(*video), nullptr);
-	ASSERT_TRUE(rec);
+	std::unique_ptr<Corpus> corpus;
+	auto rec = recordFake(fake, dir, corpus);
+	ASSERT_TRUE(rec) << rec.error().message();
 	ASSERT_TRUE((*rec)->start());
 	for (int i = 0; i < 500 && (*rec)->stats().frames < 20; i++)
 		std::this_thread::sleep_for(std::chrono::milliseconds(10));
