@@ -10,6 +10,7 @@
 #include <cstring>
 #include <map>
 #include <mutex>
+#include <span>
 
 #include <libcamera/libcamera.h>
 #include <opencv2/imgproc.hpp>
@@ -275,6 +276,11 @@ struct LibcameraFrameSource::Impl {
 
 	Status mapBuffers();
 	Status start(const LibcameraConfig &want);
+	Result<lc::Request *> waitCompleted(int timeoutMs);
+	Status requeue(lc::Request *request);
+
+	struct CopyPool;
+	std::shared_ptr<CopyPool> pool; // grab()'s copies
 
 	~Impl()
 	{
@@ -473,32 +479,149 @@ void LibcameraFrameSource::interrupt()
 	impl_->wake.notify_one();
 }
 
+Result<lc::Request *> LibcameraFrameSource::Impl::waitCompleted(int timeoutMs)
+{
+	std::unique_lock<std::mutex> lock(mutex);
+	// A deadline, so that a camera that stops completing requests without a
+	// disconnect (or lost every request) cannot hang the reader.
+	const int ms = timeoutMs < 0 ? kReadTimeoutMs : timeoutMs;
+	const bool ready = wake.wait_for(lock, std::chrono::milliseconds(ms),
+	                                 [&] { return !completed.empty() || interrupted || lost; });
+	if (!ready)
+		return Error{ ErrorCode::Timeout,
+			      uri + ": no frame for " + std::to_string(ms) + " ms" };
+	if (interrupted) {
+		interrupted = false;
+		return Error{ ErrorCode::Timeout, uri + ": read interrupted" };
+	}
+	if (completed.empty())
+		return Error{ ErrorCode::DeviceLost, uri + ": the camera was disconnected" };
+	lc::Request *request = completed.front();
+	completed.erase(completed.begin());
+	return request;
+}
+
+Status LibcameraFrameSource::Impl::requeue(lc::Request *request)
+{
+	// Back to the camera whatever became of its frame. A request that cannot
+	// go back drops out of the loop for good: the camera is as good as lost.
+	request->reuse(lc::Request::ReuseBuffers);
+	const int err = camera->queueRequest(request);
+	if (err < 0)
+		return Error{ ErrorCode::DeviceLost,
+			      uri + ": cannot queue a request again: " + std::strerror(-err) };
+	return {};
+}
+
+// grab(): the frame is copied once, out of libcamera's buffer into one of a
+// small pool of ours, and the request goes back to the camera at once. Handing
+// out libcamera's own buffer would tie each request's return to whichever
+// thread lets go of the frame last, and starve the camera of requests when a
+// consumer holds frames; a copy of a 640x480 frame costs far less than its
+// decode. (The V4L2 backend does hand out the driver's buffers: there a
+// buffer's return is one ioctl, safe from any thread.)
+struct LibcameraFrameSource::Impl::CopyPool {
+	struct Buffer : FrameBuffer {
+		std::vector<uint8_t> data;
+		std::span<const uint8_t> bytes() const override { return data; }
+	};
+	std::mutex mutex;
+	std::vector<std::unique_ptr<Buffer>> free;
+};
+
+Result<CapturedFrame> LibcameraFrameSource::grab(int timeoutMs)
+{
+	Impl &s = *impl_;
+	Result<lc::Request *> got = s.waitCompleted(timeoutMs);
+	if (!got)
+		return got.error();
+	lc::Request *request = *got;
+	if (!s.pool)
+		s.pool = std::make_shared<Impl::CopyPool>();
+	std::unique_ptr<Impl::CopyPool::Buffer> copy;
+	{
+		std::lock_guard<std::mutex> lock(s.pool->mutex);
+		if (!s.pool->free.empty()) {
+			copy = std::move(s.pool->free.back());
+			s.pool->free.pop_back();
+		}
+	}
+	if (!copy)
+		copy = std::make_unique<Impl::CopyPool::Buffer>();
+
+	CapturedFrame out;
+	Status result;
+	if (request->status() == lc::Request::RequestCancelled) {
+		result = Error{ ErrorCode::Transient, s.uri + ": a capture request was cancelled" };
+	} else {
+		lc::FrameBuffer *buffer = request->findBuffer(s.stream);
+		const lc::FrameMetadata &md = buffer->metadata();
+		if (s.firstSequence < 0)
+			s.firstSequence = md.sequence;
+		out.index = static_cast<int64_t>(md.sequence) - s.firstSequence;
+		out.sequence = md.sequence;
+		out.clock = FrameClock::Monotonic;
+		const auto sensorNs = request->metadata().get(lc::controls::SensorTimestamp);
+		out.timestampNs = sensorNs ? *sensorNs : static_cast<int64_t>(md.timestamp);
+		out.width = s.format.width;
+		out.height = s.format.height;
+		out.pixelFormat = s.format.pixelFormat;
+		out.bytesPerLine = static_cast<int>(s.stride);
+		const std::vector<const uint8_t *> &p = s.planes[buffer];
+		const size_t h = static_cast<size_t>(s.format.height);
+		if (md.status != lc::FrameMetadata::FrameSuccess) {
+			result = Error{ ErrorCode::Transient,
+				        s.uri + ": the camera flagged frame " +
+				                std::to_string(md.sequence) + " as bad" };
+		} else if (s.format.pixelFormat == "MJPG") {
+			const size_t used = md.planes()[0].bytesused;
+			if (used == 0 || used > buffer->planes()[0].length)
+				result =
+				        Error{ ErrorCode::Transient,
+					       s.uri + ": an MJPEG frame of " +
+					               std::to_string(used) +
+					               " bytes in a buffer of " +
+					               std::to_string(buffer->planes()[0].length) };
+			else
+				copy->data.assign(p[0], p[0] + used);
+		} else if (s.format.pixelFormat == "NV12") {
+			// One contiguous Y plane then UV plane, as CapturedFrame has NV12.
+			const uint8_t *uv = p.size() > 1 ? p[1] : p[0] + size_t{ s.stride } * h;
+			copy->data.resize(size_t{ s.stride } * (h + h / 2));
+			std::memcpy(copy->data.data(), p[0], size_t{ s.stride } * h);
+			std::memcpy(copy->data.data() + size_t{ s.stride } * h, uv,
+			            size_t{ s.stride } * (h / 2));
+		} else {
+			copy->data.assign(p[0], p[0] + size_t{ s.stride } * h);
+		}
+	}
+	if (Status q = s.requeue(request); !q)
+		return q.error();
+	if (!result) {
+		std::lock_guard<std::mutex> lock(s.pool->mutex);
+		s.pool->free.push_back(std::move(copy));
+		return result.error();
+	}
+	// The deleter hands the copy back to the pool, which it keeps alive: a
+	// frame may outlive its source.
+	std::shared_ptr<Impl::CopyPool> pool = s.pool;
+	out.buffer =
+	        std::shared_ptr<const FrameBuffer>(copy.release(), [pool](const FrameBuffer *b) {
+		        auto *mine =
+		                static_cast<Impl::CopyPool::Buffer *>(const_cast<FrameBuffer *>(b));
+		        std::lock_guard<std::mutex> lock(pool->mutex);
+		        pool->free.emplace_back(mine);
+	        });
+	return out;
+}
+
 Result<bool> LibcameraFrameSource::read(Frame &frame)
 {
 	Impl &s = *impl_;
-	lc::Request *request = nullptr;
-	{
-		std::unique_lock<std::mutex> lock(s.mutex);
-		// A deadline, so that a camera that stops completing requests without
-		// a disconnect (or lost every request) cannot hang the reader.
-		const bool ready =
-		        s.wake.wait_for(lock, std::chrono::milliseconds(kReadTimeoutMs), [&] {
-			        return !s.completed.empty() || s.interrupted || s.lost;
-		        });
-		if (!ready)
-			return Error{ ErrorCode::Timeout, s.uri + ": no frame for " +
-				                                  std::to_string(kReadTimeoutMs) +
-				                                  " ms" };
-		if (s.interrupted) {
-			s.interrupted = false;
-			return Error{ ErrorCode::Timeout, s.uri + ": read interrupted" };
-		}
-		if (s.completed.empty())
-			return Error{ ErrorCode::DeviceLost,
-				      s.uri + ": the camera was disconnected" };
-		request = s.completed.front();
-		s.completed.erase(s.completed.begin());
-	}
+	Result<lc::Request *> got = s.waitCompleted(-1);
+	if (!got)
+		return got.error();
+	lc::Request *request = *got;
 
 	Status result;
 	if (request->status() == lc::Request::RequestCancelled) {
@@ -549,14 +672,8 @@ Result<bool> LibcameraFrameSource::read(Frame &frame)
 		}
 	}
 
-	// Back to the camera whatever became of this frame.
-	request->reuse(lc::Request::ReuseBuffers);
-	// A request that cannot go back drops out of the loop for good, whatever
-	// became of its frame: the camera is as good as lost.
-	const int err = s.camera->queueRequest(request);
-	if (err < 0)
-		return Error{ ErrorCode::DeviceLost,
-			      s.uri + ": cannot queue a request again: " + std::strerror(-err) };
+	if (Status q = s.requeue(request); !q)
+		return q.error();
 	if (!result)
 		return result.error();
 	return true;

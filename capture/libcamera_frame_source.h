@@ -42,6 +42,11 @@ public:
 	const FrameFormat &format() const override;
 	Result<bool> read(Frame &frame) override;
 	const std::string &uri() const override;
+	// grab(): the frame as the camera delivered it (MJPEG bytes, or YUYV or
+	// NV12 planes), copied once into a pool of ours so that the request goes
+	// straight back to the camera; decoding is the consumer's.
+	bool grabs() const override { return true; }
+	Result<CapturedFrame> grab(int timeoutMs = -1) override;
 
 	// Ends a read blocked in another thread (or the next one) with
 	// ErrorCode::Timeout. Thread-safe.
