@@ -107,32 +107,34 @@ Command commandOfLine(const std::string &line)
 	return line.size() == 1 ? commandOfKey(line[0]) : Command::None;
 }
 
-// "[#########.......]" for a peak level in dBFS, from -60 to 0.
+// "[#######.....]" for a peak level in dBFS, from -60 to 0, 5 dB a mark.
 std::string levelMeter(double db)
 {
-	constexpr int kWidth = 20;
-	const int n = static_cast<int>(std::lround((std::clamp(db, -60.0, 0.0) + 60.0) / 3.0));
+	constexpr int kWidth = 12;
+	const int n = static_cast<int>(std::lround((std::clamp(db, -60.0, 0.0) + 60.0) / 5.0));
 	return "[" + std::string(static_cast<size_t>(n), '#') +
 	       std::string(static_cast<size_t>(kWidth - n), '.') + "]";
 }
 
+// "25.0 fps 0 drop 0 bad | mic [#######.....] -22 dB | recording take0001 0.40 s":
+// under 80 columns, for a terminal over ssh.
 std::string statusText(const RecorderStats &s, bool audio)
 {
 	char buf[256];
-	std::snprintf(buf, sizeof buf, "video %.1f fps, %llu dropped, %llu corrupt", s.fps,
+	std::snprintf(buf, sizeof buf, "%.1f fps %llu drop %llu bad", s.fps,
 	              static_cast<unsigned long long>(s.dropped),
 	              static_cast<unsigned long long>(s.corrupt));
 	std::string line = buf;
 	if (s.sourceLost)
-		line += ", CAMERA LOST (reopening)";
+		line += " CAMERA LOST (reopening)";
 	if (audio) {
-		std::snprintf(buf, sizeof buf, " | audio %s %5.1f dBFS",
-		              levelMeter(s.levelDb).c_str(), s.levelDb);
+		std::snprintf(buf, sizeof buf, " | mic %s %3.0f dB", levelMeter(s.levelDb).c_str(),
+		              s.levelDb);
 		line += buf;
 		if (s.levelDb > -0.5)
 			line += " CLIPPING";
 		if (s.overruns > 0)
-			line += ", " + std::to_string(s.overruns) + " overruns";
+			line += " " + std::to_string(s.overruns) + " overruns";
 	}
 	if (s.state != RecorderState::Idle) {
 		std::snprintf(buf, sizeof buf, " | %s %s %.2f s", recorderStateName(s.state),
