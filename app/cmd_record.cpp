@@ -40,6 +40,7 @@ struct RecordArgs {
 	bool plain = false;
 	bool noFramingCheck = false;
 	bool autoTakes = false;
+	double lockExposure = -1;
 	double preRollSeconds = 0.3;
 };
 
@@ -178,6 +179,21 @@ int runRecord(RecordArgs &args)
 			std::snprintf(id, sizeof id, "take%04zu", i + 1);
 			prompts[i].id = id;
 		}
+
+	// --lock-exposure is the v4l2: URI's lock_exposure parameter.
+	if (args.lockExposure >= 0) {
+		Result<SourceUri> uri = parseSourceUri(args.video);
+		if (!uri || uri->scheme != "v4l2")
+			return fail("record: --lock-exposure needs a v4l2: camera, not " +
+			                    args.video,
+			            kExitUsage);
+		if (uri->query.count("lock_exposure"))
+			return fail("record: give lock_exposure in the URI or --lock-exposure, not "
+			            "both",
+			            kExitUsage);
+		args.video += (uri->query.empty() ? "?" : "&") + std::string("lock_exposure=") +
+		              std::to_string(args.lockExposure);
+	}
 
 	// Replayed sources are paced as a camera would deliver them.
 	SourceOptions sourceOptions;
@@ -549,6 +565,10 @@ void addRecordCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--status-seconds", args->statusSeconds, "How often the status is shown")
 	        ->capture_default_str()
 	        ->check(CLI::Range(0.05, 60.0));
+	cmd->add_option("--lock-exposure", args->lockExposure,
+	                "Lock the camera's exposure, gain and white balance this many seconds "
+	                "after it starts (v4l2: cameras): the appearance model needs fixed light")
+	        ->check(CLI::Range(0.0, 3600.0));
 	cmd->add_flag("--auto", args->autoTakes,
 	              "Start a take when speech begins (with --pre-roll before it) and end it "
 	              "after trailing silence");

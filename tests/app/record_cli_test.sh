@@ -139,6 +139,15 @@ for t in "$tmp"/cam/takes/*/; do
 	r=$("$diff_take" --camera "$t" "$src" 25) || fail "camera take $t: $r"
 	echo "$r" | grep -q "20 frames identical.* 1 stream segment" || fail "camera take $t: $r"
 done
+# --lock-exposure locks the camera's automatic controls after its settling time.
+out=$(env LD_PRELOAD="$preload" TH_FAKE_CAMERA_FRAMES="$tmp/frames" \
+	ASAN_OPTIONS="${ASAN_OPTIONS:-}:verify_asan_link_order=0" "$th" -v record \
+	--video "v4l2:/dev/video-th0?width=360&height=288&fps=25" --audio none --corpus "$tmp/lock" \
+	--take-seconds 1 --count 1 --no-framing-check --lock-exposure 0.3 </dev/null 2>&1) ||
+	fail "record --lock-exposure failed: $out"
+echo "$out" | grep -q "locked exposure=" || fail "the exposure was not locked: $out"
+expect_error "--lock-exposure of a replayed take" "needs a v4l2: camera" \
+	"$th" record --video "$uri" --corpus "$tmp/nolock" --lock-exposure 1
 out=$(TH_FAKE_CAMERA_VANISH=500:400 camera --corpus "$tmp/unplug" --take-seconds 1.5 --count 1 \
 	</dev/null 2>&1) || fail "record through an unplug failed: $out"
 echo "$out" | grep -q "CAMERA LOST (reopening)" || fail "the unplug was not shown: $out"
