@@ -153,6 +153,8 @@ int runRecord(RecordArgs &args)
 	sigemptyset(&signals);
 	sigaddset(&signals, SIGINT);
 	sigaddset(&signals, SIGTERM);
+	// An ssh session that drops: the take in progress is kept, as on SIGTERM.
+	sigaddset(&signals, SIGHUP);
 	pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 	const int sigFd = signalfd(-1, &signals, SFD_CLOEXEC | SFD_NONBLOCK);
 	if (sigFd < 0)
@@ -365,6 +367,18 @@ int runRecord(RecordArgs &args)
 		else
 			takeOpen = false;
 	};
+	// Drops the take in progress; false when it had already ended by itself
+	// (its set length, the source's end): then it is kept and reported.
+	auto discard = [&] {
+		if (rec.discardTake()) {
+			takeOpen = false;
+			return true;
+		}
+		if (std::optional<TakeResult> r = rec.takeEnded())
+			report(*r);
+		takeOpen = false;
+		return false;
+	};
 	auto handle = [&](Command c) {
 		switch (c) {
 		case Command::None:
@@ -383,8 +397,8 @@ int runRecord(RecordArgs &args)
 			break;
 		case Command::Redo:
 			if (takeOpen) {
-				(void)rec.discardTake();
-				takeOpen = false;
+				if (!discard())
+					break;
 				std::fprintf(stderr, "%srecord: take %s discarded; again\n",
 				             interactive ? "\r\033[K" : "",
 				             prompts[next].id.c_str());
@@ -392,10 +406,8 @@ int runRecord(RecordArgs &args)
 			}
 			break;
 		case Command::Skip:
-			if (takeOpen) {
-				(void)rec.discardTake();
-				takeOpen = false;
-			}
+			if (takeOpen && !discard())
+				break;
 			if (next < prompts.size()) {
 				std::fprintf(stderr, "%srecord: prompt %s skipped\n",
 				             interactive ? "\r\033[K" : "",
@@ -459,7 +471,9 @@ int runRecord(RecordArgs &args)
 					std::fprintf(stderr, "%srecord: %s; finishing\n",
 					             interactive ? "\r\033[K" : "",
 					             info.ssi_signo == SIGINT ? "interrupted"
-					                                      : "terminated");
+					             : info.ssi_signo == SIGHUP
+					                     ? "the terminal hung up"
+					                     : "terminated");
 					ended = nullptr;
 					quitting = true;
 				}
@@ -469,6 +483,10 @@ int runRecord(RecordArgs &args)
 				const ssize_t n = ::read(STDIN_FILENO, buf, sizeof buf);
 				if (n <= 0) {
 					stdinOpen = false;
+					// A last command without its newline still counts.
+					if (!interactive && !lineBuffer.empty())
+						handle(commandOfLine(lineBuffer));
+					lineBuffer.clear();
 					// No more commands: only takes of a set length can go on.
 					if (maxFrames == 0 && !args.autoTakes && !interactive)
 						quitting = true;

@@ -21,16 +21,13 @@ void SpeechDetector::feed(std::span<const int16_t> samples, int channels, int ra
 	        static_cast<double>(samples.size()) / channels / static_cast<double>(rate);
 	const int64_t endNs = startNs + static_cast<int64_t>(seconds * 1e9);
 
-	// The floor: the quietest level, rising slowly so that a louder room
-	// raises it; never raised by speech itself.
-	if (!haveFloor_) {
-		floorDb_ = db;
-		haveFloor_ = true;
-	} else if (db < floorDb_) {
-		floorDb_ = db;
-	} else if (!speaking_) {
-		floorDb_ = std::min(db, floorDb_ + options_.floorRiseDbPerSecond * seconds);
-	}
+	// The floor: the minimum over the window (a monotonic queue).
+	while (!window_.empty() && window_.back().second >= db)
+		window_.pop_back();
+	window_.emplace_back(endNs, db);
+	while (window_.front().first <= endNs - int64_t{ options_.floorWindowMs } * 1'000'000)
+		window_.pop_front();
+	floorDb_ = window_.front().second;
 
 	const bool loud = db > floorDb_ + options_.onDb;
 	const bool quiet = db < floorDb_ + options_.offDb;

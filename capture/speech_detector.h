@@ -8,16 +8,22 @@
 // activity detection (WebRTC's) are not Debian packages this project uses.
 
 #include <cstdint>
+#include <deque>
 #include <span>
+#include <utility>
 
 namespace th {
 
 struct SpeechDetectorOptions {
-	double onDb = 15;                // speech: this far above the noise floor...
-	double offDb = 8;                // ...and it lasts until the level falls below this
-	int minSpeechMs = 60;            // loud for this long before it counts as speech
-	int trailingSilenceMs = 700;     // quiet for this long before speech has ended
-	double floorRiseDbPerSecond = 3; // how fast the floor follows a louder room
+	double onDb = 15;            // speech: this far above the noise floor...
+	double offDb = 8;            // ...and it lasts until the level falls below this
+	int minSpeechMs = 60;        // loud for this long before it counts as speech
+	int trailingSilenceMs = 700; // quiet for this long before speech has ended
+	// The noise floor is the quietest level of this much recent audio: read
+	// speech pauses between words far more often than that, and a room that
+	// grows louder (or a stream that starts with digital silence) raises it
+	// within this time.
+	int floorWindowMs = 5000;
 };
 
 class SpeechDetector
@@ -38,8 +44,10 @@ public:
 private:
 	SpeechDetectorOptions options_;
 	bool speaking_ = false;
-	bool haveFloor_ = false;
 	double floorDb_ = -100;
+	// (end time, level) of recent blocks, levels increasing from the front:
+	// the front is the window's minimum.
+	std::deque<std::pair<int64_t, double>> window_;
 	int64_t loudSinceNs_ = -1;  // start of the current run of loud blocks
 	int64_t quietSinceNs_ = -1; // start of the current run of quiet blocks
 	int64_t speechStartNs_ = 0;

@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "capture/frame_decoder.h"
+#include "capture/jpeg_header.h"
 #include "capture/take_repair.h"
 #include "platform/clock.h"
 #include "platform/log.h"
@@ -44,6 +45,7 @@ struct TakeRecorder::Item {
 	std::vector<uint8_t> jpeg; // MJPEG as delivered; empty for a raw frame
 	cv::Mat bgr;               // a raw (YUYV, NV12, BGR) frame, decoded
 	uint64_t gap = 0;          // frames the device skipped before this one
+	uint64_t number = 0;       // the video thread's count of frames, from 1
 	AudioBlock audio;
 	int64_t consumed = 0;    // audio frames of the block already dealt with
 	bool gapWritten = false; // its overrun's silence is written
@@ -234,6 +236,19 @@ void TakeRecorder::videoLoop()
 				if (got->pixelFormat == "MJPG") {
 					const std::span<const uint8_t> b = got->bytes();
 					item->jpeg.assign(b.begin(), b.end());
+					// A camera may deliver a broken payload without flagging
+					// it: checked here (the header only, no decode), it is
+					// skipped like a flagged one instead of ending the take.
+					Result<JpegSize> size = jpegFrameSize(item->jpeg);
+					if (!size || size->width != got->width ||
+					    size->height != got->height) {
+						fault = Error{
+							ErrorCode::Transient,
+							video_->uri() +
+							        ": a frame is not a whole JPEG"
+						};
+						faulted = true;
+					}
 				} else {
 					item->jpeg.clear();
 					if (Status s = decoder.decode(*got, item->bgr); !s) {
@@ -287,6 +302,7 @@ void TakeRecorder::videoLoop()
 		{
 			std::lock_guard lock(mutex_);
 			stats_.frames++;
+			item->number = stats_.frames;
 			if (sequence >= 0 && lastSequence_ >= 0 && sequence > lastSequence_ + 1) {
 				item->gap = static_cast<uint64_t>(sequence - lastSequence_ - 1);
 				stats_.dropped += item->gap;
@@ -411,6 +427,7 @@ Status TakeRecorder::beginTake(const TakeInfo &info, int64_t maxFrames, int64_t 
 		pendingTake_ = std::move(*writer);
 		pendingMaxFrames_ = std::max<int64_t>(0, maxFrames);
 		pendingStartAtNs_ = startAtNs;
+		pendingFromFrame_ = stats_.frames;
 		takeOpen_ = true;
 		endRequested_ = false;
 		discardRequested_ = false;
@@ -446,6 +463,7 @@ Result<TakeResult> TakeRecorder::endTake()
 		return r;
 	}
 	endRequested_ = true;
+	endAtFrame_ = stats_.frames; // the frames captured until now are the take's
 	wake_.notify_all();
 	resultReady_.wait(lock, [this] { return result_.has_value() || autoResult_.has_value(); });
 	std::optional<TakeResult> &r = result_ ? result_ : autoResult_;
@@ -472,9 +490,14 @@ Status TakeRecorder::discardTake()
 	discardRequested_ = true;
 	wake_.notify_all();
 	resultReady_.wait(lock, [this] { return result_.has_value() || autoResult_.has_value(); });
-	result_.reset();
-	autoResult_.reset();
-	return {};
+	if (result_) {
+		result_.reset();
+		return {};
+	}
+	// It ended by itself (its set length, the source's end) before the
+	// discard reached it: its result stays for takeEnded().
+	return Error{ ErrorCode::InvalidArgument,
+		      "record: take \"" + autoResult_->id + "\" had already ended" };
 }
 
 std::optional<TakeResult> TakeRecorder::takeEnded()
@@ -524,6 +547,7 @@ void TakeRecorder::writerLoop()
 		bool end = false;
 		bool arming = false;
 		int64_t armAtNs = -1;
+		uint64_t endAt = 0;
 		{
 			std::unique_lock lock(mutex_);
 			wake_.wait_for(lock, std::chrono::milliseconds(50), [this] {
@@ -535,7 +559,11 @@ void TakeRecorder::writerLoop()
 				take_ = std::move(pendingTake_);
 				maxFrames_ = pendingMaxFrames_;
 				armAtNs = pendingStartAtNs_;
+				fromFrame_ = pendingFromFrame_;
 				arming = true;
+				// Nothing of the last take's fault carries over.
+				takeFaulted_ = false;
+				takeFault_.clear();
 				state_ = RecorderState::Armed;
 				stats_.state = state_;
 			}
@@ -556,6 +584,7 @@ void TakeRecorder::writerLoop()
 			audioOver = audioDone_ && queuedAudio_ == 0;
 			discard = discardRequested_;
 			end = endRequested_;
+			endAt = endAtFrame_;
 			if (queuedBytes_ > options_.maxQueuedBytes && take_ && !takeFaulted_) {
 				takeFaulted_ = true;
 				takeFault_ = "the disk cannot keep up (" +
@@ -575,17 +604,19 @@ void TakeRecorder::writerLoop()
 			deliver(std::move(r), true);
 		}
 		if (item) {
+			if (item->kind == Item::Kind::Frame)
+				lastSeenFrame_ = item->number;
 			if (item->kind == Item::Kind::Frame && state_ == RecorderState::Idle)
 				keepFrame(item);
 			else if (item->kind == Item::Kind::Frame)
-				onFrame(*item, framePeriodNs);
+				onFrame(*item, end ? endAt : 0, framePeriodNs);
 			else
 				onAudio(item);
 			if (item)
 				recycle(std::move(item));
 		}
 		if (take_)
-			advanceTake(end, videoOver, audioOver, exiting, framePeriodNs);
+			advanceTake(end, endAt, videoOver, audioOver, exiting, framePeriodNs);
 		if (exiting && !take_)
 			break;
 	}
@@ -604,8 +635,8 @@ void TakeRecorder::writerLoop()
 // What the take does after an item: start finishing when asked to, or when
 // the video is over; finish once the audio has reached the end of the last
 // frame (or cannot: it ended, or did not come within audioWaitMs); flush.
-void TakeRecorder::advanceTake(bool end, bool videoOver, bool audioOver, bool exiting,
-                               int64_t framePeriodNs)
+void TakeRecorder::advanceTake(bool end, uint64_t endAtFrame, bool videoOver, bool audioOver,
+                               bool exiting, int64_t framePeriodNs)
 {
 	if (takeFaulted_ && state_ != RecorderState::Finishing) {
 		beginFinishing(lastFrameNs_ + framePeriodNs);
@@ -613,7 +644,9 @@ void TakeRecorder::advanceTake(bool end, bool videoOver, bool audioOver, bool ex
 		return;
 	}
 	if (state_ == RecorderState::Armed) {
-		if (!(end || videoOver || exiting))
+		// Ended before its first frame: once the writer has seen every frame
+		// captured before the end, none of them started it.
+		if (!((end && lastSeenFrame_ >= endAtFrame) || videoOver || exiting))
 			return;
 		// Ended before a frame came: nothing to keep.
 		take_->abandon();
@@ -625,7 +658,10 @@ void TakeRecorder::advanceTake(bool end, bool videoOver, bool audioOver, bool ex
 		deliver(std::move(r), end);
 		return;
 	}
-	if (state_ == RecorderState::Recording && (end || videoOver || exiting))
+	// Asked to end: the frames captured before the request are still the
+	// take's, however far behind the writer is.
+	if (state_ == RecorderState::Recording &&
+	    ((end && lastFrameNumber_ >= endAtFrame) || videoOver || exiting))
 		beginFinishing(lastFrameNs_ + framePeriodNs);
 	if (state_ == RecorderState::Finishing) {
 		const bool timedOut = monotonicNs() - finishingSinceNs_ >
@@ -661,20 +697,26 @@ void TakeRecorder::armTake(int64_t startAtNs, int64_t framePeriodNs)
 	kept.swap(videoRing_);
 	for (auto &frame : kept) {
 		if (startAtNs >= 0 && frame->timestampNs >= startAtNs && take_)
-			onFrame(*frame, framePeriodNs);
+			onFrame(*frame, 0, framePeriodNs);
 		recycle(std::move(frame));
 	}
 }
 
-void TakeRecorder::onFrame(Item &item, int64_t framePeriodNs)
+void TakeRecorder::onFrame(Item &item, uint64_t endAtFrame, int64_t framePeriodNs)
 {
 	if (state_ == RecorderState::Armed) {
-		if (startAtNs_ >= 0 && item.timestampNs < startAtNs_)
+		// From the given time, or else from the first frame captured after
+		// beginTake.
+		if (startAtNs_ >= 0 ? item.timestampNs < startAtNs_ : item.number <= fromFrame_)
 			return;
 		startTake(item);
 	}
 	if (state_ != RecorderState::Recording || takeFaulted_)
 		return;
+	if (endAtFrame > 0 && item.number > endAtFrame) {
+		beginFinishing(lastFrameNs_ + framePeriodNs);
+		return;
+	}
 	if (maxFrames_ > 0 && take_->frameCount() >= maxFrames_) {
 		beginFinishing(lastFrameNs_ + framePeriodNs);
 		return;
@@ -686,6 +728,7 @@ void TakeRecorder::onFrame(Item &item, int64_t framePeriodNs)
 		return;
 	}
 	lastFrameNs_ = item.timestampNs;
+	lastFrameNumber_ = item.number;
 	if (take_->frameCount() > 1)
 		takeDropped_ += item.gap;
 	releaseAudio(lastFrameNs_ + framePeriodNs);
@@ -715,7 +758,9 @@ void TakeRecorder::startTake(const Item &first)
 	// take's.
 	for (auto &block : audioRing_) {
 		block->consumed = 0;
-		block->gapWritten = true; // a gap before the take is not the take's
+		// A gap before the take's first block is not the take's (writeAudio
+		// skips it); one after it is, and is written as silence.
+		block->gapWritten = false;
 		heldAudio_.push_back(std::move(block));
 	}
 	audioRing_.clear();
@@ -800,14 +845,16 @@ int64_t TakeRecorder::writeAudio(Item &item, int64_t limitNs)
 	}
 	if (!item.gapWritten) {
 		item.gapWritten = true;
-		if (block.lostFrames > 0) {
-			const int64_t lost = std::min(block.lostFrames, int64_t{ audioRate_ } * 10);
-			silence_.assign(static_cast<size_t>(lost * ch), 0);
+		// In pieces of at most a second, however long the device was gone.
+		for (int64_t left = block.lostFrames; left > 0;) {
+			const int64_t piece = std::min<int64_t>(left, audioRate_);
+			silence_.assign(static_cast<size_t>(piece * ch), 0);
 			if (Status s = take_->writeAudio(silence_); !s) {
 				failTake(s.error());
 				return n;
 			}
-			audioWritten_ += lost;
+			audioWritten_ += piece;
+			left -= piece;
 		}
 	}
 	const int64_t allowed =
@@ -896,7 +943,12 @@ void TakeRecorder::finishTake(bool requested)
 		take_.reset();
 		Result<TakeRepair> repaired = repairPartialTake(corpus_, r.id);
 		const std::string why = takeFaulted_ ? takeFault_ : s.error().message();
-		if (repaired) {
+		if (repaired && (repaired->removed || repaired->framesKept == 0)) {
+			r.frames = 0;
+			r.audioFrames = 0;
+			r.seconds = 0;
+			r.error = "the take ended early: " + why + "; nothing of it could be kept";
+		} else if (repaired) {
 			r.committed = true;
 			r.frames = repaired->framesKept;
 			r.audioFrames = repaired->audioFramesKept;

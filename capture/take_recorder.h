@@ -171,7 +171,7 @@ private:
 	void recycle(std::unique_ptr<Item> item);
 
 	// Writer-thread steps.
-	void onFrame(Item &item, int64_t framePeriodNs);
+	void onFrame(Item &item, uint64_t endAtFrame, int64_t framePeriodNs);
 	void onAudio(std::unique_ptr<Item> &item);
 	int64_t writeAudio(Item &item, int64_t limitNs);
 	void releaseAudio(int64_t limitNs);
@@ -180,8 +180,8 @@ private:
 	void keepFrame(std::unique_ptr<Item> &item);
 	bool audioReached(int64_t ns) const;
 	void startTake(const Item &first);
-	void advanceTake(bool end, bool videoOver, bool audioOver, bool exiting,
-	                 int64_t framePeriodNs);
+	void advanceTake(bool end, uint64_t endAtFrame, bool videoOver, bool audioOver,
+	                 bool exiting, int64_t framePeriodNs);
 	void beginFinishing(int64_t endNs);
 	void finishTake(bool requested);
 	void failTake(const Error &error);
@@ -215,7 +215,9 @@ private:
 	std::unique_ptr<TakeWriter> pendingTake_; // begun, not yet the writer's
 	int64_t pendingMaxFrames_ = 0;
 	int64_t pendingStartAtNs_ = -1;
-	bool takeOpen_ = false; // from beginTake until its result
+	uint64_t pendingFromFrame_ = 0; // frames captured before beginTake
+	uint64_t endAtFrame_ = 0;       // frames captured before endTake
+	bool takeOpen_ = false;         // from beginTake until its result
 	bool endRequested_ = false;
 	bool discardRequested_ = false;
 	std::optional<TakeResult> result_;     // of the take endTake waits for
@@ -234,7 +236,10 @@ private:
 	std::unique_ptr<TakeWriter> take_;
 	RecorderState state_ = RecorderState::Idle;
 	int64_t maxFrames_ = 0;
-	int64_t startAtNs_ = -1; // the armed take's first frame is at or after this
+	int64_t startAtNs_ = -1;       // the armed take's first frame is at or after this
+	uint64_t fromFrame_ = 0;       // or else after this frame number
+	uint64_t lastFrameNumber_ = 0; // of the last frame written
+	uint64_t lastSeenFrame_ = 0;   // of the last frame the writer took from the queue
 	int64_t takeStartNs_ = 0;
 	int64_t takeEndNs_ = 0;
 	int64_t lastFrameNs_ = 0;

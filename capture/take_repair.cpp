@@ -175,15 +175,22 @@ Result<TakeRepair> repairPartialTake(Corpus &corpus, const std::string &id)
 	if (!writer)
 		return writer.error();
 	TakeWriter &w = **writer;
+	// A repair that fails leaves no repair folder behind (the partial take
+	// is untouched).
+	auto failed = [&w](const Error &e) {
+		w.abandon();
+		return e;
+	};
 	Result<int64_t> copied = forWholeFrames(
 	        dir / corpus_file::kVideo, ci, keep,
 	        [&w, &times](int64_t i, const std::vector<uint8_t> &jpeg) {
 		        return w.writeEncodedFrame(jpeg, (*times)[static_cast<size_t>(i)]);
 	        });
 	if (!copied)
-		return copied.error();
+		return failed(copied.error());
 	if (*copied != keep)
-		return Error{ ErrorCode::Io, where + "video.avi changed during the repair" };
+		return failed(
+		        Error{ ErrorCode::Io, where + "video.avi changed during the repair" });
 	if (wav) {
 		std::vector<int16_t> buffer(4096 * static_cast<size_t>(ci.audioChannels));
 		int64_t left = report.audioFramesKept;
@@ -192,20 +199,21 @@ Result<TakeRepair> repairPartialTake(Corpus &corpus, const std::string &id)
 			Result<size_t> got = wav->read(
 			        std::span<int16_t>(buffer.data(), want * ci.audioChannels));
 			if (!got)
-				return got.error();
+				return failed(got.error());
 			if (*got == 0)
 				break;
 			if (Status s = w.writeAudio(std::span<const int16_t>(
 			            buffer.data(), *got * ci.audioChannels));
 			    !s)
-				return s.error();
+				return failed(s.error());
 			left -= static_cast<int64_t>(*got);
 		}
 		report.audioFramesKept -= left;
 	}
 	w.setAudioStartNs(info->audioStartNs);
 	if (Status s = w.commit(); !s)
-		return s.error().withContext(where + "repair not committed (the data stays)");
+		return failed(
+		        s.error().withContext(where + "repair not committed (the data stays)"));
 	std::error_code ec;
 	fs::remove_all(dir, ec);
 	if (ec)

@@ -58,16 +58,18 @@ F real(const char *name)
 	return reinterpret_cast<F>(dlsym(RTLD_NEXT, name));
 }
 
+// Never destroyed: a library's destructor may close a descriptor after this
+// library's statics would have been.
 std::mutex &mutex()
 {
-	static std::mutex m;
-	return m;
+	static std::mutex *m = new std::mutex;
+	return *m;
 }
 
 std::set<int> &fakeFds()
 {
-	static std::set<int> fds;
-	return fds;
+	static std::set<int> *fds = new std::set<int>;
+	return *fds;
 }
 
 bool isFakeFd(int fd)

@@ -51,12 +51,26 @@ TEST(SpeechDetector, ALouderRoomRaisesTheFloorInsteadOfCountingAsSpeech)
 	SpeechDetector d;
 	int64_t t = feed(d, 0, 500, 30);
 	// A fan comes on: 12 dB up, below the 15 dB of speech, and the floor
-	// follows it.
-	t = feed(d, t, 5000, 120);
+	// follows it within its window.
+	t = feed(d, t, 6000, 120);
 	EXPECT_FALSE(d.speaking());
 	EXPECT_GT(d.floorDb(), -60.0);
 	t = feed(d, t, 200, 8000);
 	EXPECT_TRUE(d.speaking());
+}
+
+TEST(SpeechDetector, RoomNoiseAfterDigitalSilenceEndsAsSpeechOnceTheWindowPasses)
+{
+	// A stream that starts with exact zeros, then a room: the noise is 40 dB
+	// above the zeros and counts as speech at first, but once the zeros
+	// have left the floor's window the floor is the room, and it ends.
+	SpeechDetector d;
+	int64_t t = feed(d, 0, 50, 0);
+	t = feed(d, t, 1000, 30);
+	EXPECT_TRUE(d.speaking());
+	t = feed(d, t, 6000, 30);
+	EXPECT_FALSE(d.speaking());
+	(void)t;
 }
 
 TEST(SpeechDetector, DigitalSilenceIsAFloorToo)

@@ -296,3 +296,37 @@ TEST(RecordCamera, ATakeStartsAtAPastTimeFromTheFramesKept)
 
 } // namespace
 } // namespace th
+
+namespace th {
+namespace {
+
+// A camera that delivers broken payloads without flagging them: each is
+// skipped and counted, and neither this take nor the next is harmed.
+TEST(RecordCamera, UnflaggedBrokenFramesAreSkippedAndTakesGoOn)
+{
+	TempDir dir;
+	test::FakeV4l2Device fake;
+	const cv::Mat image(240, 320, CV_8UC3, cv::Scalar(40, 90, 160));
+	fake.setFrames(V4L2_PIX_FMT_MJPEG,
+	               { test::toJpeg(image), std::vector<uint8_t>(900, 0x55) });
+	std::unique_ptr<Corpus> corpus;
+	auto rec = recordFake(fake, dir, corpus);
+	ASSERT_TRUE(rec) << rec.error().message();
+	ASSERT_TRUE((*rec)->beginTake(takeInfo("one"), 5));
+	ASSERT_TRUE((*rec)->start());
+	std::optional<TakeResult> first = waitForTake(**rec);
+	ASSERT_TRUE(first);
+	EXPECT_TRUE(first->committed && first->error.empty()) << first->error;
+	EXPECT_EQ(first->frames, 5);
+	ASSERT_TRUE((*rec)->beginTake(takeInfo("two"), 5));
+	std::optional<TakeResult> second = waitForTake(**rec);
+	ASSERT_TRUE(second);
+	EXPECT_TRUE(second->committed && second->error.empty()) << second->error;
+	EXPECT_EQ(second->frames, 5);
+	EXPECT_GE((*rec)->stats().corrupt, 8u);
+	(*rec).reset();
+	EXPECT_TRUE(checkCorpus(corpus->dir()).empty());
+}
+
+} // namespace
+} // namespace th
