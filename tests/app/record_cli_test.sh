@@ -173,7 +173,9 @@ wait $pid || fail "record from the pattern failed: $(cat "$tmp/pattern.log")"
 grep -q "FRAMING: no face in the frame" "$tmp/pattern.log" ||
 	fail "no framing warning in 60 s: $(cat "$tmp/pattern.log")"
 
-# Camera and microphone.
+# Camera and microphone. A second of ALSA buffer: a loaded machine (the
+# sanitizer build's tests run two at a time) must not overrun the test card,
+# whose clock is real time.
 cat >"$tmp/alsa.conf" <<EOF
 pcm_type.th_test_card { lib "$card" }
 pcm.fixture { type file slave.pcm { type th_test_card } file "/dev/null"
@@ -183,7 +185,7 @@ out=$(env ALSA_CONFIG_PATH="/usr/share/alsa/alsa.conf:$tmp/alsa.conf" TH_TEST_CA
 	TH_TEST_CARD_LOG="$tmp/card.log" LD_PRELOAD="$preload" TH_FAKE_CAMERA_FRAMES="$tmp/frames" \
 	ASAN_OPTIONS="${ASAN_OPTIONS:-}:verify_asan_link_order=0" \
 	"$th" record --video "v4l2:/dev/video-th0?width=360&height=288&fps=25" \
-	--audio "alsa:fixture?rate=22050&channels=1" --corpus "$tmp/both" --take-seconds 0.8 \
+	--audio "alsa:fixture?rate=22050&channels=1&buffer_ms=1000" --corpus "$tmp/both" --take-seconds 0.8 \
 	--count 2 --no-framing-check </dev/null 2>&1) || fail "record from camera and ALSA failed: $out"
 "$th" corpus check "$tmp/both" >/dev/null 2>&1 || fail "corpus check of the ALSA takes: $out"
 [ "$(ls "$tmp/both/takes" | wc -l)" -eq 2 ] || fail "expected 2 takes: $out"
@@ -204,7 +206,7 @@ out=$(env ALSA_CONFIG_PATH="/usr/share/alsa/alsa.conf:$tmp/speech.conf" TH_TEST_
 	TH_TEST_CARD_LOG="$tmp/card2.log" LD_PRELOAD="$preload" TH_FAKE_CAMERA_FRAMES="$tmp/frames" \
 	ASAN_OPTIONS="${ASAN_OPTIONS:-}:verify_asan_link_order=0" \
 	"$th" record --video "v4l2:/dev/video-th0?width=360&height=288&fps=25" \
-	--audio "alsa:fixture?rate=22050&channels=1" --corpus "$tmp/auto" --auto --count 1 \
+	--audio "alsa:fixture?rate=22050&channels=1&buffer_ms=1000" --corpus "$tmp/auto" --auto --count 1 \
 	--no-framing-check </dev/null 2>&1) || fail "record --auto failed: $out"
 t=$tmp/auto/takes/take0001
 r=$("$diff_take" --alsa "$t" "$tmp/speech.raw" "$tmp/card2.log") || fail "record --auto: $r"
