@@ -41,17 +41,40 @@ grep -q '"transcript": "but you he this know like more ever"' "$tmp/a/takes/take
 	fail "take0001 does not have the first prompt"
 check_takes "$tmp/a"
 
-# Prompts with ids, started and stopped by line commands.
+# Waits up to SECONDS for PATTERN in FILE: a sanitizer build takes seconds to
+# start, so every step below waits for the recorder to say where it is rather
+# than for a fixed time.
+wait_for() { # file, pattern, seconds
+	local n
+	for n in $(seq $((10 * $3))); do
+		grep -q -- "$2" "$1" 2>/dev/null && return 0
+		sleep 0.1
+	done
+	return 1
+}
+
+# Prompts with ids, started and stopped by line commands (a FIFO on stdin).
 printf 'p1\tthe first prompt\np2\tthe second prompt\n' >"$tmp/prompts.txt"
-out=$({ sleep 0.3; echo start; sleep 0.8; echo stop; sleep 0.2; echo quit; } |
-	"$th" record --video "$uri" --corpus "$tmp/b" --prompts "$tmp/prompts.txt" 2>&1) ||
-	fail "record with line commands failed: $out"
+mkfifo "$tmp/cmd"
+"$th" record --video "$uri" --corpus "$tmp/b" --prompts "$tmp/prompts.txt" \
+	--status-seconds 0.1 --no-framing-check <"$tmp/cmd" >"$tmp/b.log" 2>&1 &
+pid=$!
+exec 3>"$tmp/cmd"
+wait_for "$tmp/b.log" " fps " 60 || fail "the recorder did not start: $(cat "$tmp/b.log")"
+echo start >&3
+wait_for "$tmp/b.log" "recording p1" 30 || fail "start did not start p1: $(cat "$tmp/b.log")"
+sleep 0.8
+echo stop >&3
+wait_for "$tmp/b.log" "record: take p1" 30 || fail "stop did not end p1: $(cat "$tmp/b.log")"
+echo quit >&3
+exec 3>&-
+wait $pid || fail "record with line commands failed: $(cat "$tmp/b.log")"
 [ "$(ls "$tmp/b/takes")" = p1 ] || fail "expected take p1 alone: $(ls "$tmp/b/takes")"
 # About 0.8 s between start and stop (20 frames at 25 fps); how long the
-# shell's sleeps and the pipe take on a loaded machine is not the recorder's
-# doing, so only "some, and far fewer than the whole source" is asserted.
+# shell's sleeps take on a loaded machine is not the recorder's doing, so only
+# "some, and fewer than the whole source" is asserted.
 frames=$(sed -n 's/.*"frame_count": \([0-9]*\).*/\1/p' "$tmp/b/takes/p1/take.json")
-[ "$frames" -ge 5 ] && [ "$frames" -le 45 ] || fail "a 0.8 s take has $frames frames"
+[ "$frames" -ge 5 ] && [ "$frames" -lt 63 ] || fail "a 0.8 s take has $frames frames"
 grep -q '"transcript": "the first prompt"' "$tmp/b/takes/p1/take.json" || fail "p1's transcript"
 check_takes "$tmp/b"
 # The next session goes on at the next prompt.
@@ -62,31 +85,32 @@ echo "$out" | grep -q "1 of 2 prompts already recorded; going on at p2" ||
 [ -d "$tmp/b/takes/p2" ] || fail "p2 was not recorded"
 echo "$out" | grep -q "every prompt is recorded" || fail "did not stop after the prompts: $out"
 
+# stdin at its end, with no --take-seconds or --auto: nothing can start a take,
+# so it quits at once, with no take.
+out=$("$th" record --video "$uri" --corpus "$tmp/c" --no-framing-check </dev/null 2>&1) ||
+	fail "record with nothing on stdin failed: $out"
+[ -z "$(ls "$tmp/c/takes")" ] || fail "a take without a command: $(ls "$tmp/c/takes")"
+
 # SIGINT ends the take in progress and keeps it.
-"$th" record --video "$uri" --corpus "$tmp/c" </dev/null >"$tmp/c.log" 2>&1 &
+"$th" record --video "$uri" --corpus "$tmp/d" --take-seconds 60 --status-seconds 0.1 \
+	--no-framing-check </dev/null >"$tmp/d.log" 2>&1 &
 pid=$!
-sleep 0.4
-kill -INT $pid 2>/dev/null
-wait $pid
-rc=$?
-# stdin at its end with no --take-seconds quits at once: no take, exit 0.
-[ $rc -eq 0 ] || fail "record exited $rc: $(cat "$tmp/c.log")"
-(sleep 0.3; echo start; sleep 5) |
-	"$th" record --video "$uri" --corpus "$tmp/d" >"$tmp/d.log" 2>&1 &
-sleep 1.2
-pkill -INT -f -- "--corpus $tmp/d" || fail "no recorder to interrupt"
-wait $!
+wait_for "$tmp/d.log" "recording take0001 0\.[3-9]" 60 || fail "no take to interrupt: $(cat "$tmp/d.log")"
+kill -INT $pid
+wait $pid || fail "record exited $? on SIGINT: $(cat "$tmp/d.log")"
 grep -q "interrupted; finishing" "$tmp/d.log" || fail "SIGINT not reported: $(cat "$tmp/d.log")"
 [ -d "$tmp/d/takes/take0001" ] || fail "the interrupted take was not kept: $(cat "$tmp/d.log")"
 check_takes "$tmp/d"
 
-# kill -9 at three moments: finished takes stay intact, the one cut off is
-# repaired with at most a second lost (against the last status line printed).
+# kill -9 at three moments after the first take began: finished takes stay
+# intact, the one cut off is repaired with at most a second lost (against the
+# last status line printed).
 for delay in 0.9 1.5 2.2; do
 	dir=$tmp/k$delay
 	"$th" record --video "$uri" --corpus "$dir" --take-seconds 0.8 --status-seconds 0.1 \
 		--no-framing-check </dev/null >"$dir.log" 2>&1 &
 	pid=$!
+	wait_for "$dir.log" "recording take0001" 60 || fail "no take began: $(cat "$dir.log")"
 	sleep "$delay"
 	kill -9 $pid
 	wait $pid 2>/dev/null
@@ -116,15 +140,14 @@ dir=$tmp/k0.9
 "$th" record --video "$uri" --corpus "$dir" --take-seconds 1.2 --status-seconds 0.1 \
 	--no-framing-check </dev/null >"$dir.log2" 2>&1 &
 pid=$!
-sleep 1.0
+wait_for "$dir.log2" "recording take[0-9]* 0\.[5-9]" 60 || fail "no take began: $(cat "$dir.log2")"
 kill -9 $pid
 wait $pid 2>/dev/null
-if ls -a "$dir/takes" | grep -q '\.partial$'; then
-	out=$("$th" record --video "$uri" --corpus "$dir" --take-seconds 0.4 --count 1 </dev/null 2>&1) ||
-		fail "record after a kill failed: $out"
-	echo "$out" | grep -q "repaired take" || fail "record did not repair on start: $out"
-	check_takes "$dir"
-fi
+ls -a "$dir/takes" | grep -q '\.partial$' || fail "no partial take after the kill"
+out=$("$th" record --video "$uri" --corpus "$dir" --take-seconds 0.4 --count 1 \
+	--no-framing-check </dev/null 2>&1) || fail "record after a kill failed: $out"
+echo "$out" | grep -q "repaired take" || fail "record did not repair on start: $out"
+check_takes "$dir"
 
 # The fake camera. A sanitizer build's runtime must come first among the
 # libraries; the preloaded one is built with it, so the order does not matter.
