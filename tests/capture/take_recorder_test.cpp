@@ -235,7 +235,11 @@ TEST(RecordCamera, DropsAndCorruptBuffersAreCountedAndAnUnplugIsReopened)
 	ASSERT_TRUE(waitFrames(5));
 	fake.dropFrames(3);
 	fake.corruptNext();
-	ASSERT_TRUE(waitFrames(10));
+	// Frames after the gap, counted from now (a loaded machine may have
+	// captured many more than 5 already): the gap is seen before the unplug,
+	// after which the device's sequence starts again.
+	ASSERT_TRUE(waitFrames((*rec)->stats().frames + 3));
+	EXPECT_EQ((*rec)->stats().dropped, 4u);
 	fake.vanish();
 	for (int i = 0; i < 200 && (*rec)->stats().deviceLost == 0; i++)
 		std::this_thread::sleep_for(std::chrono::milliseconds(10));
