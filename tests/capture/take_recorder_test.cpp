@@ -256,7 +256,8 @@ TEST(RecordCamera, DropsAndCorruptBuffersAreCountedAndAnUnplugIsReopened)
 	EXPECT_EQ(s.deviceLost, 1u);
 	EXPECT_FALSE(s.sourceLost);
 	EXPECT_EQ(r->dropped, 4u);
-	EXPECT_GE(r->frames, 15);
+	// 5, then 3 after the gap, then 5 after the reopen: every frame is the take's.
+	EXPECT_GE(r->frames, 13);
 	(*rec).reset();
 	EXPECT_TRUE(checkCorpus(corpus->dir()).empty());
 	// The frames' times come from the device and keep the unplug's gap.
