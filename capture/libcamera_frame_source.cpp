@@ -278,6 +278,8 @@ struct LibcameraFrameSource::Impl {
 	Status start(const LibcameraConfig &want);
 	Result<lc::Request *> waitCompleted(int timeoutMs);
 	Status requeue(lc::Request *request);
+	template <typename F>
+	void stamp(lc::Request &request, const lc::FrameMetadata &md, F &frame);
 
 	struct CopyPool;
 	std::shared_ptr<CopyPool> pool; // grab()'s copies
@@ -501,6 +503,20 @@ Result<lc::Request *> LibcameraFrameSource::Impl::waitCompleted(int timeoutMs)
 	return request;
 }
 
+// The frame's place in the stream and its time, for read() and grab() alike:
+// the sensor's timestamp when the pipeline gives one, else the buffer's.
+template <typename F>
+void LibcameraFrameSource::Impl::stamp(lc::Request &request, const lc::FrameMetadata &md, F &frame)
+{
+	if (firstSequence < 0)
+		firstSequence = md.sequence;
+	frame.index = static_cast<int64_t>(md.sequence) - firstSequence;
+	frame.sequence = md.sequence;
+	frame.clock = FrameClock::Monotonic;
+	const auto sensorNs = request.metadata().get(lc::controls::SensorTimestamp);
+	frame.timestampNs = sensorNs ? *sensorNs : static_cast<int64_t>(md.timestamp);
+}
+
 Status LibcameraFrameSource::Impl::requeue(lc::Request *request)
 {
 	// Back to the camera whatever became of its frame. A request that cannot
@@ -556,13 +572,7 @@ Result<CapturedFrame> LibcameraFrameSource::grab(int timeoutMs)
 	} else {
 		lc::FrameBuffer *buffer = request->findBuffer(s.stream);
 		const lc::FrameMetadata &md = buffer->metadata();
-		if (s.firstSequence < 0)
-			s.firstSequence = md.sequence;
-		out.index = static_cast<int64_t>(md.sequence) - s.firstSequence;
-		out.sequence = md.sequence;
-		out.clock = FrameClock::Monotonic;
-		const auto sensorNs = request->metadata().get(lc::controls::SensorTimestamp);
-		out.timestampNs = sensorNs ? *sensorNs : static_cast<int64_t>(md.timestamp);
+		s.stamp(*request, md, out);
 		out.width = s.format.width;
 		out.height = s.format.height;
 		out.pixelFormat = s.format.pixelFormat;
@@ -629,13 +639,7 @@ Result<bool> LibcameraFrameSource::read(Frame &frame)
 	} else {
 		lc::FrameBuffer *buffer = request->findBuffer(s.stream);
 		const lc::FrameMetadata &md = buffer->metadata();
-		if (s.firstSequence < 0)
-			s.firstSequence = md.sequence;
-		frame.index = static_cast<int64_t>(md.sequence) - s.firstSequence;
-		frame.sequence = md.sequence;
-		frame.clock = FrameClock::Monotonic;
-		const auto sensorNs = request->metadata().get(lc::controls::SensorTimestamp);
-		frame.timestampNs = sensorNs ? *sensorNs : static_cast<int64_t>(md.timestamp);
+		s.stamp(*request, md, frame);
 		const std::vector<const uint8_t *> &p = s.planes[buffer];
 		if (md.status != lc::FrameMetadata::FrameSuccess) {
 			result = Error{ ErrorCode::Transient,
