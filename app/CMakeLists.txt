@@ -16,7 +16,8 @@ add_executable(talkinghead
 	cmd_render.cpp
 	cmd_devices.cpp
 	cmd_live.cpp
-	cmd_record.cpp)
+	cmd_record.cpp
+	recording.cpp)
 target_link_libraries(talkinghead PRIVATE th::fixtures th::live th::render th::synth th::tracking th::capture
 		      th::platform CLI11::CLI11 ${OpenCV_LIBS})
 target_include_directories(talkinghead PRIVATE ${PROJECT_SOURCE_DIR})

@@ -35,6 +35,8 @@ th_module(capture
 		corpus.cpp
 		take_rules.cpp
 		speech_detector.cpp
+		capture_tee.cpp
+		record_session.cpp
 		take_recorder.cpp
 		take_repair.cpp
 		take_writer.cpp

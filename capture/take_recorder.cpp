@@ -136,6 +136,11 @@ Status TakeRecorder::start()
 	return {};
 }
 
+void TakeRecorder::setMonitor(std::shared_ptr<CaptureMonitor> monitor)
+{
+	monitor_ = std::move(monitor);
+}
+
 void TakeRecorder::stop()
 {
 	if (!started_ || stopped_)
@@ -201,6 +206,8 @@ void TakeRecorder::videoLoop()
 			stats_.sourceLost = true;
 		}
 		TH_LOG(TakeRecorder, Warning) << video_->uri() << ": camera lost; reopening";
+		if (monitor_)
+			monitor_->videoLost();
 		while (!stopping_) {
 			Status s = video_->reopen(options_.reopenTimeoutMs);
 			if (s)
@@ -208,12 +215,16 @@ void TakeRecorder::videoLoop()
 			if (s.error().code() == ErrorCode::Unsupported)
 				return false;
 		}
+		if (monitor_ && !stopping_)
+			monitor_->videoReopened();
 		std::lock_guard lock(mutex_);
 		stats_.sourceLost = false;
 		lastSequence_ = -1;
 		return !stopping_;
 	};
-	auto fatal = [this](const Error &e) {
+	std::optional<Error> failure;
+	auto fatal = [this, &failure](const Error &e) {
+		failure = e;
 		TH_LOG(TakeRecorder, Error) << e.message();
 		std::lock_guard lock(mutex_);
 		stats_.error = e.message();
@@ -257,6 +268,8 @@ void TakeRecorder::videoLoop()
 						faulted = true;
 					}
 				}
+				if (monitor_ && !faulted)
+					monitor_->frameGrabbed(*got);
 			}
 		} else {
 			Result<bool> got = video_->read(frame);
@@ -275,6 +288,8 @@ void TakeRecorder::videoLoop()
 					item->jpeg.clear();
 					frame.image.copyTo(item->bgr);
 				}
+				if (monitor_)
+					monitor_->frameRead(frame);
 			}
 		}
 		if (ended) {
@@ -328,6 +343,8 @@ void TakeRecorder::videoLoop()
 		}
 		push(std::move(item));
 	}
+	if (monitor_)
+		monitor_->videoEnded(failure ? &*failure : nullptr);
 	{
 		std::lock_guard lock(mutex_);
 		videoDone_ = true;
@@ -341,6 +358,7 @@ void TakeRecorder::audioLoop()
 {
 	const size_t blockFrames = static_cast<size_t>(
 	        std::max<int64_t>(1, int64_t{ audioRate_ } * options_.audioBlockMs / 1000));
+	std::optional<Error> failure;
 	while (!stopping_) {
 		std::unique_ptr<Item> item = spareItem();
 		item->kind = Item::Kind::Audio;
@@ -356,6 +374,7 @@ void TakeRecorder::audioLoop()
 				continue;
 			}
 			if (!stopping_) {
+				failure = got.error();
 				TH_LOG(TakeRecorder, Error) << got.error().message();
 				std::lock_guard lock(mutex_);
 				stats_.error = got.error().message();
@@ -396,8 +415,12 @@ void TakeRecorder::audioLoop()
 				held = std::max(held, p.second);
 			stats_.levelDb = held > 0 ? 20.0 * std::log10(held / 32768.0) : -120.0;
 		}
+		if (monitor_)
+			monitor_->audioRead(item->audio);
 		push(std::move(item));
 	}
+	if (monitor_)
+		monitor_->audioEnded(failure ? &*failure : nullptr);
 	{
 		std::lock_guard lock(mutex_);
 		audioDone_ = true;
@@ -604,8 +627,10 @@ void TakeRecorder::writerLoop()
 			deliver(std::move(r), true);
 		}
 		if (item) {
-			if (item->kind == Item::Kind::Frame)
+			if (item->kind == Item::Kind::Frame) {
 				lastSeenFrame_ = item->number;
+				lastSeenFrameNs_ = item->timestampNs;
+			}
 			if (item->kind == Item::Kind::Frame && state_ == RecorderState::Idle)
 				keepFrame(item);
 			else if (item->kind == Item::Kind::Frame)
@@ -794,10 +819,19 @@ void TakeRecorder::keepFrame(std::unique_ptr<Item> &item)
 void TakeRecorder::keepForNextTake(std::unique_ptr<Item> item)
 {
 	audioRing_.push_back(std::move(item));
-	// As far back as a take may start, and half a second more.
+	// As far back as a take may start, and half a second more, from the
+	// newest frame: the audio may run ahead of the frames (a replayed source
+	// read as fast as it goes, frames another consumer holds up), and the
+	// next take starts at one of those frames.
 	const int64_t keepNs = kAudioRingNs / 2 + int64_t{ options_.preRollMs } * 1'000'000;
-	while (audioRing_.size() > 1 &&
-	       audioRing_.front()->timestampNs < audioRing_.back()->timestampNs - keepNs) {
+	// Thirty seconds at most, however late the frames (or before the first).
+	constexpr int64_t kMaxAheadNs = 30'000'000'000;
+	const int64_t newestAudioNs = audioRing_.back()->timestampNs;
+	const int64_t fromNs =
+	        lastSeenFrame_ > 0 ? std::max(std::min(lastSeenFrameNs_, newestAudioNs) - keepNs,
+	                                      newestAudioNs - kMaxAheadNs)
+	                           : newestAudioNs - kMaxAheadNs;
+	while (audioRing_.size() > 1 && audioRing_.front()->timestampNs < fromNs) {
 		recycle(std::move(audioRing_.front()));
 		audioRing_.pop_front();
 	}

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "capture/audio_source.h"
+#include "capture/capture_tee.h"
 #include "capture/corpus.h"
 #include "capture/frame_source.h"
 #include "capture/speech_detector.h"
@@ -129,6 +130,10 @@ public:
 	TakeRecorder(const TakeRecorder &) = delete;
 	TakeRecorder &operator=(const TakeRecorder &) = delete;
 
+	// A second consumer of what is captured (capture_tee.h), called on the
+	// capture threads; set before start().
+	void setMonitor(std::shared_ptr<CaptureMonitor> monitor);
+
 	Status start();
 	// Ends capture and the take in progress (committed). Safe more than once.
 	void stop();
@@ -190,6 +195,7 @@ private:
 	Corpus &corpus_;
 	std::unique_ptr<FrameSource> video_;
 	std::unique_ptr<AudioSource> audio_;
+	std::shared_ptr<CaptureMonitor> monitor_;
 	RecorderOptions options_;
 	int audioRate_ = 0;
 	int audioChannels_ = 0;
@@ -240,6 +246,7 @@ private:
 	uint64_t fromFrame_ = 0;       // or else after this frame number
 	uint64_t lastFrameNumber_ = 0; // of the last frame written
 	uint64_t lastSeenFrame_ = 0;   // of the last frame the writer took from the queue
+	int64_t lastSeenFrameNs_ = 0;  // and its time
 	int64_t takeStartNs_ = 0;
 	int64_t takeEndNs_ = 0;
 	int64_t lastFrameNs_ = 0;

@@ -20,6 +20,7 @@ th_test(capture_test
 		take_repair_test.cpp
 		take_recorder_test.cpp
 		speech_detector_test.cpp
+		capture_tee_test.cpp
 	LIBS th_fake_v4l2 th::capture th::platform PkgConfig::SNDFILE
 	LABELS threads)
 

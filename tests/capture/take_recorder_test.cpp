@@ -3,6 +3,8 @@
 // an unplug), with the take's start and end cut on the frames' times.
 
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -127,6 +129,65 @@ TEST_F(RecordReplay, AWholeTakeIsStoredAsDeliveredWithItsAudioFromTheFirstFrame)
 	EXPECT_TRUE(std::equal(gotAudio->samples.begin(), gotAudio->samples.end(),
 	                       srcAudio->samples.begin() + lead));
 	EXPECT_TRUE(checkCorpus(recorded_->dir()).empty());
+}
+
+// A second consumer that holds the first frame up until the audio has been
+// read to its end (a lossless tee in front of a pipeline still starting): all
+// of the audio reaches the writer before the first frame does.
+class FirstFrameAfterTheAudio : public CaptureMonitor
+{
+public:
+	void frameGrabbed(const CapturedFrame &) override {}
+	void frameRead(const Frame &) override
+	{
+		std::unique_lock lock(mutex_);
+		wake_.wait_for(lock, std::chrono::seconds(5), [this] { return audioDone_; });
+	}
+	void videoLost() override {}
+	void videoReopened() override {}
+	void videoEnded(const Error *) override {}
+	void audioRead(const AudioBlock &) override {}
+	void audioEnded(const Error *) override
+	{
+		{
+			std::lock_guard lock(mutex_);
+			audioDone_ = true;
+		}
+		wake_.notify_all();
+	}
+
+private:
+	std::mutex mutex_;
+	std::condition_variable wake_;
+	bool audioDone_ = false;
+};
+
+TEST_F(RecordReplay, AudioFarAheadOfLateFramesStillStartsTheTakeAtItsFirstFrame)
+{
+	spec_.frames = 150; // 3 s at 50 fps, more than the second of audio kept ahead of a take
+	TempDir other;
+	source_ = std::make_unique<Corpus>(test::makeSyntheticCorpus(other, spec_, "long"));
+	const std::string uri = takeUri(source_->dir(), "long");
+	auto video = openFrameSource(uri);
+	auto audio = openAudioSource(uri);
+	ASSERT_TRUE(video && audio);
+	auto rec = TakeRecorder::create(*recorded_, std::move(*video), std::move(*audio));
+	ASSERT_TRUE(rec);
+	(*rec)->setMonitor(std::make_shared<FirstFrameAfterTheAudio>());
+	ASSERT_TRUE((*rec)->beginTake(takeInfo("late")));
+	ASSERT_TRUE((*rec)->start());
+	std::optional<TakeResult> r = waitForTake(**rec);
+	ASSERT_TRUE(r);
+	ASSERT_TRUE(r->committed) << r->error;
+	EXPECT_EQ(r->frames, 150);
+	(*rec).reset();
+	Result<AudioClip> src = readWav(source_->takeDir("long") / corpus_file::kAudio);
+	Result<AudioClip> got = readWav(recorded_->takeDir("late") / corpus_file::kAudio);
+	ASSERT_TRUE(src && got);
+	const size_t lead = 96; // the source's audio starts 12 ms before its first frame
+	ASSERT_EQ(got->samples.size(), src->samples.size() - lead);
+	EXPECT_TRUE(
+	        std::equal(got->samples.begin(), got->samples.end(), src->samples.begin() + lead));
 }
 
 TEST_F(RecordReplay, ATakeOfASetLengthEndsByItselfWithItsAudioCutAtTheLastFrame)
