@@ -4,6 +4,7 @@
 th_module(live
 	SOURCES
 		blendshapes.cpp
+		codebook_grower.cpp
 		face_easing.cpp
 		frame_sinks.cpp
 		json_lines_sink.cpp

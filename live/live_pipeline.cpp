@@ -212,6 +212,7 @@ struct LivePipeline::Impl {
 	std::unique_ptr<AudioSource> audio;
 	LiveOptions options;
 	std::function<std::unique_ptr<FaceDetector>()> makeDetector;
+	TrackListener *trackListener = nullptr;
 
 	// The pools come before everything that holds references into them (the
 	// sinks' queues, the stage queues), so they are destroyed last.
@@ -244,8 +245,15 @@ struct LivePipeline::Impl {
 	TimeWindow decodeTimes, trackTimes, renderTimes;
 };
 
+TrackListener::~TrackListener() = default;
+
 LivePipeline::LivePipeline(std::unique_ptr<Impl> impl) : impl_(std::move(impl))
 {}
+
+void LivePipeline::setTrackListener(TrackListener *listener)
+{
+	impl_->trackListener = listener;
+}
 
 Result<std::unique_ptr<LivePipeline>>
 LivePipeline::create(const FaceModel &model, std::unique_ptr<FrameSource> video,
@@ -636,8 +644,14 @@ void LivePipeline::Impl::trackLoop()
 		face.confidence = r.confidence;
 		face.found = r.confidence >= options.tracker.minConfidence;
 		FaceEncoding &e = face.encoding;
-		if (face.found) {
+		// A lost fit is encoded only for a listener: it keeps every frame, as
+		// `track` does (the codebook leaves the unsure ones out itself).
+		if (face.found || trackListener)
 			model.encode(image, r.shape, e, scratch);
+		if (trackListener)
+			trackListener->tracked({ slot->frame.timestampNs, slot->frame.index,
+			                         r.confidence, face.found, &r.shape, &e });
+		if (face.found) {
 			if (!blend || !blend->estimate(r.shape, face.blendshapes))
 				face.blendshapes = {};
 			if (options.smooth) {
@@ -795,6 +809,7 @@ void LivePipeline::Impl::audioLoop()
 	const AudioFormat format = audio->format();
 	const size_t blockFrames =
 	        static_cast<size_t>(std::max(1, format.sampleRate * options.audioBlockMs / 1000));
+	int64_t videoEndSeenNs = 0;
 	for (;;) {
 		// Waits for a free block rather than lose audio (every sink drains its
 		// queue, even a failed one).
@@ -808,10 +823,19 @@ void LivePipeline::Impl::audioLoop()
 		                                  monotonicNs() + 200'000'000 /* 200 ms */);
 		if (!r) {
 			if (r.error().code() == ErrorCode::Timeout) {
-				// Stopped, or the video ended and the device has no more to say.
-				if (stopping ||
-				    videoEndNs.load() != std::numeric_limits<int64_t>::max())
+				if (stopping)
 					break;
+				// The video ended (and interrupted the wait): the audio up to
+				// its end may still be on its way (a source behind another
+				// consumer, a device's last periods); after a second without
+				// it, the device has no more to say.
+				if (videoEndNs.load() != std::numeric_limits<int64_t>::max()) {
+					const int64_t now = monotonicNs();
+					if (videoEndSeenNs == 0)
+						videoEndSeenNs = now;
+					if (now - videoEndSeenNs > 1'000'000'000)
+						break;
+				}
 				continue;
 			}
 			if (r.error().code() == ErrorCode::Transient)

@@ -102,6 +102,26 @@ struct StageTimes {
 	LatencyPercentiles decode, track, render;
 };
 
+// What the tracker made of one frame, before any smoothing or easing: the raw
+// fit and its encoding in face space (Section 4), as `track` would store it.
+struct TrackedSample {
+	int64_t timestampNs = 0; // the source's time stamp of the frame
+	int64_t index = 0;       // the source's frame index
+	double confidence = 0;
+	bool found = false;
+	const ShapeVector *landmarks = nullptr; // image pixels
+	const FaceEncoding *encoding = nullptr; // pose, b_s, b_a
+};
+
+// Told of every frame the tracker fitted, on the track thread: it must copy
+// what it keeps and return quickly.
+class TrackListener
+{
+public:
+	virtual ~TrackListener();
+	virtual void tracked(const TrackedSample &sample) = 0;
+};
+
 class LivePipeline
 {
 public:
@@ -117,6 +137,9 @@ public:
 	~LivePipeline();
 	LivePipeline(const LivePipeline &) = delete;
 	LivePipeline &operator=(const LivePipeline &) = delete;
+
+	// Borrows `listener` (it must outlive the pipeline); set before start().
+	void setTrackListener(TrackListener *listener);
 
 	// Starts every thread and waits until the avatar's renderer is ready; an
 	// error (no EGL, a bad avatar) leaves nothing running.

@@ -345,6 +345,54 @@ TEST(LivePipeline, AudioReachesTheAudioSinksInOrderWithoutLoss)
 	EXPECT_TRUE(run.other.audioFirst.empty());
 }
 
+// Audio that arrives late, as from a recorder's tee: its first block comes
+// after `delay`, and until then an interrupt ends a wait with a timeout.
+class LateAudio : public ScriptedAudio
+{
+public:
+	LateAudio(double seconds, std::chrono::milliseconds delay)
+	        : ScriptedAudio(seconds), until_(std::chrono::steady_clock::now() + delay)
+	{}
+	Result<bool> readUntil(AudioBlock &block, size_t maxFrames, int64_t) override
+	{
+		std::unique_lock lock(mutex_);
+		if (!wake_.wait_until(lock, until_, [this] { return interrupted_; }) ||
+		    std::chrono::steady_clock::now() >= until_) {
+			lock.unlock();
+			return read(block, maxFrames);
+		}
+		interrupted_ = false;
+		return Error{ ErrorCode::Timeout, "test:audio: interrupted" };
+	}
+	void interrupt() override
+	{
+		{
+			std::lock_guard lock(mutex_);
+			interrupted_ = true;
+		}
+		wake_.notify_all();
+	}
+
+private:
+	std::chrono::steady_clock::time_point until_;
+	std::mutex mutex_;
+	std::condition_variable wake_;
+	bool interrupted_ = false;
+};
+
+TEST(LivePipeline, AudioStillOnItsWayWhenTheVideoEndsReachesTheSinks)
+{
+	TH_EGL_OR_SKIP();
+	PipelineRun run;
+	// 20 frames (0.8 s) are done well before the audio's first block.
+	auto audio = std::make_unique<LateAudio>(1.0, std::chrono::milliseconds(900));
+	ASSERT_TRUE(run.start({ .frames = 20 }, {}, smallOptions(), std::move(audio), true));
+	ASSERT_TRUE(run.pipeline->wait());
+	ASSERT_EQ(run.paced.indices.size(), 20u);
+	// The video is 0.8 s: the audio covers it.
+	EXPECT_GE(run.paced.audioSamples, 12800);
+}
+
 TEST(LivePipeline, ALostFaceEasesTheAvatarToNeutralAndAFoundOneBack)
 {
 	TH_EGL_OR_SKIP();
