@@ -9,11 +9,17 @@
 #include <memory>
 #include <string>
 
+#include <poll.h>
 #include <pthread.h>
 #include <unistd.h>
 
 #include "app/cli.h"
+#include "app/recording.h"
+#include "capture/capture_tee.h"
+#include "capture/record_session.h"
 #include "capture/source_factory.h"
+#include "capture/take_recorder.h"
+#include "live/codebook_grower.h"
 #include "live/live_outputs.h"
 #include "live/live_pipeline.h"
 #include "platform/clock.h"
@@ -28,6 +34,10 @@ struct LiveArgs {
 	std::string layout = "avatar";
 	AvatarVideoOptions avatar;
 	LiveOptions live;
+	// --record: takes recorded while the avatar runs, and the codebook grown.
+	std::string record, prompts, extend;
+	double takeSeconds = 0;
+	bool autoTakes = false;
 	double duration = 0;
 	bool everyFrame = false;
 	bool quiet = false;
@@ -55,7 +65,7 @@ std::string statusLine(LivePipeline &pipeline)
 int runLive(LiveArgs &args)
 {
 	if (int rc = refuseOutputsThatAreInputs(
-	            { args.out, args.stats, args.frames },
+	            { args.out, args.stats, args.frames, args.extend },
 	            { args.model, args.avatar.avatar == "default" ? "" : args.avatar.avatar }))
 		return rc;
 	auto say = [&](const std::string &what) {
@@ -90,6 +100,67 @@ int runLive(LiveArgs &args)
 	if (!audioSource)
 		return fail(audioSource.error());
 	std::unique_ptr<AudioSource> audio = std::move(*audioSource);
+	// --record: the recorder owns the sources, and the pipeline gets what it
+	// captures through a tee (capture/capture_tee.h): one camera, two consumers.
+	std::optional<Corpus> corpus;
+	std::unique_ptr<TakeRecorder> recorder;
+	std::shared_ptr<CaptureTee> tee;
+	std::unique_ptr<RecordSession> session;
+	std::unique_ptr<TrackLog> trackLog;
+	std::unique_ptr<CodebookGrower> grower;
+	if (!args.record.empty()) {
+		if (!audio)
+			return fail(
+			        "live: --record needs the sound (--audio): a take is aligned to "
+			        "its transcript from its audio",
+			        kExitUsage);
+		Result<std::vector<Prompt>> prompts = recordingPrompts(args.prompts);
+		if (!prompts)
+			return fail(prompts.error());
+		Result<Corpus> c =
+		        openRecordingCorpus(args.record, format, audio.get(), "", "live");
+		if (!c)
+			return fail(c.error());
+		corpus.emplace(std::move(*c));
+		const bool grabs = (*video)->grabs();
+		const AudioFormat audioFormat = audio->format();
+		Result<std::unique_ptr<TakeRecorder>> r =
+		        TakeRecorder::create(*corpus, std::move(*video), std::move(audio));
+		if (!r)
+			return fail(r.error());
+		recorder = std::move(*r);
+		TeeOptions teeOptions;
+		teeOptions.lossless = args.everyFrame;
+		tee = std::make_shared<CaptureTee>(format, args.video, grabs, audioFormat, audioUri,
+		                                   teeOptions);
+		recorder->setMonitor(tee);
+		*video = CaptureTee::frameSource(tee);
+		audio = CaptureTee::audioSource(tee);
+		// Five minutes of fits: a longer take loses its start (reported).
+		const double fps = format.fps > 0 ? format.fps : 25;
+		trackLog = std::make_unique<TrackLog>(*model,
+		                                      static_cast<size_t>(std::lround(300 * fps)));
+		GrowerOptions grow;
+		grow.codebook = args.extend;
+		Result<std::unique_ptr<CodebookGrower>> g =
+		        CodebookGrower::create(args.record, *model, *trackLog, grow);
+		if (!g)
+			return fail(g.error());
+		grower = std::move(*g);
+		SessionOptions so;
+		so.maxFrames = args.takeSeconds > 0
+		                       ? static_cast<int64_t>(std::llround(args.takeSeconds * fps))
+		                       : 0;
+		so.autoTakes = args.autoTakes;
+		so.preRollNs = 300'000'000;
+		so.source = args.video;
+		session = std::make_unique<RecordSession>(*recorder, *corpus, std::move(*prompts),
+		                                          so);
+		if (session->resumedAt() > 0)
+			say(std::to_string(session->resumedAt()) + " of " +
+			    std::to_string(session->prompts().size()) +
+			    " prompts already recorded");
+	}
 	say("video " + args.video + " (" + std::to_string(format.width) + "x" +
 	    std::to_string(format.height) + " " + format.pixelFormat + " at " +
 	    std::to_string(static_cast<int>(std::lround(format.fps))) + " fps)" +
@@ -126,8 +197,29 @@ int runLive(LiveArgs &args)
 	if (!made)
 		return fail(made.error());
 	LivePipeline &pipeline = **made;
+	if (trackLog)
+		pipeline.setTrackListener(trackLog.get());
 	if (Status s = pipeline.start(); !s)
 		return fail(s.error());
+	// A replayed take or file, without other take controls, is recorded
+	// whole: its take begins before the first frame is read.
+	const bool replay = [&] {
+		Result<SourceUri> u = parseSourceUri(args.video);
+		return u && (u->scheme == "take" || u->scheme == "file");
+	}();
+	const bool keys =
+	        session && !args.quiet && isatty(STDIN_FILENO) != 0 && isatty(STDERR_FILENO) != 0;
+	std::unique_ptr<CommandInput> input;
+	if (session) {
+		session->announce();
+		if (replay && args.takeSeconds <= 0 && !args.autoTakes)
+			session->handle(SessionCommand::Start);
+		if (Status s = recorder->start(); !s) {
+			pipeline.stop();
+			return fail(s.error());
+		}
+		input = std::make_unique<CommandInput>(keys);
+	}
 	char ready[64];
 	std::snprintf(ready, sizeof(ready), "%.2f s",
 	              static_cast<double>(monotonicNs() - t0) * 1e-9);
@@ -142,8 +234,70 @@ int runLive(LiveArgs &args)
 	        args.duration > 0 ? t0 + static_cast<int64_t>(args.duration * 1e9) : INT64_MAX;
 	int signalsSeen = 0;
 	std::string record;
+	int takeFailures = 0;
+	bool allRecorded = false;
+	// A line above the status line, which a terminal shows in place.
+	auto sayNow = [&](const std::string &what) {
+		if (tty)
+			std::fputs("\r\033[K", stderr);
+		say(what);
+	};
+	// Events of the session: shown, and the takes kept handed to the grower.
+	auto sessionEvents = [&] {
+		if (!session)
+			return;
+		const std::vector<SessionEvent> events = session->events();
+		printSessionEvents(events, *session, "live", tty);
+		for (const SessionEvent &e : events)
+			if (e.kind == SessionEvent::Kind::Kept)
+				grower->add(e.take.id);
+		while (std::optional<GrownTake> g = grower->result()) {
+			if (!g->ok) {
+				takeFailures++;
+				sayNow("take " + g->id + " not added: " + g->error);
+				continue;
+			}
+			char buf[256];
+			std::snprintf(buf, sizeof buf,
+			              "take %s: %lld frames tracked live%s, %zu phones",
+			              g->id.c_str(), static_cast<long long>(g->frames - g->missing),
+			              g->missing ? (" (" + std::to_string(g->missing) +
+			                            " not seen by the tracker)")
+			                                   .c_str()
+			                         : "",
+			              g->labels);
+			std::string line = buf;
+			if (g->inCodebook) {
+				std::snprintf(buf, sizeof buf,
+				              "; the codebook has %zu take%s, %zu phone segments, "
+				              "%d of %d phones (%.1f s)",
+				              g->codebookTakes, g->codebookTakes == 1 ? "" : "s",
+				              g->codebookSegments, g->observedPhones, kPhoneCount,
+				              g->seconds);
+				line += buf;
+			}
+			sayNow(line);
+		}
+	};
+	// Ends the recording (the take in progress is kept) and then the pipeline.
+	auto stopAll = [&] {
+		if (session) {
+			session->close();
+			sessionEvents();
+			// Nothing may wait for the pipeline any more (a lossless tee).
+			tee->close();
+			recorder->stop();
+		}
+		pipeline.stop();
+	};
 	while (!pipeline.done()) {
-		const timespec wait{ 0, 100'000'000 };
+		if (input && input->open()) {
+			pollfd fd{ STDIN_FILENO, POLLIN, 0 };
+			if (::poll(&fd, 1, 50) > 0 && (fd.revents & (POLLIN | POLLHUP)))
+				for (SessionCommand c : input->read())
+					session->handle(c);
+		}
+		const timespec wait{ 0, input && input->open() ? 0 : 100'000'000 };
 		const int sig = sigtimedwait(&signals, nullptr, &wait);
 		if (sig == SIGINT || sig == SIGTERM) {
 			if (++signalsSeen == 1) {
@@ -151,7 +305,7 @@ int runLive(LiveArgs &args)
 					std::fputc('\n', stderr);
 				say(std::string(sig == SIGINT ? "interrupted" : "terminated") +
 				    ": finishing the outputs (again to abandon them)");
-				pipeline.stop();
+				stopAll();
 			} else {
 				say("abandoned");
 				std::_Exit(128 + sig);
@@ -159,9 +313,33 @@ int runLive(LiveArgs &args)
 		}
 		const int64_t now = monotonicNs();
 		if (now >= endAt)
-			pipeline.stop();
+			stopAll();
+		if (session) {
+			session->poll(recorder->stats());
+			sessionEvents();
+			if (session->quitRequested())
+				stopAll();
+			if (session->finished() && !allRecorded &&
+			    pipeline.state() == LiveState::Running) {
+				allRecorded = true;
+				sayNow("every prompt is recorded; the avatar goes on");
+			}
+		}
 		if (!args.quiet && now >= nextStatus) {
-			const std::string line = statusLine(pipeline);
+			std::string line = statusLine(pipeline);
+			if (recorder) {
+				const RecorderStats r = recorder->stats();
+				if (r.state != RecorderState::Idle) {
+					char buf[96];
+					std::snprintf(buf, sizeof buf, " | %s %s %.1f s",
+					              recorderStateName(r.state), r.takeId.c_str(),
+					              r.takeSeconds);
+					line += buf;
+				}
+				if (const size_t n = grower->pending())
+					line += " | adding " + std::to_string(n) + " take" +
+					        (n == 1 ? "" : "s");
+			}
 			if (tty)
 				std::fprintf(stderr, "\r\033[Klive: %s", line.c_str());
 			else
@@ -176,6 +354,16 @@ int runLive(LiveArgs &args)
 			}
 			nextStats = now + 1'000'000'000;
 		}
+	}
+	if (session) {
+		// The source ended: its last take ends with it.
+		stopAll();
+		grower->finish();
+		sessionEvents();
+		takeFailures += session->takesFailed();
+		say(std::to_string(session->takesKept()) + " take" +
+		    (session->takesKept() == 1 ? "" : "s") + " recorded into " + args.record +
+		    (args.extend.empty() ? "" : ", the codebook is " + args.extend));
 	}
 	Status ended = pipeline.wait();
 	if (tty)
@@ -199,6 +387,8 @@ int runLive(LiveArgs &args)
 	}
 	if (!ended)
 		return fail(ended.error());
+	if (takeFailures > 0)
+		rc = kExitFailure;
 	return rc;
 }
 
@@ -218,7 +408,12 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	        "number of sinks at once: --out (MP4 with the captured sound), --frames (PNG),\n"
 	        "--json (one line per frame), --vmc (VSeeFace, VTube Studio, Warudo...). A status\n"
 	        "line on stderr; Ctrl-C (or SIGTERM) stops and finishes every output.\n"
-	        "Files and takes replay at their real rate.");
+	        "Files and takes replay at their real rate.\n"
+	        "--record CORPUS records takes while the avatar runs, as `record` does (keys on a\n"
+	        "terminal, else the lines start, stop, redo, skip, quit on stdin; --take-seconds;\n"
+	        "--auto); a replayed take or file is recorded whole. Each take kept is aligned\n"
+	        "to its prompt, its live tracking stored as track.params (no second pass), and\n"
+	        "with --extend CODEBOOK appended to the codebook, saved after every take.");
 	cmd->add_option("--model", args->model, "The speaker's face model")->required();
 	cmd->add_option("--video", args->video,
 	                "Frames: v4l2:/dev/videoN?..., libcamera:ID, take:CORPUS/ID, file:VIDEO")
@@ -250,9 +445,33 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	        ->check(CLI::NonNegativeNumber);
 	cmd->add_flag("--no-detector", args->noDetector,
 	              "Re-initialise from the model's mean pose only (no face detector)");
+	cmd->add_option("--record", args->record,
+	                "Record takes into this corpus while the avatar runs (made if missing): "
+	                "each take kept is aligned, its live tracking stored, and (--extend) "
+	                "added to the codebook");
+	cmd->add_option("--prompts", args->prompts,
+	                "With --record: prompts, one a line, TEXT or ID<TAB>TEXT (default: the "
+	                "project's phonetically rich sentences)");
+	cmd->add_option("--extend", args->extend,
+	                "With --record: the codebook each take is added to (made if missing), "
+	                "saved after every take");
+	cmd->add_option("--take-seconds", args->takeSeconds,
+	                "With --record: takes of this length, one after another")
+	        ->check(CLI::Range(0.04, 600.0));
+	cmd->add_flag("--auto", args->autoTakes,
+	              "With --record: a take starts when speech begins and ends after 0.7 s of "
+	              "silence");
 	addAvatarOptions(*cmd, args->avatar);
 	cmd->add_flag("-q,--quiet", args->quiet, "No status on stderr");
-	cmd->callback([args, &exitCode] { exitCode = runLive(*args); });
+	cmd->callback([args, cmd, &exitCode] {
+		for (const char *o : { "--prompts", "--extend", "--take-seconds", "--auto" })
+			if (cmd->count(o) > 0 && args->record.empty()) {
+				exitCode = fail(std::string("live: ") + o + " goes with --record",
+				                kExitUsage);
+				return;
+			}
+		exitCode = runLive(*args);
+	});
 }
 
 } // namespace th::cli

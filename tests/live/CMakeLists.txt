@@ -44,7 +44,7 @@ target_include_directories(live_mp4_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../
 th_test(live_cli_test
 	SOURCES
 		live_cli_test.cpp
-	LIBS th::render th::platform PkgConfig::LIBLO PkgConfig::LIVE_TEST_AV
+	LIBS th::synth th::render th::platform PkgConfig::LIBLO PkgConfig::LIVE_TEST_AV
 		nlohmann_json::nlohmann_json)
 target_include_directories(live_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform
 			   ${CMAKE_CURRENT_SOURCE_DIR}/../render)

@@ -4,7 +4,8 @@
 // JSON lines, VMC bundles received by a liblo server and checked against the
 // JSON's tracked face, the stats file); the live blendshapes against the
 // fixture's ground truth; SIGINT leaving a playable MP4; a sink whose reader
-// goes away reported while the others finish. Skips without EGL.
+// goes away reported while the others finish; `live --record` growing a
+// codebook take by take, against the one built offline. Skips without EGL.
 
 #include <algorithm>
 #include <chrono>
@@ -25,9 +26,11 @@
 
 #include "mp4_read_back.h"
 #include "platform/correlation.h"
+#include "platform/frames_csv.h"
 #include "platform/landmarks_csv.h"
 #include "platform/wav.h"
 #include "render/egl_context.h"
+#include "synth/codebook.h"
 #include "temp_dir.h"
 #include "vmc_receiver.h"
 
@@ -45,6 +48,12 @@ int shell(const std::string &line)
 	const std::string cmd = "bash -o pipefail -c '" + line + "'";
 	const int rc = std::system(cmd.c_str());
 	return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + WTERMSIG(rc);
+}
+
+std::string fileText(const fs::path &file)
+{
+	std::ifstream in(file);
+	return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 std::vector<nlohmann::json> jsonLines(const fs::path &file)
@@ -80,6 +89,22 @@ double bestLag(const std::vector<float> &a, const std::vector<float> &b, int rat
 double distance(const double *xy, int a, int b)
 {
 	return std::hypot(xy[2 * a] - xy[2 * b], xy[2 * a + 1] - xy[2 * b + 1]);
+}
+
+// live --record of one replayed fixture take, its id and transcript the
+// prompt, every frame tracked; stderr in `log`.
+int recordLive(const std::string &live, const fs::path &work, const fs::path &corpus,
+               const std::string &id, const fs::path &into, const fs::path &codebook,
+               const fs::path &log)
+{
+	const fs::path prompts = work / ("prompt-" + id);
+	std::ofstream(prompts) << id << "\t" << fileText(corpus / "takes" / id / "transcript.txt")
+	                       << "\n";
+	return shell(live + " --video take:" + (corpus / id).string() + " --record " +
+	             into.string() + " --prompts " + prompts.string() + " --extend " +
+	             codebook.string() +
+	             " --every-frame --avatar-width 160 --avatar-height 120 --out " +
+	             (work / (id + ".mp4")).string() + " < /dev/null 2> " + log.string());
 }
 
 class LiveCli : public ::testing::Test
@@ -461,6 +486,104 @@ TEST_F(LiveCli, BadInputIsAClearErrorNamingIt)
 	EXPECT_EQ(shell(live() + " --video " + take("s0001") + " --out " + model_.string() +
 	                " 2> " + err),
 	          2);
+}
+
+TEST_F(LiveCli, ACodebookGrownLiveFromReplayedTakesMatchesTheOneBuiltOffline)
+{
+	const fs::path corpus = dir_->path() / "grown";
+	const fs::path codebook = dir_->path() / "live.thcb";
+	const std::vector<std::string> ids = { "s0002", "s0009", "s0012" };
+	for (size_t i = 0; i < ids.size(); ++i) {
+		const fs::path log = dir_->path() / (ids[i] + ".log");
+		ASSERT_EQ(recordLive(live(), dir_->path(), corpus_, ids[i], corpus, codebook, log),
+		          0)
+		        << fileText(log);
+		// The take is the replayed one, whole: every frame and sample.
+		Result<std::vector<int64_t>> got =
+		        readFramesCsv(corpus / "takes" / ids[i] / "frames.csv");
+		Result<std::vector<int64_t>> want =
+		        readFramesCsv(corpus_ / "takes" / ids[i] / "frames.csv");
+		ASSERT_TRUE(got && want);
+		EXPECT_EQ(*got, *want) << ids[i];
+		Result<AudioClip> gotWav = readWav(corpus / "takes" / ids[i] / "audio.wav");
+		Result<AudioClip> wantWav = readWav(corpus_ / "takes" / ids[i] / "audio.wav");
+		ASSERT_TRUE(gotWav && wantWav);
+		EXPECT_EQ(gotWav->samples, wantWav->samples) << ids[i];
+		// The codebook grew by this take.
+		Result<Codebook> cb = Codebook::load(codebook);
+		ASSERT_TRUE(cb) << cb.error().message();
+		ASSERT_EQ(cb->takes().size(), i + 1) << fileText(log);
+		EXPECT_EQ(cb->takes().back().id, ids[i]);
+		EXPECT_NE(fileText(log).find("take " + ids[i] + ": " + std::to_string(got->size()) +
+		                             " frames tracked live"),
+		          std::string::npos)
+		        << fileText(log);
+	}
+
+	// Offline, from the same takes: tracked again, aligned again, built at once.
+	const fs::path offlineCorpus = dir_->path() / "offline";
+	const fs::path offline = dir_->path() / "offline.thcb";
+	ASSERT_EQ(shell("cp -a " + corpus.string() + " " + offlineCorpus.string()), 0);
+	ASSERT_EQ(shell(kBinary + " track --model " + model_.string() + " --corpus " +
+	                offlineCorpus.string() + " > /dev/null 2>&1"),
+	          0);
+	ASSERT_EQ(shell(kBinary + " align --force --corpus " + offlineCorpus.string() +
+	                " > /dev/null 2>&1"),
+	          0);
+	ASSERT_EQ(shell(kBinary + " codebook --corpus " + offlineCorpus.string() + " --model " +
+	                model_.string() + " --out " + offline.string() + " > /dev/null"),
+	          0);
+	Result<Codebook> a = Codebook::load(codebook);
+	Result<Codebook> b = Codebook::load(offline);
+	ASSERT_TRUE(a && b);
+
+	// The same takes and phone segments, to the sample: the same aligner on the
+	// same audio.
+	ASSERT_EQ(a->takes().size(), b->takes().size());
+	for (size_t t = 0; t < a->takes().size(); ++t) {
+		EXPECT_EQ(a->takes()[t].id, b->takes()[t].id);
+		EXPECT_EQ(a->takes()[t].frames, b->takes()[t].frames);
+	}
+	ASSERT_EQ(a->segments().size(), b->segments().size());
+	for (size_t s = 0; s < a->segments().size(); ++s) {
+		EXPECT_EQ(a->segments()[s].phone, b->segments()[s].phone);
+		EXPECT_DOUBLE_EQ(a->segments()[s].start, b->segments()[s].start);
+		EXPECT_DOUBLE_EQ(a->segments()[s].end, b->segments()[s].end);
+	}
+
+	// The trajectories: the live tracker and `track` fit the same frames with
+	// the same model; they differ where the live one is re-initialised from
+	// the detector on its side thread, a frame or two later than `track`
+	// (which waits for it). Measured in the model's standard deviations, over
+	// every observation's samples (what the similarity matrix is made of).
+	const Eigen::MatrixXd &sa = a->observationSamples();
+	const Eigen::MatrixXd &sb = b->observationSamples();
+	ASSERT_EQ(sa.rows(), sb.rows());
+	ASSERT_EQ(sa.cols(), sb.cols());
+	const int dims = a->dims();
+	const int per = static_cast<int>(sa.cols()) / dims;
+	double worst = 0, sumSq = 0;
+	for (Eigen::Index r = 0; r < sa.rows(); ++r)
+		for (int d = 0; d < dims; ++d) {
+			const double sd = std::sqrt(a->modelVariances()[d]);
+			for (int k = 0; k < per; ++k) {
+				const double e =
+				        std::abs(sa(r, d * per + k) - sb(r, d * per + k)) / sd;
+				worst = std::max(worst, e);
+				sumSq += e * e;
+			}
+		}
+	const double rms = std::sqrt(sumSq / static_cast<double>(sa.size()));
+	const double simDiff = (a->similarity().similarities() - b->similarity().similarities())
+	                               .cwiseAbs()
+	                               .maxCoeff();
+	std::printf("live-grown vs offline codebook, %zu takes, %zu segments: samples differ by "
+	            "%.4f sd rms, %.4f sd at most; similarity S by %.4f at most\n",
+	            a->takes().size(), a->segments().size(), rms, worst, simDiff);
+	// Measured: 0.0003 rms, 0.010 at most, S 0.0001 (docs/live.md).
+	EXPECT_LT(rms, 0.01);
+	EXPECT_LT(worst, 0.2);
+	EXPECT_LT(simDiff, 0.01);
 }
 
 } // namespace
