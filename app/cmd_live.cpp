@@ -22,6 +22,7 @@
 #include "live/codebook_grower.h"
 #include "live/live_outputs.h"
 #include "live/live_pipeline.h"
+#include "live/preview_window.h"
 #include "platform/clock.h"
 #include "tracking/face_detector.h"
 
@@ -40,6 +41,7 @@ struct LiveArgs {
 	bool autoTakes = false;
 	double duration = 0;
 	bool everyFrame = false;
+	bool preview = false;
 	bool quiet = false;
 	bool noDetector = false;
 };
@@ -174,11 +176,16 @@ int runLive(LiveArgs &args)
 	        args.layout == "side-by-side" ? LiveLayout::SideBySide : LiveLayout::Avatar;
 	const cv::Size size = LivePipeline::outputSizeFor(args.live, format);
 	const double fps = format.fps > 0 ? format.fps : 25;
-	Result<std::vector<std::unique_ptr<LiveSink>>> sinks =
-	        openLiveOutputs({ args.out, args.frames, args.json, args.vmc, args.v4l2Out }, size,
-	                        fps, audio ? audio->format() : AudioFormat{});
+	Result<std::vector<std::unique_ptr<LiveSink>>> sinks = openLiveOutputs(
+	        { args.out, args.frames, args.json, args.vmc, args.v4l2Out, args.preview }, size,
+	        fps, audio ? audio->format() : AudioFormat{});
 	if (!sinks)
 		return fail(sinks.error());
+	// Closing the preview window is the user asking to stop.
+	const PreviewWindow *preview = nullptr;
+	for (const std::unique_ptr<LiveSink> &s : *sinks)
+		if (auto *p = dynamic_cast<const PreviewWindow *>(s.get()))
+			preview = p;
 	std::unique_ptr<StatsFile> statsFile;
 	if (!args.stats.empty()) {
 		Result<std::unique_ptr<StatsFile>> s = StatsFile::open(args.stats);
@@ -236,6 +243,7 @@ int runLive(LiveArgs &args)
 	std::string record;
 	int takeFailures = 0;
 	bool allRecorded = false;
+	bool previewClosed = false;
 	// A line above the status line, which a terminal shows in place.
 	auto sayNow = [&](const std::string &what) {
 		if (tty)
@@ -314,6 +322,11 @@ int runLive(LiveArgs &args)
 		const int64_t now = monotonicNs();
 		if (now >= endAt)
 			stopAll();
+		if (preview && preview->closed() && !previewClosed) {
+			previewClosed = true;
+			sayNow("the preview window was closed: finishing the outputs");
+			stopAll();
+		}
 		if (session) {
 			session->poll(recorder->stats());
 			sessionEvents();
@@ -434,6 +447,9 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	           "avatar, or side-by-side (the camera with the fitted mesh, then the avatar)")
 	        ->capture_default_str()
 	        ->check(CLI::IsMember({ "avatar", "side-by-side" }));
+	cmd->add_flag("--preview", args->preview,
+	              "Show the output in a window on the desktop (X11: DISPLAY; closing it, q "
+	              "or Escape stops)");
 	cmd->add_option("--stats", args->stats, "A JSON stats record a second to this file");
 	cmd->add_flag("--smooth", args->live.smooth,
 	              "One Euro smoothing of the pose and b_s (steadier, ~1-2 frames of lag "

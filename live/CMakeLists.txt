@@ -1,3 +1,6 @@
+# Xlib for the --preview window (libx11-dev): see preview_window.h for why not EGL.
+find_package(X11 REQUIRED)
+
 # The live process: its pipeline of stage threads, and its building blocks
 # (filters, blendshapes, sinks, statistics); and the composer that joins
 # synthesis and the avatar, which live knows both of.
@@ -13,7 +16,9 @@ th_module(live
 		live_stats.cpp
 		mp4_sink.cpp
 		one_euro_filter.cpp
+		preview_window.cpp
 		synthesis_composer.cpp
 		v4l2_output.cpp
 		vmc_sender.cpp
-	PUBLIC_DEPS th::render th::synth th::tracking th::capture th::platform)
+	PUBLIC_DEPS th::render th::synth th::tracking th::capture th::platform
+	PRIVATE_DEPS X11::X11)

@@ -2,6 +2,7 @@
 
 #include "live/frame_sinks.h"
 #include "live/mp4_sink.h"
+#include "live/preview_window.h"
 
 namespace th {
 
@@ -39,6 +40,13 @@ openLiveOutputs(const LiveOutputs &args, cv::Size size, double fps, const AudioF
 		if (!s)
 			return s.error();
 		sinks.push_back(std::make_unique<V4l2OutSink>(std::move(*s)));
+	}
+	if (args.preview) {
+		Result<std::unique_ptr<PreviewWindow>> s =
+		        PreviewWindow::open(size, "talkinghead live");
+		if (!s)
+			return s.error();
+		sinks.push_back(std::move(*s));
 	}
 	return sinks;
 }

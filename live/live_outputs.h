@@ -1,8 +1,8 @@
 #pragma once
 
 // The outputs a user asks the live process for (`talkinghead live --out
-// --frames --json --vmc --v4l2-out`), opened as the pipeline's sinks, in that
-// order; an empty target is left out.
+// --frames --json --vmc --v4l2-out --preview`), opened as the pipeline's sinks,
+// in that order; an empty target is left out.
 
 #include <memory>
 #include <string>
@@ -17,11 +17,12 @@
 namespace th {
 
 struct LiveOutputs {
-	std::string mp4;     // an MP4 file with the captured sound
-	std::string frames;  // a folder of PNG frames
-	std::string json;    // "-" (stdout) or a Unix socket path: a JSON line a frame
-	std::string vmc;     // HOST:PORT of a VMC receiver (VSeeFace, VTube Studio, ...)
-	std::string v4l2Out; // a v4l2loopback device: a virtual webcam
+	std::string mp4;      // an MP4 file with the captured sound
+	std::string frames;   // a folder of PNG frames
+	std::string json;     // "-" (stdout) or a Unix socket path: a JSON line a frame
+	std::string vmc;      // HOST:PORT of a VMC receiver (VSeeFace, VTube Studio, ...)
+	std::string v4l2Out;  // a v4l2loopback device: a virtual webcam
+	bool preview = false; // a window on the desktop (DISPLAY)
 };
 
 // Every output of `outputs` at the output frame `size` and `fps`, with `audio`

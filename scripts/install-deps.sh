@@ -29,6 +29,8 @@ packages=(
 	libtinygltf-dev libglm-dev libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
 	# OSC (liblo): the receiver that checks the VMC sender's bundles in tests
 	liblo-dev
+	# Xlib for live --preview's window; Xvfb, the X server its test draws it on
+	libx11-dev xvfb
 	# tests and benchmarks
 	libgtest-dev libgmock-dev libbenchmark-dev
 	# the libFuzzer build of the fuzz targets (bench/fuzz.sh): clang and its runtimes

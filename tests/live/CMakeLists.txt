@@ -40,11 +40,13 @@ th_test(live_mp4_test
 target_include_directories(live_mp4_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform
 			   ${CMAKE_CURRENT_SOURCE_DIR}/../render)
 
-# `talkinghead live` end to end through the binary, on replayed fixture takes.
+# `talkinghead live` end to end through the binary, on replayed fixture takes;
+# Xlib to look at the --preview window under Xvfb.
+find_package(X11 REQUIRED)
 th_test(live_cli_test
 	SOURCES
 		live_cli_test.cpp
-	LIBS th::synth th::render th::platform PkgConfig::LIBLO PkgConfig::LIVE_TEST_AV
+	LIBS th::synth th::render th::platform X11::X11 PkgConfig::LIBLO PkgConfig::LIVE_TEST_AV
 		nlohmann_json::nlohmann_json)
 target_include_directories(live_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform
 			   ${CMAKE_CURRENT_SOURCE_DIR}/../render)

@@ -19,6 +19,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -33,6 +34,14 @@
 #include "synth/codebook.h"
 #include "temp_dir.h"
 #include "vmc_receiver.h"
+
+// Xlib last (it defines Status, None and Bool as macros): the preview test
+// looks at the window.
+#include <X11/Xlib.h>
+#include <X11/Xutil.h>
+#undef Status
+#undef None
+#undef Bool
 
 extern char **environ;
 
@@ -584,6 +593,214 @@ TEST_F(LiveCli, ACodebookGrownLiveFromReplayedTakesMatchesTheOneBuiltOffline)
 	EXPECT_LT(rms, 0.01);
 	EXPECT_LT(worst, 0.2);
 	EXPECT_LT(simDiff, 0.01);
+}
+
+// A process running `args`, with `env` ("NAME=VALUE", replacing NAME) added
+// to this one's environment.
+pid_t spawnWith(std::vector<std::string> args, const std::vector<std::string> &env)
+{
+	std::vector<std::string> vars;
+	for (char **e = environ; *e; ++e) {
+		const std::string v = *e;
+		bool replaced = false;
+		for (const std::string &n : env)
+			replaced |= v.compare(0, n.find('=') + 1, n, 0, n.find('=') + 1) == 0;
+		if (!replaced)
+			vars.push_back(v);
+	}
+	vars.insert(vars.end(), env.begin(), env.end());
+	std::vector<char *> argv, envp;
+	for (std::string &a : args)
+		argv.push_back(a.data());
+	argv.push_back(nullptr);
+	for (std::string &v : vars)
+		envp.push_back(v.data());
+	envp.push_back(nullptr);
+	pid_t pid = 0;
+	if (posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), envp.data()) != 0)
+		return -1;
+	return pid;
+}
+
+int exitStatus(pid_t pid)
+{
+	int status = 0;
+	if (waitpid(pid, &status, 0) != pid)
+		return -1;
+	return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// An X server of its own for a test (Xvfb), gone with it.
+class VirtualDisplay
+{
+public:
+	VirtualDisplay()
+	{
+		if (shell("command -v Xvfb > /dev/null") != 0)
+			return;
+		for (int n = 60 + static_cast<int>(getpid() % 100); n < 400; ++n) {
+			const fs::path socket = "/tmp/.X11-unix/X" + std::to_string(n);
+			if (fs::exists(socket) ||
+			    fs::exists("/tmp/.X" + std::to_string(n) + "-lock"))
+				continue;
+			pid_ = spawnWith({ "Xvfb", ":" + std::to_string(n), "-screen", "0",
+			                   "1024x768x24", "-nolisten", "tcp" },
+			                 {});
+			for (int i = 0; i < 100 && !fs::exists(socket); ++i)
+				std::this_thread::sleep_for(std::chrono::milliseconds(50));
+			if (fs::exists(socket))
+				name_ = ":" + std::to_string(n);
+			break;
+		}
+	}
+	~VirtualDisplay()
+	{
+		if (pid_ > 0) {
+			kill(pid_, SIGTERM);
+			exitStatus(pid_);
+		}
+	}
+	// Empty when there is no Xvfb.
+	const std::string &name() const { return name_; }
+
+private:
+	pid_t pid_ = -1;
+	std::string name_;
+};
+
+// The top-level window titled `title` on `display`, or 0.
+Window findWindow(Display *display, const std::string &title)
+{
+	Window root = 0, parent = 0, *children = nullptr;
+	unsigned n = 0;
+	Window found = 0;
+	if (XQueryTree(display, DefaultRootWindow(display), &root, &parent, &children, &n)) {
+		for (unsigned i = 0; i < n && !found; ++i) {
+			char *name = nullptr;
+			if (XFetchName(display, children[i], &name) && name) {
+				if (title == name)
+					found = children[i];
+				XFree(name);
+			}
+		}
+		if (children)
+			XFree(children);
+	}
+	return found;
+}
+
+// What the window shows, as BGR.
+cv::Mat screenshot(Display *display, Window window)
+{
+	XWindowAttributes a;
+	if (!XGetWindowAttributes(display, window, &a))
+		return {};
+	XImage *image = XGetImage(display, window, 0, 0, static_cast<unsigned>(a.width),
+	                          static_cast<unsigned>(a.height), AllPlanes, ZPixmap);
+	if (!image)
+		return {};
+	cv::Mat out(a.height, a.width, CV_8UC3);
+	for (int y = 0; y < a.height; ++y)
+		for (int x = 0; x < a.width; ++x) {
+			const unsigned long p = XGetPixel(image, x, y);
+			out.at<cv::Vec3b>(y, x) =
+			        cv::Vec3b(static_cast<uint8_t>(p & image->blue_mask),
+			                  static_cast<uint8_t>((p & image->green_mask) >> 8),
+			                  static_cast<uint8_t>((p & image->red_mask) >> 16));
+		}
+	XDestroyImage(image);
+	return out;
+}
+
+int framesOut(const fs::path &stats)
+{
+	std::ifstream in(stats);
+	std::string last;
+	for (std::string line; std::getline(in, line);)
+		last = line;
+	return last.empty() ? 0 : nlohmann::json::parse(last)["frames_out"].get<int>();
+}
+
+TEST_F(LiveCli, PreviewShowsTheOutputInAWindowAndClosingItStops)
+{
+	VirtualDisplay x;
+	if (x.name().empty())
+		GTEST_SKIP() << "no Xvfb: the preview window cannot be tested";
+	const fs::path out = dir_->path() / "preview";
+	fs::create_directories(out);
+	// Without a display: a clear message.
+	EXPECT_EQ(shell("env -u DISPLAY " + live() + " --video " + take("s0002") +
+	                " --preview 2> " + (out / "nodisplay").string()),
+	          1);
+	EXPECT_NE(fileText(out / "nodisplay").find("DISPLAY is not set"), std::string::npos)
+	        << fileText(out / "nodisplay");
+
+	// The window shows the frames the other sinks get.
+	const std::vector<std::string> common = { kBinary,        "live",
+		                                  "--model",      model_.string(),
+		                                  "--preview",    "--layout",
+		                                  "side-by-side", "--avatar-width",
+		                                  "160",          "--avatar-height",
+		                                  "120",          "-q" };
+	auto run = [&](const std::string &id, const std::string &name) {
+		std::vector<std::string> args = common;
+		for (const std::string &a :
+		     { std::string("--video"), take(id), std::string("--frames"),
+		       (out / name).string(), std::string("--stats"),
+		       (out / (name + ".json")).string() })
+			args.push_back(a);
+		return spawnWith(args, { "DISPLAY=" + x.name() });
+	};
+	const pid_t pid = run("s0009", "shown");
+	ASSERT_GT(pid, 0);
+	Display *display = XOpenDisplay(x.name().c_str());
+	ASSERT_NE(display, nullptr);
+	for (int i = 0; i < 400 && framesOut(out / "shown.json") < 20; ++i)
+		std::this_thread::sleep_for(std::chrono::milliseconds(25));
+	const Window window = findWindow(display, "talkinghead live");
+	ASSERT_NE(window, 0u) << "no window titled 'talkinghead live' on " << x.name();
+	const cv::Mat shot = screenshot(display, window);
+	ASSERT_EQ(exitStatus(pid), 0);
+	ASSERT_FALSE(shot.empty());
+	// TH_PREVIEW_SCREENSHOT=FILE.png keeps it, to look at.
+	if (const char *keep = std::getenv("TH_PREVIEW_SCREENSHOT"))
+		cv::imwrite(keep, shot);
+	cv::Scalar mean, sd;
+	cv::meanStdDev(shot, mean, sd);
+	EXPECT_GT(sd[0] + sd[1] + sd[2], 15.0) << "the window is blank";
+	double best = 1e9;
+	int frames = 0;
+	for (const auto &f : fs::directory_iterator(out / "shown")) {
+		const cv::Mat png = cv::imread(f.path().string(), cv::IMREAD_COLOR);
+		if (png.size() != shot.size())
+			continue;
+		++frames;
+		best = std::min(best, cv::norm(png, shot, cv::NORM_L1) /
+		                              static_cast<double>(png.total() * 3));
+	}
+	EXPECT_GT(frames, 0) << "no PNG frame of the window's size";
+	// One of the output frames, to the pixel: the window is drawn one to one.
+	EXPECT_LT(best, 0.5) << "mean difference from the nearest output frame";
+
+	// The window's close button ends the run early, the outputs finished.
+	const pid_t closing = run("s0002", "closed");
+	ASSERT_GT(closing, 0);
+	for (int i = 0; i < 400 && framesOut(out / "closed.json") < 10; ++i)
+		std::this_thread::sleep_for(std::chrono::milliseconds(25));
+	const Window w = findWindow(display, "talkinghead live");
+	ASSERT_NE(w, 0u);
+	XEvent e{};
+	e.xclient.type = ClientMessage;
+	e.xclient.window = w;
+	e.xclient.message_type = XInternAtom(display, "WM_PROTOCOLS", False);
+	e.xclient.format = 32;
+	e.xclient.data.l[0] = static_cast<long>(XInternAtom(display, "WM_DELETE_WINDOW", False));
+	XSendEvent(display, w, False, NoEventMask, &e);
+	XFlush(display);
+	EXPECT_EQ(exitStatus(closing), 0);
+	XCloseDisplay(display);
+	// s0002 is 63 frames at 25 fps: it was closed before its end.
+	EXPECT_LT(framesOut(out / "closed.json"), 63);
 }
 
 } // namespace
