@@ -10,6 +10,7 @@ add_executable(talkinghead
 	cmd_fixture.cpp
 	cmd_align.cpp
 	cmd_eval_align.cpp
+	cmd_eval_phones.cpp
 	cmd_synth.cpp
 	cmd_eval_synth.cpp
 	cmd_avatar.cpp

@@ -251,6 +251,7 @@ void addEvalCommand(CLI::App &app, int &exitCode)
 			                kExitUsage);
 	});
 	addEvalAlignCommand(*eval, exitCode);
+	addEvalPhonesCommand(*eval, exitCode);
 	addEvalSynthCommand(*eval, exitCode);
 }
 

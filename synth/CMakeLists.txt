@@ -39,6 +39,9 @@ th_module(synth
 		speech/corpus_alignment.cpp
 		speech/espeak_tts.cpp
 		speech/forced_aligner.cpp
+		speech/phone_recognizer.cpp
+		speech/recognition_evaluation.cpp
+		speech/pocketsphinx_decoder.cpp
 		speech/phone_set.cpp
 		speech/speakable_words.cpp
 		synthesis_baselines.cpp

@@ -47,7 +47,8 @@ BoundaryComparison compareBoundaries(std::span<const Label> truth,
 			at(i, j) = std::min({ at(i - 1, j) + 1, at(i, j - 1) + 1,
 			                      at(i - 1, j - 1) + (t[i - 1].label->name !=
 			                                          h[j - 1].label->name) });
-	out.samePhones = n == m && at(n, m) == 0;
+	out.edits = at(n, m);
+	out.samePhones = n == m && out.edits == 0;
 
 	// Back from the end, preferring the diagonal so that pairs are kept.
 	std::vector<std::pair<size_t, size_t>> pairs;

@@ -26,7 +26,10 @@ struct BoundaryComparison {
 	int truthPhones = 0;      // non-silence phones in the truth
 	int hypothesisPhones = 0; // non-silence phones in the hypothesis
 	int matchedPhones = 0;    // paired by name in the edit-distance alignment
-	bool samePhones = false;  // the non-silence sequences are identical
+	// The edit distance: substitutions, insertions and deletions. Over
+	// truthPhones it is the phone error rate.
+	int edits = 0;
+	bool samePhones = false; // the non-silence sequences are identical
 };
 
 // Pairs the two non-silence phone sequences by a minimum edit-distance

@@ -2,9 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
-#include <mutex>
 #include <set>
 
 extern "C" {
@@ -13,17 +11,16 @@ extern "C" {
 #include <libswresample/swresample.h>
 }
 #include <pocketsphinx.h>
-#include <sphinxbase/err.h>
 #include <sphinxbase/jsgf.h>
 
 #include "platform/log.h"
 #include "synth/speech/espeak_tts.h"
+#include "synth/speech/pocketsphinx_decoder.h"
 #include "synth/speech/text_words.h"
 
 namespace th {
 
 TH_LOG_DEFINE_CATEGORY(ForcedAligner)
-TH_LOG_DEFINE_CATEGORY(Pocketsphinx)
 
 namespace {
 
@@ -33,38 +30,6 @@ constexpr int64_t kHtkPerFrame = kHtkUnitsPerSecond / kFrameRate;
 constexpr double kMinSeconds = 0.1;
 constexpr const char *kSearchName = "align";
 constexpr const char *kSilWord = "sil";
-
-// sphinxbase formats each message and hands it to this callback, sometimes in
-// pieces (INFOCONT continues a line). Collect per thread and log whole lines.
-void pocketsphinxLog(void *, err_lvl_t, const char *format, ...)
-{
-	thread_local std::string pending;
-	char buffer[1024];
-	va_list args;
-	va_start(args, format);
-	std::vsnprintf(buffer, sizeof(buffer), format, args);
-	va_end(args);
-	pending += buffer;
-	size_t newline;
-	while ((newline = pending.find('\n')) != std::string::npos) {
-		if (newline > 0)
-			TH_LOG(Pocketsphinx, Debug) << pending.substr(0, newline);
-		pending.erase(0, newline + 1);
-	}
-}
-
-// sphinxbase's log is process-wide; -logfn would reopen a file per decoder
-// and close the previous decoder's FILE under any thread still logging to it.
-void routePocketsphinxLog()
-{
-	static std::once_flag once;
-	std::call_once(once, [] {
-		// The option dump of cmd_ln goes straight to the log FILE, not
-		// through the callback.
-		err_set_logfp(nullptr);
-		err_set_callback(pocketsphinxLog, nullptr);
-	});
-}
 
 std::string phoneWord(Phone phone)
 {
@@ -225,19 +190,10 @@ ForcedAligner::Decoder::create(const ForcedAlignerOptions &options)
 		"-fsgusefiller",
 		"no",
 	};
-	std::vector<char *> argv;
-	for (std::string &a : args)
-		argv.push_back(a.data());
-	cmd_ln_t *config = cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(argv.size()),
-	                                  argv.data(), TRUE);
-	if (!config)
-		return Error(ErrorCode::Internal, "pocketsphinx rejected the decoder options");
-	ps_decoder_t *ps = ps_init(config);
-	cmd_ln_free_r(config);
-	if (!ps)
-		return Error(ErrorCode::Corrupt,
-		             options.modelDir.string() +
-		                     ": pocketsphinx cannot load this acoustic model");
+	Result<ps_decoder_s *> made = makeDecoder(std::move(args), options.modelDir.string());
+	if (!made)
+		return made.error();
+	ps_decoder_t *ps = *made;
 	std::unique_ptr<Decoder> decoder(new Decoder(ps));
 	// The dictionary has one word per phone; the grammar spells words with them.
 	for (Phone phone : allPhones()) {
@@ -270,15 +226,8 @@ Result<std::unique_ptr<ForcedAligner>> ForcedAligner::create(const ForcedAligner
 	if (!(options.pausePenaltyNats >= 0.0 && options.pausePenaltyNats <= 100.0))
 		return Error(ErrorCode::InvalidArgument,
 		             "aligner pause penalty must lie in [0, 100] nats");
-	// pocketsphinx aborts the process on some missing model files; look first.
-	for (const char *file : { "mdef", "means", "variances", "transition_matrices" }) {
-		std::error_code ec;
-		if (!fs::is_regular_file(options.modelDir / file, ec))
-			return Error(ErrorCode::NotFound,
-			             options.modelDir.string() +
-			                     ": not a pocketsphinx acoustic model (no " + file +
-			                     ")");
-	}
+	if (Status s = checkAcousticModel(options.modelDir); !s)
+		return s.error();
 	Result<CmuDict> dict = CmuDict::read(options.dictionary);
 	if (!dict)
 		return dict.error();

@@ -44,5 +44,6 @@ th_test(forced_aligner_test
 		alignment_error_test.cpp
 		alignment_evaluation_test.cpp
 		corpus_alignment_test.cpp
+		phone_recognizer_test.cpp
 	LIBS th_test_support th::synth th::capture th::platform)
 target_include_directories(forced_aligner_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)

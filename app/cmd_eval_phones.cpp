@@ -1,0 +1,105 @@
+// talkinghead eval phones: the streaming phone recogniser against a corpus's
+// own phone labels, with how far behind the audio its hypothesis settles.
+
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli.h"
+#include "capture/corpus_layout.h"
+#include "synth/speech/recognition_evaluation.h"
+
+namespace th::cli {
+
+namespace {
+
+struct EvalPhonesArgs {
+	std::string corpus, json;
+	std::string truth = corpus_file::kPhones;
+	RecognitionOptions options;
+	bool quiet = false;
+};
+
+int runEvalPhones(const EvalPhonesArgs &args)
+{
+	Result<Corpus> corpus = Corpus::open(args.corpus);
+	if (!corpus)
+		return fail(corpus.error());
+	Result<RecognitionEvaluation> e = evaluateRecognition(
+	        *corpus, args.truth, args.options, takeProgress("eval phones", args.quiet));
+	if (!e)
+		return fail(e.error());
+	const BoundaryStats &b = e->boundaries;
+	const double rtf = e->audioSeconds > 0 ? e->decodeSeconds / e->audioSeconds : 0;
+	nlohmann::json j = { { "corpus", args.corpus },
+		             { "takes", e->takes },
+		             { "truth_phones", e->truthPhones },
+		             { "recognised_phones", e->recognisedPhones },
+		             { "edits", e->edits },
+		             { "phone_error_rate", e->phoneErrorRate() },
+		             { "matched_phones", e->matchedPhones },
+		             { "boundary_mean_ms", b.meanMs },
+		             { "boundary_median_ms", b.medianMs },
+		             { "boundary_within_20ms", b.within20 },
+		             { "boundary_within_50ms", b.within50 },
+		             { "audio_seconds", e->audioSeconds },
+		             { "real_time_factor", rtf },
+		             { "beam", args.options.recognizer.beam },
+		             { "language_weight", args.options.recognizer.languageWeight } };
+	nlohmann::json stability = nlohmann::json::object();
+	std::string lags;
+	for (const auto &[lag, share] : e->stability) {
+		stability[std::to_string(lag)] = share;
+		char buf[48];
+		std::snprintf(buf, sizeof buf, "%s%d ms %.3f", lags.empty() ? "" : ", ", lag,
+		              share);
+		lags += buf;
+	}
+	j["stability_by_lag_ms"] = stability;
+	if (!args.json.empty()) {
+		Status w = writeFileAtomic(args.json, j.dump(2) + "\n");
+		if (!w)
+			return fail(w.error());
+	}
+	std::printf("eval phones: %zu takes, %d true phones, %d recognised: phone error rate %.3f; "
+	            "%d matched, boundaries mean %.1f ms, median %.1f ms, %.1f%% within 20 ms; "
+	            "real-time factor %.2f\n",
+	            e->takes, e->truthPhones, e->recognisedPhones, e->phoneErrorRate(),
+	            e->matchedPhones, b.meanMs, b.medianMs, 100 * b.within20, rtf);
+	std::printf("eval phones: the partial hypothesis agrees with the final one, by lag: %s\n",
+	            lags.c_str());
+	return kExitOk;
+}
+
+} // namespace
+
+void addEvalPhonesCommand(CLI::App &eval, int &exitCode)
+{
+	auto args = std::make_shared<EvalPhonesArgs>();
+	CLI::App *cmd = addCommand(
+	        eval, "phones", "Measure the streaming phone recogniser against each take's labels",
+	        "Feed every take's audio to the phone recogniser (pocketsphinx's phone loop with\n"
+	        "the en-us phone language model) in blocks, as a microphone would, and compare\n"
+	        "its final phones with the take's label file: the phone error rate (edits over\n"
+	        "true phones, silence left out) and the boundary error of the phones it got\n"
+	        "right; then, by lag, the share of 10 ms frames whose phone the partial\n"
+	        "hypothesis that long after already had right. Prints a summary; --json writes\n"
+	        "the figures.");
+	cmd->add_option("--corpus", args->corpus, "Corpus with ground-truth labels")->required();
+	cmd->add_option("--truth", args->truth, "Ground-truth label file in each take folder")
+	        ->capture_default_str();
+	cmd->add_option("--json", args->json, "Write the figures here");
+	PhoneRecognizerOptions &r = args->options.recognizer;
+	cmd->add_option("--beam", r.beam, "Decoder beam (and phone beam)")->capture_default_str();
+	cmd->add_option("--language-weight", r.languageWeight, "Weight of the phone language model")
+	        ->capture_default_str();
+	cmd->add_option("--block-ms", args->options.blockMs, "Audio fed at a time")
+	        ->capture_default_str();
+	cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
+	cmd->callback([args, &exitCode] {
+		args->options.recognizer.pbeam = args->options.recognizer.beam;
+		exitCode = runEvalPhones(*args);
+	});
+}
+
+} // namespace th::cli
