@@ -43,6 +43,19 @@ RepairOutcome repairCorpusTakes(Corpus &corpus)
 		             static_cast<long long>(r->audioFramesKept),
 		             static_cast<long long>(r->audioFramesFound));
 	}
+	for (const std::string &id : unlistedTakes(corpus)) {
+		outcome.found++;
+		if (Status s = corpus.registerTake(id); !s) {
+			outcome.failed++;
+			std::fprintf(stderr, "talkinghead: %s\n", s.error().message().c_str());
+			continue;
+		}
+		outcome.repaired++;
+		std::fprintf(stderr,
+		             "listed take %s: it was committed, and the recorder stopped before "
+		             "listing it in corpus.json\n",
+		             id.c_str());
+	}
 	return outcome;
 }
 

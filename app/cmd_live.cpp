@@ -369,8 +369,10 @@ int runLive(LiveArgs &args)
 		}
 	}
 	if (session) {
-		// The source ended: its last take ends with it.
+		// The source ended: its last take ends with it, and the tracker has
+		// fitted every frame it will.
 		stopAll();
+		trackLog->close();
 		grower->finish();
 		sessionEvents();
 		takeFailures += session->takesFailed();

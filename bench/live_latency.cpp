@@ -84,15 +84,16 @@ private:
 class MeasuringSink : public LiveSink
 {
 public:
-	MeasuringSink(int64_t warmUp, int64_t frames) : warmUp_(warmUp)
-	{
-		latencies_.reserve(static_cast<size_t>(frames));
-	}
+	// Room for every frame, made and touched now: in a soak its pages
+	// would otherwise come in as the run goes, and count as growth.
+	MeasuringSink(int64_t warmUp, int64_t frames)
+	        : warmUp_(warmUp), latencies_(static_cast<size_t>(std::max<int64_t>(1, frames)), 0)
+	{}
 	const std::string &name() const override { return name_; }
 	Status consume(const OutputFrame &f) override
 	{
-		if (f.index >= warmUp_) {
-			latencies_.push_back(monotonicNs() - f.captureNs);
+		if (f.index >= warmUp_ && received_ < latencies_.size()) {
+			latencies_[received_++] = monotonicNs() - f.captureNs;
 			if (last_ >= warmUp_)
 				missed_ += f.index - last_ - 1;
 			else
@@ -104,13 +105,13 @@ public:
 	// Percentiles by nearest rank.
 	LatencyPercentiles latency() const
 	{
-		LatencyWindow w(std::max<size_t>(1, latencies_.size()));
-		for (int64_t l : latencies_)
-			w.add(l);
+		LatencyWindow w(std::max<size_t>(1, received_));
+		for (size_t i = 0; i < received_; ++i)
+			w.add(latencies_[i]);
 		return w.percentiles();
 	}
 	int64_t missed() const { return missed_; }
-	int64_t received() const { return static_cast<int64_t>(latencies_.size()); }
+	int64_t received() const { return static_cast<int64_t>(received_); }
 
 private:
 	std::string name_ = "measure";
@@ -118,6 +119,7 @@ private:
 	int64_t last_ = -1;
 	int64_t missed_ = 0;
 	std::vector<int64_t> latencies_;
+	size_t received_ = 0;
 };
 
 struct RunResult {
@@ -175,6 +177,8 @@ Result<RunResult> runAt(const FaceModel &model, const std::vector<cv::Mat> &fram
 	}
 	if (Status s = (*p)->wait(); !s)
 		return s.error();
+	// Before the percentiles below make their window.
+	r.rssAfter = residentMiB();
 	const LiveCounters c = (*p)->stats().counters();
 	// After the warm-up second: what reached the sink, and what did not.
 	r.in = c.framesIn - static_cast<uint64_t>(std::min<int64_t>(warmUp, c.framesIn));
@@ -183,7 +187,6 @@ Result<RunResult> runAt(const FaceModel &model, const std::vector<cv::Mat> &fram
 	r.droppedAll = (*p)->dropped();
 	r.latency = measure.latency();
 	r.stages = (*p)->stageTimes();
-	r.rssAfter = residentMiB();
 	return r;
 }
 

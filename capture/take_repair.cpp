@@ -92,10 +92,50 @@ std::vector<std::string> partialTakes(const Corpus &corpus)
 	return ids;
 }
 
+std::vector<std::string> unlistedTakes(const Corpus &corpus)
+{
+	const std::vector<std::string> &listed = corpus.info().takes;
+	std::vector<std::string> ids;
+	std::error_code ec;
+	for (const fs::directory_entry &e : fs::directory_iterator(corpus.takesDir(), ec)) {
+		std::string id = e.path().filename().string();
+		if (!isValidTakeId(id) || !e.is_directory(ec) ||
+		    std::find(listed.begin(), listed.end(), id) != listed.end())
+			continue;
+		Result<TakeInfo> info = readTakeJson(e.path() / corpus_file::kTakeJson);
+		if (info && info->complete && info->id == id)
+			ids.push_back(std::move(id));
+	}
+	std::sort(ids.begin(), ids.end());
+	return ids;
+}
+
 Result<TakeRepair> repairPartialTake(Corpus &corpus, const std::string &id)
 {
 	const fs::path dir = corpus.partialTakeDir(id);
 	const std::string where = dir.string() + ": ";
+	TakeRepair report;
+	report.id = id;
+	// Cut off before its first flush: what the folder holds has no frame
+	// times, so it cannot become a take, and it is less than a flush interval
+	// of capture. Left, it would only block the prompt's id.
+	auto remove = [&]() -> Result<TakeRepair> {
+		std::error_code ec;
+		fs::remove_all(dir, ec);
+		if (ec)
+			return Error{ ErrorCode::Io, where + "cannot remove: " + ec.message() };
+		TH_LOG(TakeRepair, Info) << where << "no frame was flushed; removed";
+		report.removed = true;
+		return report;
+	};
+	std::error_code missing;
+	if (!fs::exists(dir / corpus_file::kTakeJson, missing)) {
+		// Killed between the folder's making and its take.json, which is
+		// written before anything else: nothing was recorded into it yet.
+		Result<std::vector<int64_t>> rows = readJournal(dir / corpus_file::kFrames);
+		if (rows && rows->empty())
+			return remove();
+	}
 	Result<TakeInfo> info = readTakeJson(dir / corpus_file::kTakeJson);
 	if (!info)
 		return info.error().withContext(where + "cannot repair (the data stays)");
@@ -104,24 +144,12 @@ Result<TakeRepair> repairPartialTake(Corpus &corpus, const std::string &id)
 			      where + "take.json names take \"" + info->id + "\"; the data stays" };
 	const CorpusInfo &ci = corpus.info();
 
-	TakeRepair report;
-	report.id = id;
 	Result<std::vector<int64_t>> times = readJournal(dir / corpus_file::kFrames);
 	if (!times)
 		return times.error().withContext(where + "cannot repair (the data stays)");
 	report.framesFound = static_cast<int64_t>(times->size());
-	if (report.framesFound == 0) {
-		// Cut off before its first flush: what the folder holds has no frame
-		// times, so it cannot become a take, and it is less than a flush
-		// interval of capture. Left, it would only block the prompt's id.
-		std::error_code ec;
-		fs::remove_all(dir, ec);
-		if (ec)
-			return Error{ ErrorCode::Io, where + "cannot remove: " + ec.message() };
-		TH_LOG(TakeRepair, Info) << where << "no frame was flushed; removed";
-		report.removed = true;
-		return report;
-	}
+	if (report.framesFound == 0)
+		return remove();
 	Result<int64_t> packets =
 	        forWholeFrames(dir / corpus_file::kVideo, ci, report.framesFound,
 	                       [](int64_t, const std::vector<uint8_t> &) { return Status{}; });

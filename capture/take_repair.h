@@ -36,6 +36,11 @@ struct TakeRepair {
 // folders), sorted.
 std::vector<std::string> partialTakes(const Corpus &corpus);
 
+// Takes committed but not listed in corpus.json, sorted: a writer killed
+// between the rename that commits a take and the rewrite that lists it. Their
+// folders are whole (take.json complete), so listing them finishes them.
+std::vector<std::string> unlistedTakes(const Corpus &corpus);
+
 // Repairs the partial take `id`. An error (no readable take.json, rows in
 // frames.csv but not one whole frame) leaves the partial folder as it was.
 Result<TakeRepair> repairPartialTake(Corpus &corpus, const std::string &id);

@@ -42,6 +42,24 @@ void TrackLog::tracked(const TrackedSample &sample)
 	}
 	next_ = (next_ + 1) % entries_.size();
 	count_ = std::min(count_ + 1, entries_.size());
+	newestNs_ = std::max(newestNs_, sample.timestampNs);
+	logged_.notify_all();
+}
+
+bool TrackLog::waitFor(int64_t timestampNs, int timeoutMs) const
+{
+	std::unique_lock lock(mutex_);
+	return logged_.wait_for(lock, std::chrono::milliseconds(timeoutMs),
+	                        [&] { return closed_ || newestNs_ >= timestampNs; });
+}
+
+void TrackLog::close()
+{
+	{
+		std::lock_guard lock(mutex_);
+		closed_ = true;
+	}
+	logged_.notify_all();
 }
 
 int64_t TrackLog::collect(std::span<const int64_t> frameTimes, FaceTrajectory &trajectory,
@@ -197,7 +215,13 @@ GrownTake CodebookGrower::grow(const std::string &id)
 		return failed(times.error());
 	r.frames = static_cast<int64_t>(times->size());
 
-	// Section 4: the take in face space, from the live fits.
+	// Section 4: the take in face space, from the live fits. The take was
+	// committed as its last frame was captured; the tracker may not have
+	// reached it yet.
+	if (!times->empty() && !log_.waitFor(times->back(), 10'000))
+		TH_LOG(CodebookGrower, Warning)
+		        << "take " << id
+		        << ": the tracker is 10 s behind; its last frames are missing";
 	FaceTrajectory trajectory;
 	LandmarkTable landmarks;
 	r.missing = log_.collect(*times, trajectory, landmarks);

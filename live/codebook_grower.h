@@ -12,6 +12,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -50,6 +51,13 @@ public:
 
 	size_t capacity() const { return entries_.size(); }
 
+	// Waits until the log holds the fit of a frame stamped at or after
+	// `timestampNs` (the tracker may be behind the recorder), the log is
+	// closed, or `timeoutMs` passes. False on the timeout.
+	bool waitFor(int64_t timestampNs, int timeoutMs) const;
+	// No more fits come (the pipeline ended): waits end.
+	void close();
+
 private:
 	struct Entry {
 		int64_t timestampNs = 0;
@@ -61,9 +69,12 @@ private:
 	uint32_t fingerprint_;
 	int points_;
 	mutable std::mutex mutex_;
+	mutable std::condition_variable logged_;
 	std::vector<Entry> entries_;
 	size_t next_ = 0;  // where the next sample goes
 	size_t count_ = 0; // samples held
+	int64_t newestNs_ = std::numeric_limits<int64_t>::min();
+	bool closed_ = false;
 };
 
 struct GrowerOptions {

@@ -233,5 +233,48 @@ TEST_F(TakeRepairTest, AnUnreadableTakeJsonLeavesThePartialTake)
 	EXPECT_TRUE(fs::exists(c->partialTakeDir("cut") / corpus_file::kVideo));
 }
 
+// Killed between the rename that commits a take and the rewrite of
+// corpus.json that lists it: the folder is whole, and listing it finishes it.
+TEST_F(TakeRepairTest, ACommittedTakeTheCorpusDoesNotListYetIsFound)
+{
+	SyntheticSpec spec;
+	spec.frames = 5;
+	TempDir other;
+	Corpus source = test::makeSyntheticCorpus(other, spec, "done");
+	Result<Corpus> c = Corpus::open(corpusDir());
+	ASSERT_TRUE(c);
+	EXPECT_TRUE(unlistedTakes(*c).empty());
+	fs::rename(source.takeDir("done"), c->takeDir("done"));
+	// Neither a partial folder nor a take without a complete take.json counts.
+	fs::create_directories(c->takeDir("half"));
+	Result<Corpus> reopened = Corpus::open(corpusDir());
+	ASSERT_TRUE(reopened);
+	EXPECT_EQ(unlistedTakes(*reopened), std::vector<std::string>{ "done" });
+	ASSERT_TRUE(reopened->registerTake("done"));
+	EXPECT_TRUE(unlistedTakes(*reopened).empty());
+}
+
+// Killed between the partial folder's making and its take.json: nothing was
+// recorded into it, and it is removed. With frame times in it (which cannot
+// happen without a take.json first), the data would stay.
+TEST_F(TakeRepairTest, APartialFolderWithoutItsTakeJsonYetIsRemoved)
+{
+	Result<Corpus> c = Corpus::open(corpusDir());
+	ASSERT_TRUE(c);
+	fs::create_directories(c->partialTakeDir("early"));
+	Result<TakeRepair> r = repairPartialTake(*c, "early");
+	ASSERT_TRUE(r) << r.error().message();
+	EXPECT_TRUE(r->removed);
+	EXPECT_FALSE(fs::exists(c->partialTakeDir("early")));
+
+	fs::create_directories(c->partialTakeDir("odd"));
+	std::ofstream(c->partialTakeDir("odd") / "frames.csv")
+	        << "frame,timestamp_ns\n0,5000000000\n";
+	r = repairPartialTake(*c, "odd");
+	ASSERT_FALSE(r);
+	EXPECT_NE(r.error().message().find("take.json"), std::string::npos) << r.error().message();
+	EXPECT_TRUE(fs::exists(c->partialTakeDir("odd") / "frames.csv"));
+}
+
 } // namespace
 } // namespace th
