@@ -49,8 +49,19 @@ struct PhoneRecognizer::Impl {
 	~Impl()
 	{
 		swr_free(&swr);
-		if (ps)
-			ps_free(ps);
+		if (!ps)
+			return;
+		if (started)
+			ps_end_utt(ps);
+		// 5prealpha's allphone search never frees its last backtrace (the
+		// segment list) at ps_free; the backtrace of an empty utterance frees
+		// it and leaves nothing.
+		if (ps_start_utt(ps) >= 0) {
+			if (ps_seg_t *seg = ps_seg_iter(ps))
+				ps_seg_free(seg);
+			ps_end_utt(ps);
+		}
+		ps_free(ps);
 	}
 
 	ps_decoder_t *ps = nullptr;
