@@ -395,7 +395,6 @@ void CaptureTee::videoReopened()
 	{
 		std::lock_guard lock(mutex_);
 		lost_ = false;
-		++reopened_;
 	}
 	videoReady_.notify_all();
 }

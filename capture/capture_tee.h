@@ -118,7 +118,6 @@ private:
 	uint64_t droppedFrames_ = 0;
 	bool lost_ = false;       // the camera is lost (reported once to the consumer)
 	bool lostSeen_ = false;   // the consumer was told
-	uint64_t reopened_ = 0;   // times the recorder reopened the camera
 	bool videoEnded_ = false; // no more frames
 	std::optional<Error> videoFault_;
 	bool videoInterrupted_ = false;
