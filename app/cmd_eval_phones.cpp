@@ -45,7 +45,9 @@ int runEvalPhones(const EvalPhonesArgs &args)
 		             { "audio_seconds", e->audioSeconds },
 		             { "real_time_factor", rtf },
 		             { "beam", args.options.recognizer.beam },
-		             { "language_weight", args.options.recognizer.languageWeight } };
+		             { "language_weight", args.options.recognizer.languageWeight },
+		             { "context_independent",
+		               args.options.recognizer.contextIndependent } };
 	nlohmann::json stability = nlohmann::json::object();
 	std::string lags;
 	for (const auto &[lag, share] : e->stability) {
@@ -93,6 +95,8 @@ void addEvalPhonesCommand(CLI::App &eval, int &exitCode)
 	cmd->add_option("--beam", r.beam, "Decoder beam (and phone beam)")->capture_default_str();
 	cmd->add_option("--language-weight", r.languageWeight, "Weight of the phone language model")
 	        ->capture_default_str();
+	cmd->add_flag("--triphones{false}", r.contextIndependent,
+	              "Score the phone loop with triphones, not the context-independent phones");
 	cmd->add_option("--block-ms", args->options.blockMs, "Audio fed at a time")
 	        ->capture_default_str();
 	cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");

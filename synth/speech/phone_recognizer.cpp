@@ -103,6 +103,8 @@ PhoneRecognizer::create(const PhoneRecognizerOptions &options)
 		formatFloat(options.pbeam),
 		"-lw",
 		formatFloat(options.languageWeight),
+		"-allphone_ci",
+		options.contextIndependent ? "yes" : "no",
 		"-samprate",
 		std::to_string(kDecoderRate),
 		"-frate",

@@ -27,14 +27,21 @@ struct PhoneRecognizerOptions {
 	fs::path modelDir{ kPocketsphinxModelDir };
 	fs::path phoneLm{ kPocketsphinxPhoneLm };
 	// Chosen on a fixture session made for it (`fixture --takes 20 --seed
-	// 21`), never on the committed corpus the figures are reported on: a beam
-	// of 1e-20 (pocketsphinx's advice for phone recognition) gave a phone
-	// error rate of 0.704 at 2.5 times real time, 1e-15 0.706 at 1.1 times,
-	// 1e-10 0.746 at 0.38 times: real time, with room left for tracking and
-	// rendering. The language weight of 2 is pocketsphinx's advice; 1 and 3
-	// gave 0.783 and 0.791.
-	double beam = 1e-10;
-	double pbeam = 1e-10;
+	// 21`), never on the committed corpus the figures are reported on.
+	//
+	// Context-independent phones (pocketsphinx's -allphone_ci): the phone
+	// loop scores each phone's own model rather than every triphone, which
+	// is both better and far cheaper here: a phone error rate of 0.566 at
+	// 0.04 times real time, against 0.746 at 0.23 times with triphones (beam
+	// 1e-10; their best, 0.704 at a beam of 1e-20, needed 2.5 times real
+	// time). With them the beam no longer matters: 1e-15 to 1e-40 gave the
+	// same phones; 1e-20 is pocketsphinx's advice for phone recognition.
+	// The language weight of 2 is pocketsphinx's advice too; 1, 3 and 5
+	// gave 0.601, 0.556 and 0.582 (3 is within noise of 2, and its partial
+	// hypotheses settle later: 0.982 against 0.999 at 250 ms).
+	bool contextIndependent = true;
+	double beam = 1e-20;
+	double pbeam = 1e-20;
 	double languageWeight = 2.0;
 };
 
