@@ -11,6 +11,7 @@ add_executable(talkinghead
 	cmd_align.cpp
 	cmd_eval_align.cpp
 	cmd_eval_phones.cpp
+	cmd_eval_live_speech.cpp
 	cmd_synth.cpp
 	cmd_eval_synth.cpp
 	cmd_avatar.cpp

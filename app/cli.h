@@ -92,6 +92,7 @@ void addAlignCommand(CLI::App &app, int &exitCode);
 // `eval align`: added to the eval command by addEvalCommand.
 void addEvalAlignCommand(CLI::App &eval, int &exitCode);
 void addEvalPhonesCommand(CLI::App &eval, int &exitCode);
+void addEvalLiveSpeechCommand(CLI::App &eval, int &exitCode);
 // `synth` (app/cmd_synth.cpp).
 void addSynthCommand(CLI::App &app, int &exitCode);
 // The avatar of Section 5.1 (app/cmd_avatar.cpp, app/cmd_render.cpp).

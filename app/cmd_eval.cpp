@@ -252,6 +252,7 @@ void addEvalCommand(CLI::App &app, int &exitCode)
 	});
 	addEvalAlignCommand(*eval, exitCode);
 	addEvalPhonesCommand(*eval, exitCode);
+	addEvalLiveSpeechCommand(*eval, exitCode);
 	addEvalSynthCommand(*eval, exitCode);
 }
 

@@ -29,7 +29,9 @@ th_module(synth
 		codebook_take.cpp
 		evaluation.cpp
 		hermite_trajectory.cpp
+		incremental_synthesiser.cpp
 		lip_closure.cpp
+		live_speech_evaluation.cpp
 		similarity_heat_map.cpp
 		similarity_matrix.cpp
 		smoothing_spline.cpp

@@ -32,32 +32,6 @@ constexpr int kLeadingParams = 3;
 // phone the aligner labels.
 constexpr int kFineSamplesPerFrame = 4;
 
-// A take's tracked trajectory at the synthesis frame times (frame f at f / fps on
-// the take's audio clock), through the same curve the codebook fits to it.
-Result<Eigen::MatrixXd> originalAt(const Corpus &corpus, const std::string &id,
-                                   const CodebookOptions &options, const FaceModel &model,
-                                   const std::vector<double> &times)
-{
-	Result<TakeCurve> take =
-	        loadTakeCurve(corpus, model, id, options.paramsName, options.minConfidence);
-	if (!take)
-		return take.error();
-	if (take->values.rows() == 0)
-		return Error{ ErrorCode::NotFound,
-			      "take " + id + ": no frame of " + options.paramsName +
-			              " is confident enough to compare with (the tracker lost the "
-			              "face throughout)" };
-	const Eigen::Index dims = take->values.cols();
-	Eigen::MatrixXd out(static_cast<Eigen::Index>(times.size()), dims);
-	std::vector<double> row(static_cast<size_t>(dims));
-	for (size_t f = 0; f < times.size(); ++f) {
-		take->curve.evaluate(times[f], row);
-		out.row(static_cast<Eigen::Index>(f)) =
-		        Eigen::Map<const Eigen::RowVectorXd>(row.data(), dims);
-	}
-	return out;
-}
-
 // Figures of one system on one take, or averaged over takes.
 struct Scores {
 	Eigen::VectorXd shapeRmse, shapeR, shapeGv; // the leading shape parameters
@@ -68,18 +42,6 @@ struct Scores {
 	Eigen::VectorXd allRmse, allR;          // every shape parameter
 	std::vector<double> bilabialMinima;     // per /p b m/ of the take (iBUG 68 only)
 };
-
-double nanMean(const Eigen::VectorXd &v)
-{
-	double s = 0;
-	int n = 0;
-	for (double x : v)
-		if (std::isfinite(x)) {
-			s += x;
-			++n;
-		}
-	return n ? s / n : std::numeric_limits<double>::quiet_NaN();
-}
 
 bool hasInnerLips(const FaceModel &model)
 {
@@ -207,12 +169,12 @@ struct Average {
 			Eigen::VectorXd v(static_cast<Eigen::Index>(takes.size()));
 			for (size_t i = 0; i < takes.size(); ++i)
 				v[static_cast<Eigen::Index>(i)] = get(takes[i]);
-			return nanMean(v);
+			return finiteMean(v);
 		};
 		auto avg = [](const std::vector<double> &v) {
 			Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(
 			        v.data(), static_cast<Eigen::Index>(v.size()));
-			return nanMean(e);
+			return finiteMean(e);
 		};
 		SystemFigures f;
 		f.shapeRmsePer = mean([](const Scores &s) { return s.shapeRmse; });
@@ -290,8 +252,8 @@ Result<std::vector<double>> truthApertures(const Corpus &corpus, const std::stri
 
 TakeFigures takeFigures(const Scores &s)
 {
-	return { nanMean(s.shapeRmse), nanMean(s.shapeR), nanMean(s.appRmse), nanMean(s.appR),
-		 s.landmarkRmsePx };
+	return { finiteMean(s.shapeRmse), finiteMean(s.shapeR), finiteMean(s.appRmse),
+		 finiteMean(s.appR), s.landmarkRmsePx };
 }
 
 // Where each shape mode moves the face, for the iBUG 68-point markup: the share
@@ -411,6 +373,30 @@ cv::Mat figureOne(const Synthesis &original, const Synthesis &synthetic,
 
 } // namespace
 
+Result<Eigen::MatrixXd> trackedTrajectoryAt(const Corpus &corpus, const std::string &id,
+                                            const CodebookOptions &options, const FaceModel &model,
+                                            const std::vector<double> &times)
+{
+	Result<TakeCurve> take =
+	        loadTakeCurve(corpus, model, id, options.paramsName, options.minConfidence);
+	if (!take)
+		return take.error();
+	if (take->values.rows() == 0)
+		return Error{ ErrorCode::NotFound,
+			      "take " + id + ": no frame of " + options.paramsName +
+			              " is confident enough to compare with (the tracker lost the "
+			              "face throughout)" };
+	const Eigen::Index dims = take->values.cols();
+	Eigen::MatrixXd out(static_cast<Eigen::Index>(times.size()), dims);
+	std::vector<double> row(static_cast<size_t>(dims));
+	for (size_t f = 0; f < times.size(); ++f) {
+		take->curve.evaluate(times[f], row);
+		out.row(static_cast<Eigen::Index>(f)) =
+		        Eigen::Map<const Eigen::RowVectorXd>(row.data(), dims);
+	}
+	return out;
+}
+
 std::vector<size_t> heldOutIndices(size_t n, size_t k, size_t shift)
 {
 	std::vector<size_t> out;
@@ -419,23 +405,33 @@ std::vector<size_t> heldOutIndices(size_t n, size_t k, size_t shift)
 	return out;
 }
 
-Result<SynthesisEvaluation> evaluateSynthesis(const Corpus &corpus, const FaceModel &model,
-                                              const SynthesisEvaluationOptions &options)
+Result<HeldOutSplit> splitHeldOut(const Corpus &corpus, int holdout, int shift)
 {
 	const std::vector<std::string> &all = corpus.info().takes;
-	if (options.holdout < 1 || static_cast<size_t>(options.holdout) >= all.size())
+	if (holdout < 1 || static_cast<size_t>(holdout) >= all.size())
 		return Error{ ErrorCode::InvalidArgument,
 			      "--holdout must be at least 1 and leave takes for the codebook (the "
 			      "corpus has " +
 			              std::to_string(all.size()) + ")" };
-	SynthesisEvaluation out;
 	std::vector<bool> isHeld(all.size(), false);
-	for (size_t i : heldOutIndices(all.size(), static_cast<size_t>(options.holdout),
-	                               static_cast<size_t>(options.holdoutShift)))
+	for (size_t i : heldOutIndices(all.size(), static_cast<size_t>(holdout),
+	                               static_cast<size_t>(std::max(0, shift))))
 		isHeld[i] = true;
-	std::vector<std::string> training;
+	HeldOutSplit out;
 	for (size_t i = 0; i < all.size(); ++i)
-		(isHeld[i] ? out.heldOut : training).push_back(all[i]);
+		(isHeld[i] ? out.heldOut : out.training).push_back(all[i]);
+	return out;
+}
+
+Result<SynthesisEvaluation> evaluateSynthesis(const Corpus &corpus, const FaceModel &model,
+                                              const SynthesisEvaluationOptions &options)
+{
+	Result<HeldOutSplit> split = splitHeldOut(corpus, options.holdout, options.holdoutShift);
+	if (!split)
+		return split.error();
+	SynthesisEvaluation out;
+	out.heldOut = std::move(split->heldOut);
+	const std::vector<std::string> &training = split->training;
 
 	// The codebook without the held-out takes.
 	const auto t0 = std::chrono::steady_clock::now();
@@ -547,7 +543,7 @@ Result<SynthesisEvaluation> evaluateSynthesis(const Corpus &corpus, const FaceMo
 		if (!st)
 			return st.error().withContext("take " + id);
 		Result<Eigen::MatrixXd> orig =
-		        originalAt(corpus, id, options.codebook, model, s.times);
+		        trackedTrajectoryAt(corpus, id, options.codebook, model, s.times);
 		if (!orig)
 			return orig.error();
 		Synthesis original = s;

@@ -106,6 +106,21 @@ struct SynthesisEvaluation {
 // moved on by `shift` takes.
 std::vector<size_t> heldOutIndices(size_t n, size_t k, size_t shift);
 
+// A take's tracked trajectory (its `options.paramsName`) at `times` (frame f at
+// f / fps on the take's audio clock), one row each, through the same curve the
+// codebook fits to it: what a synthesis of the take is compared with. NotFound
+// when no frame is confident enough.
+Result<Eigen::MatrixXd> trackedTrajectoryAt(const Corpus &corpus, const std::string &id,
+                                            const CodebookOptions &options, const FaceModel &model,
+                                            const std::vector<double> &times);
+
+// The takes of `corpus` held out (heldOutIndices) and the rest, in corpus
+// order. InvalidArgument for a holdout that leaves no takes for the codebook.
+struct HeldOutSplit {
+	std::vector<std::string> heldOut, training;
+};
+Result<HeldOutSplit> splitHeldOut(const Corpus &corpus, int holdout, int shift);
+
 // Builds the codebook without the held-out takes, synthesises every held-out
 // take from its own phone labels and compares it, and the baselines, with the
 // take's tracked trajectory. Errors name the take or file at fault; a holdout

@@ -10,40 +10,46 @@ namespace th {
 
 TH_LOG_DEFINE_CATEGORY(Synthesiser)
 
-void renderUnits(const Codebook &codebook, Synthesis &out, std::vector<double> &sample)
+void addWarpedUnit(const Codebook &codebook, const TargetPhone &target, const UnitChoice &unit,
+                   std::span<const double> times, Eigen::Ref<Eigen::MatrixXd> rows,
+                   std::vector<double> &sample)
 {
-	const std::vector<PhoneSegment> &segments = codebook.segments();
-	const int64_t frames = static_cast<int64_t>(out.frames());
-	const Eigen::Index dims = out.params.cols();
+	const Eigen::Index dims = rows.cols();
 	sample.resize(static_cast<size_t>(dims));
 	const std::span<double> s(sample.data(), sample.size());
+	const PhoneSegment &seg = codebook.segments()[static_cast<size_t>(unit.segment)];
+	const HermiteTrajectory &curve = codebook.trajectory(static_cast<size_t>(seg.take));
+	// Section 5: the example "temporally warped to the desired duration".
+	Result<TimeWarp> warp = TimeWarp::create(target.start, target.end, seg.start, seg.end);
+	if (!warp) // a segment without duration: its start stands for it
+		warp = TimeWarp::create(target.start, target.end, seg.start, seg.start + 1e-9);
+	if (!warp) // a target without duration: its example's start
+		warp = TimeWarp::create(target.start, target.start + 1e-9, seg.start,
+		                        seg.start + 1e-9);
+	for (size_t i = 0; i < times.size(); ++i) {
+		// Times past the phone's end (the last phone held) take its end.
+		const double t = std::min(times[i], target.end);
+		curve.evaluate(std::clamp(warp->source(t), seg.start, seg.end), s);
+		for (Eigen::Index d = 0; d < dims; ++d)
+			rows(static_cast<Eigen::Index>(i), d) +=
+			        unit.weight * sample[static_cast<size_t>(d)];
+	}
+}
+
+void renderUnits(const Codebook &codebook, Synthesis &out, std::vector<double> &sample)
+{
+	const int64_t frames = static_cast<int64_t>(out.frames());
 	for (const SynthesisedPhone &p : out.phones) {
 		const int64_t first = std::clamp<int64_t>(p.frames.first, 0, frames);
 		const int64_t last = std::clamp<int64_t>(p.frames.last, first, frames);
 		if (last == first)
 			continue;
-		out.params.middleRows(first, last - first).setZero();
-		for (uint32_t u = p.firstUnit; u < p.firstUnit + p.unitCount; ++u) {
-			const UnitChoice &c = out.units[u];
-			const PhoneSegment &seg = segments[static_cast<size_t>(c.segment)];
-			const HermiteTrajectory &curve =
-			        codebook.trajectory(static_cast<size_t>(seg.take));
-			// Section 5: the example "temporally warped to the desired duration".
-			Result<TimeWarp> warp =
-			        TimeWarp::create(p.target.start, p.target.end, seg.start, seg.end);
-			if (!warp) // a segment without duration: its start stands for it
-				warp = TimeWarp::create(p.target.start, p.target.end, seg.start,
-				                        seg.start + 1e-9);
-			for (int64_t f = first; f < last; ++f) {
-				// Frames past the phone's end (the last phone held) take its end.
-				const double t =
-				        std::min(out.times[static_cast<size_t>(f)], p.target.end);
-				curve.evaluate(std::clamp(warp->source(t), seg.start, seg.end), s);
-				for (Eigen::Index d = 0; d < dims; ++d)
-					out.params(f, d) +=
-					        c.weight * sample[static_cast<size_t>(d)];
-			}
-		}
+		auto rows = out.params.middleRows(first, last - first);
+		rows.setZero();
+		const std::span<const double> times(out.times.data() + first,
+		                                    static_cast<size_t>(last - first));
+		for (uint32_t u = p.firstUnit; u < p.firstUnit + p.unitCount; ++u)
+			addWarpedUnit(codebook, p.target, out.units[u], times, rows, sample);
 	}
 }
 

@@ -146,4 +146,14 @@ void layoutSynthesis(const Codebook &codebook, std::span<const TargetPhone> targ
 // synthesiser and the single-unit baseline. `sample` is scratch (dims doubles).
 void renderUnits(const Codebook &codebook, Synthesis &out, std::vector<double> &sample);
 
+// One example of `renderUnits`: unit `unit`'s segment warped onto `target`'s
+// interval, sampled at `times` (a time past the target's end takes its end) and
+// added, times its weight, to the matching rows of `rows` (one a time, the
+// codebook's dims as columns). Shared with the incremental synthesiser, whose
+// samples lie in a window rather than from the utterance's start. `sample` is
+// scratch.
+void addWarpedUnit(const Codebook &codebook, const TargetPhone &target, const UnitChoice &unit,
+                   std::span<const double> times, Eigen::Ref<Eigen::MatrixXd> rows,
+                   std::vector<double> &sample);
+
 } // namespace th

@@ -72,4 +72,16 @@ double dtwCost(const Eigen::Ref<const Eigen::MatrixXd> &a,
 	return prevCost.back() / prevLen.back();
 }
 
+double finiteMean(const Eigen::Ref<const Eigen::VectorXd> &v)
+{
+	double s = 0;
+	int n = 0;
+	for (double x : v)
+		if (std::isfinite(x)) {
+			s += x;
+			++n;
+		}
+	return n ? s / n : std::numeric_limits<double>::quiet_NaN();
+}
+
 } // namespace th

@@ -22,6 +22,10 @@ ParameterScores compareParameters(const Eigen::Ref<const Eigen::MatrixXd> &refer
                                   const Eigen::Ref<const Eigen::MatrixXd> &test,
                                   const Eigen::Ref<const Eigen::VectorXd> &scale);
 
+// The mean of the finite values of `v` (NaN when there are none): a figure
+// averaged over parameters or takes where some have no value.
+double finiteMean(const Eigen::Ref<const Eigen::VectorXd> &v);
+
 // Dynamic time warping between the rows of `a` and `b` (same columns, any number
 // of rows >= 1), Euclidean distance between rows, steps (1,0), (0,1), (1,1): the
 // cost of the cheapest alignment divided by the number of cells on its path, so a

@@ -16,6 +16,7 @@ th_test(synthesis_test
 		trajectory_metrics_test.cpp
 		unit_selection_test.cpp
 		synthesiser_test.cpp
+		incremental_synthesiser_test.cpp
 		evaluation_test.cpp
 		lip_closure_test.cpp
 		take_curve_test.cpp
