@@ -23,7 +23,9 @@
 #include "live/live_outputs.h"
 #include "live/live_pipeline.h"
 #include "live/preview_window.h"
+#include "live/speech_driver.h"
 #include "platform/clock.h"
+#include "synth/codebook.h"
 #include "tracking/face_detector.h"
 
 namespace th::cli {
@@ -33,6 +35,9 @@ namespace {
 struct LiveArgs {
 	std::string model, video, audio = "auto", out, frames, json, vmc, v4l2Out, stats;
 	std::string layout = "avatar";
+	// --drive speech: the avatar speaks what the microphone hears.
+	std::string drive = "camera", codebook;
+	double lagMs = IncrementalSynthesisOptions{}.lagSeconds * 1000;
 	AvatarVideoOptions avatar;
 	LiveOptions live;
 	// --record: takes recorded while the avatar runs, and the codebook grown.
@@ -68,7 +73,8 @@ int runLive(LiveArgs &args)
 {
 	if (int rc = refuseOutputsThatAreInputs(
 	            { args.out, args.stats, args.frames, args.extend },
-	            { args.model, args.avatar.avatar == "default" ? "" : args.avatar.avatar }))
+	            { args.model, args.codebook,
+	              args.avatar.avatar == "default" ? "" : args.avatar.avatar }))
 		return rc;
 	auto say = [&](const std::string &what) {
 		if (!args.quiet)
@@ -84,6 +90,7 @@ int runLive(LiveArgs &args)
 	pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
 	const int64_t t0 = monotonicNs();
+	const bool driven = args.drive == "speech";
 	Result<FaceModel> model = FaceModel::load(args.model);
 	if (!model)
 		return fail(model.error());
@@ -92,89 +99,130 @@ int runLive(LiveArgs &args)
 	// A file or take replays at its real rate, unless every frame is wanted.
 	sourceOptions.paced = !args.everyFrame;
 	sourceOptions.paceClock = std::make_shared<PaceClock>();
-	Result<std::unique_ptr<FrameSource>> video = openFrameSource(args.video, sourceOptions);
-	if (!video)
-		return fail(video.error());
-	const FrameFormat format = (*video)->format();
-	const std::string audioUri = audioUriFor(args.audio, args.video);
-	Result<std::unique_ptr<AudioSource>> audioSource =
-	        openAudioOption(args.audio, args.video, sourceOptions);
-	if (!audioSource)
-		return fail(audioSource.error());
-	std::unique_ptr<AudioSource> audio = std::move(*audioSource);
-	// --record: the recorder owns the sources, and the pipeline gets what it
-	// captures through a tee (capture/capture_tee.h): one camera, two consumers.
+	std::unique_ptr<FrameSource> video;
+	FrameFormat format;
+	std::string audioUri;
+	std::unique_ptr<AudioSource> audio;
+	std::optional<Codebook> codebook; // --drive speech; outlives the pipeline
+	std::unique_ptr<SpeechDriver> driver;
 	std::optional<Corpus> corpus;
 	std::unique_ptr<TakeRecorder> recorder;
 	std::shared_ptr<CaptureTee> tee;
 	std::unique_ptr<RecordSession> session;
 	std::unique_ptr<TrackLog> trackLog;
 	std::unique_ptr<CodebookGrower> grower;
-	if (!args.record.empty()) {
-		if (!audio)
-			return fail(
-			        "live: --record needs the sound (--audio): a take is aligned to "
-			        "its transcript from its audio",
-			        kExitUsage);
-		Result<std::vector<Prompt>> prompts = recordingPrompts(args.prompts);
-		if (!prompts)
-			return fail(prompts.error());
-		Result<Corpus> c =
-		        openRecordingCorpus(args.record, format, audio.get(), "", "live");
-		if (!c)
-			return fail(c.error());
-		corpus.emplace(std::move(*c));
-		const bool grabs = (*video)->grabs();
-		const AudioFormat audioFormat = audio->format();
-		Result<std::unique_ptr<TakeRecorder>> r =
-		        TakeRecorder::create(*corpus, std::move(*video), std::move(audio));
-		if (!r)
-			return fail(r.error());
-		recorder = std::move(*r);
-		TeeOptions teeOptions;
-		teeOptions.lossless = args.everyFrame;
-		tee = std::make_shared<CaptureTee>(format, args.video, grabs, audioFormat, audioUri,
-		                                   teeOptions);
-		recorder->setMonitor(tee);
-		*video = CaptureTee::frameSource(tee);
-		audio = CaptureTee::audioSource(tee);
-		// Five minutes of fits: a longer take loses its start (reported).
-		const double fps = format.fps > 0 ? format.fps : 25;
-		trackLog = std::make_unique<TrackLog>(*model,
-		                                      static_cast<size_t>(std::lround(300 * fps)));
-		GrowerOptions grow;
-		grow.codebook = args.extend;
-		Result<std::unique_ptr<CodebookGrower>> g =
-		        CodebookGrower::create(args.record, *model, *trackLog, grow);
-		if (!g)
-			return fail(g.error());
-		grower = std::move(*g);
-		SessionOptions so;
-		so.maxFrames = args.takeSeconds > 0
-		                       ? static_cast<int64_t>(std::llround(args.takeSeconds * fps))
-		                       : 0;
-		so.autoTakes = args.autoTakes;
-		so.preRollNs = 300'000'000;
-		so.source = args.video;
-		session = std::make_unique<RecordSession>(*recorder, *corpus, std::move(*prompts),
-		                                          so);
-		if (session->resumedAt() > 0)
-			say(std::to_string(session->resumedAt()) + " of " +
-			    std::to_string(session->prompts().size()) +
-			    " prompts already recorded");
+	if (driven) {
+		audioUri = audioUriFor(args.audio, args.video);
+		if (audioUri == "none")
+			return fail("live: --drive speech needs the sound to listen to (--audio "
+			            "alsa:PCM, file:WAV or take:CORPUS/ID)",
+			            kExitUsage);
+		Result<std::unique_ptr<AudioSource>> a = openAudioSource(audioUri, sourceOptions);
+		if (!a)
+			return fail(a.error());
+		audio = std::move(*a);
+		Result<Codebook> cb = Codebook::load(args.codebook);
+		if (!cb)
+			return fail(cb.error());
+		codebook.emplace(std::move(*cb));
+		SpeechDriverOptions so;
+		so.synthesis.lagSeconds = args.lagMs / 1000.0;
+		so.lossless = args.everyFrame;
+		// Unpaced, the sound runs ahead of the avatar by no more than the
+		// ring: within what an MP4 keeps before its first frame.
+		if (args.everyFrame)
+			so.ringSeconds = 2;
+		Result<std::unique_ptr<SpeechDriver>> d =
+		        SpeechDriver::create(*codebook, *model, so);
+		if (!d)
+			return fail(d.error());
+		driver = std::move(*d);
+		format.fps = codebook->fps() > 0 ? codebook->fps() : 25;
+		say("drive " + driver->describe() + "; audio " + audioUri + " (" +
+		    std::to_string(audio->format().sampleRate) + " Hz)");
+	} else {
+		Result<std::unique_ptr<FrameSource>> opened =
+		        openFrameSource(args.video, sourceOptions);
+		if (!opened)
+			return fail(opened.error());
+		video = std::move(*opened);
+		format = video->format();
+		audioUri = audioUriFor(args.audio, args.video);
+		Result<std::unique_ptr<AudioSource>> audioSource =
+		        openAudioOption(args.audio, args.video, sourceOptions);
+		if (!audioSource)
+			return fail(audioSource.error());
+		audio = std::move(*audioSource);
+		// --record: the recorder owns the sources, and the pipeline gets what it
+		// captures through a tee (capture/capture_tee.h): one camera, two consumers.
+		if (!args.record.empty()) {
+			if (!audio)
+				return fail("live: --record needs the sound (--audio): a take is "
+				            "aligned to "
+				            "its transcript from its audio",
+				            kExitUsage);
+			Result<std::vector<Prompt>> prompts = recordingPrompts(args.prompts);
+			if (!prompts)
+				return fail(prompts.error());
+			Result<Corpus> c =
+			        openRecordingCorpus(args.record, format, audio.get(), "", "live");
+			if (!c)
+				return fail(c.error());
+			corpus.emplace(std::move(*c));
+			const bool grabs = video->grabs();
+			const AudioFormat audioFormat = audio->format();
+			Result<std::unique_ptr<TakeRecorder>> r =
+			        TakeRecorder::create(*corpus, std::move(video), std::move(audio));
+			if (!r)
+				return fail(r.error());
+			recorder = std::move(*r);
+			TeeOptions teeOptions;
+			teeOptions.lossless = args.everyFrame;
+			tee = std::make_shared<CaptureTee>(format, args.video, grabs, audioFormat,
+			                                   audioUri, teeOptions);
+			recorder->setMonitor(tee);
+			video = CaptureTee::frameSource(tee);
+			audio = CaptureTee::audioSource(tee);
+			// Five minutes of fits: a longer take loses its start (reported).
+			const double fps = format.fps > 0 ? format.fps : 25;
+			trackLog = std::make_unique<TrackLog>(
+			        *model, static_cast<size_t>(std::lround(300 * fps)));
+			GrowerOptions grow;
+			grow.codebook = args.extend;
+			Result<std::unique_ptr<CodebookGrower>> g =
+			        CodebookGrower::create(args.record, *model, *trackLog, grow);
+			if (!g)
+				return fail(g.error());
+			grower = std::move(*g);
+			SessionOptions so;
+			so.maxFrames =
+			        args.takeSeconds > 0
+			                ? static_cast<int64_t>(std::llround(args.takeSeconds * fps))
+			                : 0;
+			so.autoTakes = args.autoTakes;
+			so.preRollNs = 300'000'000;
+			so.source = args.video;
+			session = std::make_unique<RecordSession>(*recorder, *corpus,
+			                                          std::move(*prompts), so);
+			if (session->resumedAt() > 0)
+				say(std::to_string(session->resumedAt()) + " of " +
+				    std::to_string(session->prompts().size()) +
+				    " prompts already recorded");
+		}
+		say("video " + args.video + " (" + std::to_string(format.width) + "x" +
+		    std::to_string(format.height) + " " + format.pixelFormat + " at " +
+		    std::to_string(static_cast<int>(std::lround(format.fps))) + " fps)" +
+		    (audio ? ", audio " + audioUri + " (" +
+		                     std::to_string(audio->format().sampleRate) + " Hz)"
+		           : ", no audio"));
 	}
-	say("video " + args.video + " (" + std::to_string(format.width) + "x" +
-	    std::to_string(format.height) + " " + format.pixelFormat + " at " +
-	    std::to_string(static_cast<int>(std::lround(format.fps))) + " fps)" +
-	    (audio ? ", audio " + audioUri + " (" + std::to_string(audio->format().sampleRate) +
-	                     " Hz)"
-	           : ", no audio"));
-
 	args.live.avatar = args.avatar;
 	args.live.dropFrames = !args.everyFrame;
 	args.live.layout =
 	        args.layout == "side-by-side" ? LiveLayout::SideBySide : LiveLayout::Avatar;
-	const cv::Size size = LivePipeline::outputSizeFor(args.live, format);
+	const cv::Size size =
+	        driven ? cv::Size(args.live.avatar.render.width, args.live.avatar.render.height)
+	               : LivePipeline::outputSizeFor(args.live, format);
 	const double fps = format.fps > 0 ? format.fps : 25;
 	Result<std::vector<std::unique_ptr<LiveSink>>> sinks = openLiveOutputs(
 	        { args.out, args.frames, args.json, args.vmc, args.v4l2Out, args.preview }, size,
@@ -199,8 +247,10 @@ int runLive(LiveArgs &args)
 			return std::unique_ptr<FaceDetector>(DlibFaceDetector::create(0));
 		};
 	Result<std::unique_ptr<LivePipeline>> made =
-	        LivePipeline::create(*model, std::move(*video), std::move(audio), std::move(*sinks),
-	                             args.live, detector);
+	        driven ? LivePipeline::createDriven(*model, std::move(driver), std::move(audio),
+	                                            std::move(*sinks), args.live)
+	               : LivePipeline::create(*model, std::move(video), std::move(audio),
+	                                      std::move(*sinks), args.live, detector);
 	if (!made)
 		return fail(made.error());
 	LivePipeline &pipeline = **made;
@@ -431,8 +481,20 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	        "with --extend CODEBOOK appended to the codebook, saved after every take.");
 	cmd->add_option("--model", args->model, "The speaker's face model")->required();
 	cmd->add_option("--video", args->video,
-	                "Frames: v4l2:/dev/videoN?..., libcamera:ID, take:CORPUS/ID, file:VIDEO")
-	        ->required();
+	                "Frames: v4l2:/dev/videoN?..., libcamera:ID, take:CORPUS/ID, file:VIDEO "
+	                "(the camera drive)");
+	cmd->add_option("--drive", args->drive,
+	                "What drives the avatar: camera (tracked), or speech (the phone "
+	                "recogniser on --audio and the --codebook's visual speech)")
+	        ->capture_default_str()
+	        ->check(CLI::IsMember({ "camera", "speech" }));
+	cmd->add_option("--codebook", args->codebook,
+	                "With --drive speech: the speaker's codebook (built with --model)");
+	cmd->add_option("--lag", args->lagMs,
+	                "With --drive speech: how far the avatar runs behind the sound, ms (the "
+	                "look-ahead; docs/speech.md)")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.0, 5000.0));
 	cmd->add_option("--audio", args->audio,
 	                "Sound: alsa:PCM?..., take:CORPUS/ID, file:WAV, none; auto: the take's "
 	                "own sound when --video is a take, else none")
@@ -482,6 +544,22 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	addAvatarOptions(*cmd, args->avatar);
 	cmd->add_flag("-q,--quiet", args->quiet, "No status on stderr");
 	cmd->callback([args, cmd, &exitCode] {
+		const bool speech = args->drive == "speech";
+		auto usage = [&](const std::string &what) {
+			exitCode = fail("live: " + what, kExitUsage);
+		};
+		if (!speech && args->video.empty())
+			return usage("--video is needed (or --drive speech with --audio)");
+		if (speech && !args->video.empty())
+			return usage(
+			        "--drive speech takes no --video: the sound drives the avatar");
+		if (speech && args->codebook.empty())
+			return usage("--drive speech needs the speaker's --codebook");
+		if (speech && !args->record.empty())
+			return usage("--record needs the camera drive");
+		for (const char *o : { "--codebook", "--lag" })
+			if (cmd->count(o) > 0 && !speech)
+				return usage(std::string(o) + " goes with --drive speech");
 		for (const char *o : { "--prompts", "--extend", "--take-seconds", "--auto" })
 			if (cmd->count(o) > 0 && args->record.empty()) {
 				exitCode = fail(std::string("live: ") + o + " goes with --record",

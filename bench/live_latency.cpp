@@ -6,8 +6,18 @@
 // reported at the end. --soak-minutes replays at the first rate for that long
 // and reports the resident memory's growth after warm-up.
 //
+// --codebook measures the speech-driven avatar instead (live --drive speech):
+// the take's sound replayed in a loop at its real rate, the phone recogniser
+// and the incremental synthesiser at each --lags value, the avatar rendered
+// at 640x480. Latency then runs from the release of the audio of a frame's
+// instant to the frame's hand-over to the sinks; it includes the lag by
+// design, so beside it stands its baseline, the lag itself, and the excess
+// over it (the target: p99 within the lag plus 40 ms).
+//
 //   talkinghead train --corpus fixtures/corpus --count 12 --out /tmp/model
 //   live_latency --model /tmp/model --take fixtures/corpus/s0002 --rates 25,30,40,50
+//   live_latency --model /tmp/model --take fixtures/corpus/s0002 --codebook CB
+//           --lags 100,250,500 --seconds 20
 
 #include <algorithm>
 #include <chrono>
@@ -24,7 +34,10 @@
 #include "capture/source_factory.h"
 #include "live/live_pipeline.h"
 #include "live/mp4_sink.h"
+#include "live/speech_driver.h"
 #include "platform/clock.h"
+#include "platform/wav.h"
+#include "synth/codebook.h"
 #include "tracking/face_detector.h"
 
 namespace th {
@@ -74,6 +87,56 @@ private:
 	FrameFormat format_;
 	std::string uri_ = "bench:looped";
 	int64_t count_;
+	int64_t next_ = 0;
+	int64_t startNs_ = 0;
+};
+
+// A clip served in a loop for `seconds`, each block released when its last
+// sample is due in real time, as a microphone delivers it.
+class LoopedAudio : public AudioSource
+{
+public:
+	LoopedAudio(AudioClip clip, double seconds)
+	        : clip_(std::move(clip)), total_(static_cast<int64_t>(seconds * clip_.sampleRate))
+	{
+		format_ = { clip_.sampleRate, clip_.channels };
+	}
+	const AudioFormat &format() const override { return format_; }
+	const std::string &uri() const override { return uri_; }
+	Result<bool> read(AudioBlock &block, size_t maxFrames) override
+	{
+		if (next_ >= total_)
+			return false;
+		if (next_ == 0)
+			startNs_ = monotonicNs();
+		const int64_t n =
+		        std::min<int64_t>(static_cast<int64_t>(maxFrames), total_ - next_);
+		const int64_t due = startNs_ + (next_ + n) * 1'000'000'000 /
+		                                       static_cast<int64_t>(clip_.sampleRate);
+		std::this_thread::sleep_for(
+		        std::chrono::nanoseconds(std::max<int64_t>(0, due - monotonicNs())));
+		const size_t ch = static_cast<size_t>(clip_.channels);
+		const int64_t length = static_cast<int64_t>(clip_.frames());
+		block.samples.resize(static_cast<size_t>(n) * ch);
+		for (int64_t i = 0; i < n; ++i)
+			for (size_t c = 0; c < ch; ++c)
+				block.samples[static_cast<size_t>(i) * ch + c] =
+				        clip_.samples[static_cast<size_t>((next_ + i) % length) *
+				                              ch +
+				                      c];
+		block.firstFrame = next_;
+		block.timestampNs = next_ * 1'000'000'000 / clip_.sampleRate;
+		block.lostFrames = 0;
+		block.clock = AudioClock::Media;
+		next_ += n;
+		return true;
+	}
+
+private:
+	AudioClip clip_;
+	AudioFormat format_;
+	std::string uri_ = "bench:looped-audio";
+	int64_t total_;
 	int64_t next_ = 0;
 	int64_t startNs_ = 0;
 };
@@ -132,6 +195,21 @@ struct RunResult {
 	std::vector<double> rssPerMinute;
 };
 
+// The figures of a run that ended.
+void finishRun(LivePipeline &p, const MeasuringSink &measure, int64_t warmUp, RunResult &r)
+{
+	// Before the percentiles below make their window.
+	r.rssAfter = residentMiB();
+	const LiveCounters c = p.stats().counters();
+	// After the warm-up second: what reached the sink, and what did not.
+	r.in = c.framesIn - static_cast<uint64_t>(std::min<int64_t>(warmUp, c.framesIn));
+	r.out = static_cast<uint64_t>(measure.received());
+	r.dropped = static_cast<uint64_t>(measure.missed());
+	r.droppedAll = p.dropped();
+	r.latency = measure.latency();
+	r.stages = p.stageTimes();
+}
+
 Result<RunResult> runAt(const FaceModel &model, const std::vector<cv::Mat> &frames, double fps,
                         double seconds, const std::string &mp4, bool sampleRss)
 {
@@ -177,17 +255,89 @@ Result<RunResult> runAt(const FaceModel &model, const std::vector<cv::Mat> &fram
 	}
 	if (Status s = (*p)->wait(); !s)
 		return s.error();
-	// Before the percentiles below make their window.
-	r.rssAfter = residentMiB();
-	const LiveCounters c = (*p)->stats().counters();
-	// After the warm-up second: what reached the sink, and what did not.
-	r.in = c.framesIn - static_cast<uint64_t>(std::min<int64_t>(warmUp, c.framesIn));
-	r.out = static_cast<uint64_t>(measure.received());
-	r.dropped = static_cast<uint64_t>(measure.missed());
-	r.droppedAll = (*p)->dropped();
-	r.latency = measure.latency();
-	r.stages = (*p)->stageTimes();
+	finishRun(**p, measure, warmUp, r);
 	return r;
+}
+
+// The speech-driven pipeline at one lag: the clip looped for `seconds`.
+Result<RunResult> runSpeech(const FaceModel &model, const Codebook &codebook, const AudioClip &clip,
+                            double lagSeconds, double seconds)
+{
+	RunResult r;
+	r.fps = codebook.fps() > 0 ? codebook.fps() : 25;
+	r.rssBefore = residentMiB();
+	LiveOptions o;
+	o.avatar.render.width = 640;
+	o.avatar.render.height = 480;
+	SpeechDriverOptions so;
+	so.synthesis.lagSeconds = lagSeconds;
+	Result<std::unique_ptr<SpeechDriver>> driver = SpeechDriver::create(codebook, model, so);
+	if (!driver)
+		return driver.error();
+	const int64_t count = static_cast<int64_t>(seconds * r.fps);
+	const int64_t warmUp = static_cast<int64_t>(r.fps); // one second
+	auto measuring = std::make_unique<MeasuringSink>(warmUp, count);
+	MeasuringSink &measure = *measuring;
+	std::vector<std::unique_ptr<LiveSink>> sinks;
+	sinks.push_back(std::move(measuring));
+	Result<std::unique_ptr<LivePipeline>> p = LivePipeline::createDriven(
+	        model, std::move(*driver), std::make_unique<LoopedAudio>(clip, seconds),
+	        std::move(sinks), o);
+	if (!p)
+		return p.error();
+	if (Status s = (*p)->start(); !s)
+		return s.error();
+	if (Status s = (*p)->wait(); !s)
+		return s.error();
+	finishRun(**p, measure, warmUp, r);
+	return r;
+}
+
+int runSpeechBench(const FaceModel &model, const std::string &codebookPath, const std::string &take,
+                   const std::vector<double> &lagsMs, double seconds)
+{
+	Result<Codebook> codebook = Codebook::load(codebookPath);
+	if (!codebook) {
+		std::fprintf(stderr, "live_latency: %s\n", codebook.error().message().c_str());
+		return 1;
+	}
+	Result<AudioClip> clip = readWav(fs::path(take) / "audio.wav");
+	if (!clip) {
+		// CORPUS/ID names the take; its folder is CORPUS/takes/ID.
+		const fs::path t(take);
+		clip = readWav(t.parent_path() / "takes" / t.filename() / "audio.wav");
+	}
+	if (!clip || clip->frames() == 0) {
+		std::fprintf(stderr, "live_latency: %s: no sound to replay\n", take.c_str());
+		return 1;
+	}
+	std::printf("speech drive: %s's sound (%.2f s, %d Hz) looped, %zu-take codebook, "
+	            "avatar 640x480, %g s per lag\n",
+	            take.c_str(), static_cast<double>(clip->frames()) / clip->sampleRate,
+	            clip->sampleRate, codebook->takes().size(), seconds);
+	std::printf("after a 1 s warm-up (drops in brackets: warm-up included); latency from the "
+	            "audio's release to the sink\n");
+	std::printf("%6s %6s %6s %9s | %7s %7s %7s | %13s | %13s | %9s\n", "lag ms", "in", "out",
+	            "drops", "p50 ms", "p95 ms", "p99 ms", "p99 - lag ms", "render p50/99",
+	            "RSS MiB");
+	for (double lag : lagsMs) {
+		Result<RunResult> r = runSpeech(model, *codebook, *clip, lag / 1000.0, seconds);
+		if (!r) {
+			std::fprintf(stderr, "live_latency: %s\n", r.error().message().c_str());
+			return 1;
+		}
+		std::printf("%6.0f %6llu %6llu %4llu (%2llu) | %7.1f %7.1f %7.1f | %13.1f | %6.1f "
+		            "%6.1f | %4.0f>%4.0f\n",
+		            lag, static_cast<unsigned long long>(r->in),
+		            static_cast<unsigned long long>(r->out),
+		            static_cast<unsigned long long>(r->dropped),
+		            static_cast<unsigned long long>(r->droppedAll), r->latency.p50Ms,
+		            r->latency.p95Ms, r->latency.p99Ms, r->latency.p99Ms - lag,
+		            r->stages.render.p50Ms, r->stages.render.p99Ms, r->rssBefore,
+		            r->rssAfter);
+		std::fflush(stdout);
+	}
+	return 0;
 }
 
 int run(int argc, char **argv)
@@ -203,6 +353,11 @@ int run(int argc, char **argv)
 	app.add_option("--mp4", mp4, "Also encode an MP4 here (the encoder's CPU counts)");
 	app.add_option("--soak-minutes", soakMinutes,
 	               "Replay at the first rate this long; report resident memory growth");
+	std::string codebook;
+	std::vector<double> lags{ 100, 250, 500 };
+	app.add_option("--codebook", codebook,
+	               "Measure the speech drive instead: the take's sound, this codebook");
+	app.add_option("--lags", lags, "With --codebook: the lags (ms)")->delimiter(',');
 	CLI11_PARSE(app, argc, argv);
 
 	Result<FaceModel> model = FaceModel::load(modelPath);
@@ -210,6 +365,8 @@ int run(int argc, char **argv)
 		std::fprintf(stderr, "live_latency: %s\n", model.error().message().c_str());
 		return 1;
 	}
+	if (!codebook.empty())
+		return runSpeechBench(*model, codebook, take, lags, seconds);
 	Result<std::unique_ptr<FrameSource>> src = openFrameSource("take:" + take);
 	if (!src) {
 		std::fprintf(stderr, "live_latency: %s\n", src.error().message().c_str());

@@ -17,6 +17,7 @@ th_module(live
 		mp4_sink.cpp
 		one_euro_filter.cpp
 		preview_window.cpp
+		speech_driver.cpp
 		synthesis_composer.cpp
 		v4l2_output.cpp
 		vmc_sender.cpp

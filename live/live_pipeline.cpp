@@ -194,6 +194,7 @@ struct LivePipeline::Impl {
 	// reopened), false to end the capture (the source failed or stop()).
 	bool carryOn(const Error &e);
 	void captureLoop();
+	void driveLoop();
 	void decodeLoop();
 	void trackLoop();
 	void renderLoop();
@@ -213,6 +214,7 @@ struct LivePipeline::Impl {
 	LiveOptions options;
 	std::function<std::unique_ptr<FaceDetector>()> makeDetector;
 	TrackListener *trackListener = nullptr;
+	std::unique_ptr<FaceDriver> driver; // instead of video, when driven
 
 	// The pools come before everything that holds references into them (the
 	// sinks' queues, the stage queues), so they are destroyed last.
@@ -222,7 +224,8 @@ struct LivePipeline::Impl {
 	std::vector<std::unique_ptr<SinkStage>> sinks;
 	BoundedQueue<FrameRef> toDecode, toTrack, toRender;
 
-	std::thread captureThread, decodeThread, trackThread, renderThread, audioThread;
+	std::thread captureThread, decodeThread, trackThread, renderThread, audioThread,
+	        driveThread;
 	std::atomic<int> running{ 0 };
 	bool started = false;
 
@@ -263,6 +266,34 @@ LivePipeline::create(const FaceModel &model, std::unique_ptr<FrameSource> video,
 {
 	if (!video)
 		return Error{ ErrorCode::InvalidArgument, "live: no video source" };
+	return make(model, std::move(video), nullptr, std::move(audio), std::move(sinks), options,
+	            std::move(makeDetector));
+}
+
+Result<std::unique_ptr<LivePipeline>>
+LivePipeline::createDriven(const FaceModel &model, std::unique_ptr<FaceDriver> driver,
+                           std::unique_ptr<AudioSource> audio,
+                           std::vector<std::unique_ptr<LiveSink>> sinks, const LiveOptions &options)
+{
+	if (!driver)
+		return Error{ ErrorCode::InvalidArgument, "live: no face driver" };
+	if (!audio)
+		return Error{ ErrorCode::InvalidArgument,
+			      "live: " + driver->describe() + " needs an audio source (--audio)" };
+	if (options.layout != LiveLayout::Avatar)
+		return Error{ ErrorCode::InvalidArgument, "live: side by side needs a camera; " +
+			                                          driver->describe() +
+			                                          " drives the avatar alone" };
+	return make(model, nullptr, std::move(driver), std::move(audio), std::move(sinks), options,
+	            {});
+}
+
+Result<std::unique_ptr<LivePipeline>>
+LivePipeline::make(const FaceModel &model, std::unique_ptr<FrameSource> video,
+                   std::unique_ptr<FaceDriver> driver, std::unique_ptr<AudioSource> audio,
+                   std::vector<std::unique_ptr<LiveSink>> sinks, const LiveOptions &options,
+                   std::function<std::unique_ptr<FaceDetector>()> makeDetector)
+{
 	if (options.stageQueue == 0 || options.sinkQueue == 0 || options.audioQueue == 0)
 		return Error{ ErrorCode::InvalidArgument,
 			      "live: a queue needs room for one value" };
@@ -271,6 +302,7 @@ LivePipeline::create(const FaceModel &model, std::unique_ptr<FrameSource> video,
 		                           << " landmarks, not the 68 iBUG points: no blendshapes";
 	auto impl = std::make_unique<Impl>(model, std::move(video), std::move(audio), options,
 	                                   std::move(makeDetector));
+	impl->driver = std::move(driver);
 	for (std::unique_ptr<LiveSink> &s : sinks) {
 		if (!s)
 			continue;
@@ -293,7 +325,7 @@ LivePipeline::create(const FaceModel &model, std::unique_ptr<FrameSource> video,
 	// more lets the capture stage fill a slot while the rest are full.
 	// Every image is made now, at the size it will have: a slot first used
 	// later in the run must not allocate then.
-	const FrameFormat &format = impl->video->format();
+	const FrameFormat format = impl->video ? impl->video->format() : FrameFormat{};
 	const cv::Size outSize = outputSizeFor(options, format);
 	impl->frames = std::make_unique<SlotPool<LiveFrame>>(
 	        3 * options.stageQueue + 5, [&](LiveFrame &f) {
@@ -345,10 +377,24 @@ Status LivePipeline::start()
 			return e;
 		}
 	}
+	if (p.driver)
+		if (Status s = p.driver->start(p.audio->format()); !s) {
+			p.toRender.close();
+			p.renderThread.join();
+			p.state = LiveState::Failed;
+			return s;
+		}
 	for (auto &s : p.sinks) {
 		++p.running;
 		SinkStage *stage = s.get();
 		s->thread = std::thread([&p, stage] { p.sinkLoop(*stage); });
+	}
+	if (p.driver) {
+		p.running += 2; // drive and audio
+		p.audioThread = std::thread([&p] { p.audioLoop(); });
+		p.state = LiveState::Running;
+		p.driveThread = std::thread([&p] { p.driveLoop(); });
+		return {};
 	}
 	p.running += 2; // track and capture
 	p.trackThread = std::thread([&p] { p.trackLoop(); });
@@ -372,7 +418,10 @@ void LivePipeline::stop()
 		return;
 	if (p.state == LiveState::Running || p.state == LiveState::SourceLost)
 		p.state = LiveState::Stopping;
-	p.video->interrupt();
+	// A driver is not interrupted: the audio ending ends it, once it has
+	// given the faces of the audio it heard.
+	if (p.video)
+		p.video->interrupt();
 	if (p.audio)
 		p.audio->interrupt();
 }
@@ -385,8 +434,8 @@ bool LivePipeline::done() const
 Status LivePipeline::wait()
 {
 	Impl &p = *impl_;
-	for (std::thread *t :
-	     { &p.captureThread, &p.decodeThread, &p.trackThread, &p.renderThread, &p.audioThread })
+	for (std::thread *t : { &p.captureThread, &p.driveThread, &p.decodeThread, &p.trackThread,
+	                        &p.renderThread, &p.audioThread })
 		if (t->joinable())
 			t->join();
 	for (auto &s : p.sinks)
@@ -434,7 +483,7 @@ uint64_t LivePipeline::dropped() const
 {
 	const Impl &p = *impl_;
 	uint64_t n = p.toDecode.dropped() + p.toTrack.dropped() + p.toRender.dropped() +
-	             p.poolDrops.load();
+	             p.poolDrops.load() + (p.driver ? p.driver->dropped() : 0);
 	for (const auto &s : p.sinks)
 		n += s->video.dropped();
 	return n;
@@ -584,6 +633,63 @@ void LivePipeline::Impl::captureLoop()
 	finishedThread();
 }
 
+void LivePipeline::Impl::driveLoop()
+{
+	// Only for a 68-point model; otherwise the blendshapes stay at zero.
+	Result<BlendshapeEstimator> blend = BlendshapeEstimator::fromShapeModel(model.shape());
+	const ShapeModel &shape = model.shape();
+	const SimilarityTransform pose = model.meanPose();
+	DrivenFace d;
+	d.bs = Eigen::VectorXd::Zero(shape.numParams());
+	d.ba = Eigen::VectorXd::Zero(model.appearance().numParams());
+	ShapeVector local = shape.mean();
+	for (;;) {
+		Result<bool> r = driver->next(d, 200);
+		if (!r) {
+			if (r.error().code() == ErrorCode::Timeout)
+				continue;
+			// The driver failed for good: nothing more to show, so the
+			// audio stops too and the sinks finish.
+			sourceFailed(r.error());
+			stopping = true;
+			audio->interrupt();
+			break;
+		}
+		if (!*r)
+			break;
+		stats.frameIn();
+		FrameRef slot = acquire(*frames);
+		if (!slot) {
+			++poolDrops;
+			continue;
+		}
+		const int64_t t0 = monotonicNs();
+		TrackedFace &face = slot->face;
+		face.encoding.pose = pose;
+		face.encoding.bs = d.bs;
+		face.encoding.ba = d.ba;
+		// The synthesised shape under the mean pose, for the sinks that
+		// send landmarks or blendshapes.
+		local.noalias() = shape.mean() + shape.components() * d.bs;
+		pose.apply(local.data(), face.landmarks.data(), shape.numPoints());
+		if (!blend || !blend->estimate(face.landmarks, face.blendshapes))
+			face.blendshapes = {};
+		face.confidence = 1;
+		face.found = true;
+		face.liveWeight = 1;
+		slot->frame.index = d.index;
+		slot->frame.timestampNs = d.timestampNs;
+		slot->captureNs = d.captureNs;
+		slot->seconds = d.seconds;
+		trackTimes.add(monotonicNs() - t0);
+		toRender.push(std::move(slot));
+	}
+	if (state == LiveState::Running)
+		state = LiveState::Ended;
+	toRender.close();
+	finishedThread();
+}
+
 void LivePipeline::Impl::decodeLoop()
 {
 	FrameDecoder decoder;
@@ -719,7 +825,7 @@ void LivePipeline::Impl::renderLoop()
 {
 	// The EGL context belongs to this thread: made, used and destroyed here.
 	Result<std::unique_ptr<AvatarVideo>> made = AvatarVideo::create(model, options.avatar);
-	const cv::Size size = outputSizeFor(options, video->format());
+	const cv::Size size = outputSizeFor(options, video ? video->format() : FrameFormat{});
 	{
 		std::lock_guard lock(mutex);
 		if (!made) {
@@ -848,12 +954,16 @@ void LivePipeline::Impl::audioLoop()
 			break;
 		if (block->timestampNs >= videoEndNs.load())
 			break;
+		if (driver)
+			driver->audio(*block);
 		for (auto &stage : sinks)
 			if (stage->audio)
 				stage->audio->push(AudioRef(block));
 		if (stopping)
 			break;
 	}
+	if (driver)
+		driver->audioEnded();
 	for (auto &stage : sinks)
 		if (stage->audio)
 			stage->audio->close();

@@ -36,6 +36,7 @@
 
 #include "capture/audio_source.h"
 #include "capture/frame_source.h"
+#include "live/face_driver.h"
 #include "live/face_easing.h"
 #include "live/live_sink.h"
 #include "live/live_stats.h"
@@ -133,6 +134,15 @@ public:
 	       std::unique_ptr<AudioSource> audio, std::vector<std::unique_ptr<LiveSink>> sinks,
 	       const LiveOptions &options,
 	       std::function<std::unique_ptr<FaceDetector>()> makeDetector = {});
+	// The avatar driven by `driver` (speech, text) instead of a camera: the
+	// driver's faces take the place of the capture and track stages, under
+	// the model's mean pose; it hears `audio` (required) before the sinks.
+	// The layout must be the avatar alone. The pipeline ends when the driver
+	// has given its last face after the audio ended (or stop()).
+	static Result<std::unique_ptr<LivePipeline>>
+	createDriven(const FaceModel &model, std::unique_ptr<FaceDriver> driver,
+	             std::unique_ptr<AudioSource> audio,
+	             std::vector<std::unique_ptr<LiveSink>> sinks, const LiveOptions &options);
 	// Stops (as stop()) and joins every thread.
 	~LivePipeline();
 	LivePipeline(const LivePipeline &) = delete;
@@ -174,6 +184,11 @@ public:
 
 private:
 	explicit LivePipeline(std::unique_ptr<Impl> impl);
+	static Result<std::unique_ptr<LivePipeline>>
+	make(const FaceModel &model, std::unique_ptr<FrameSource> video,
+	     std::unique_ptr<FaceDriver> driver, std::unique_ptr<AudioSource> audio,
+	     std::vector<std::unique_ptr<LiveSink>> sinks, const LiveOptions &options,
+	     std::function<std::unique_ptr<FaceDetector>()> makeDetector);
 
 	std::unique_ptr<Impl> impl_;
 };

@@ -495,6 +495,115 @@ TEST_F(LiveCli, BadInputIsAClearErrorNamingIt)
 	EXPECT_EQ(shell(live() + " --video " + take("s0001") + " --out " + model_.string() +
 	                " 2> " + err),
 	          2);
+	// The speech drive: what it needs, said.
+	EXPECT_EQ(shell(live() + " --drive speech --audio " + take("s0001") + " 2> " + err), 2);
+	EXPECT_EQ(shell("grep -q -- --codebook " + err), 0);
+	EXPECT_EQ(shell(live() + " --drive speech --codebook /nonexistent/cb 2> " + err), 2);
+	EXPECT_EQ(shell("grep -q -- --audio " + err), 0);
+	EXPECT_EQ(shell(live() + " --drive speech --codebook /nonexistent/cb --audio " +
+	                take("s0001") + " 2> " + err),
+	          1);
+	EXPECT_EQ(shell("grep -q /nonexistent/cb " + err), 0);
+	EXPECT_EQ(shell(live() + " --video " + take("s0001") + " --lag 100 2> " + err), 2);
+}
+
+TEST_F(LiveCli, SpeechAloneDrivesTheAvatarsMouthInStepWithTheSound)
+{
+	// The codebook: the corpus without the two takes spoken here, tracked
+	// and built as a user would.
+	const fs::path cbCorpus = dir_->path() / "speech-corpus";
+	const fs::path codebook = dir_->path() / "speech.thcb";
+	const std::vector<std::string> spoken = { "s0002", "s0009" };
+	ASSERT_EQ(shell("cp -a " + corpus_.string() + " " + cbCorpus.string()), 0);
+	{
+		nlohmann::json c = nlohmann::json::parse(fileText(cbCorpus / "corpus.json"));
+		nlohmann::json kept = nlohmann::json::array();
+		for (const auto &t : c["takes"])
+			if (std::find(spoken.begin(), spoken.end(), t.get<std::string>()) ==
+			    spoken.end())
+				kept.push_back(t);
+		c["takes"] = kept;
+		std::ofstream(cbCorpus / "corpus.json") << c.dump(2) << "\n";
+		for (const std::string &id : spoken)
+			fs::remove_all(cbCorpus / "takes" / id);
+	}
+	ASSERT_EQ(shell(kBinary + " track --corpus " + cbCorpus.string() + " --model " +
+	                model_.string() + " -q > /dev/null 2>&1"),
+	          0);
+	ASSERT_EQ(shell(kBinary + " codebook --corpus " + cbCorpus.string() + " --model " +
+	                model_.string() + " --out " + codebook.string() + " > /dev/null"),
+	          0);
+
+	// The jaw as the avatar opens it, against each take's true mouth opening,
+	// and against the other take's (a mouth that moves, but not with this sound).
+	std::map<std::string, std::vector<double>> jaw, gap;
+	for (const std::string &id : spoken) {
+		const fs::path lines = dir_->path() / ("speech-" + id + ".json");
+		const fs::path mp4File = dir_->path() / ("speech-" + id + ".mp4");
+		const fs::path log = dir_->path() / ("speech-" + id + ".log");
+		ASSERT_EQ(shell(live() + " --drive speech --codebook " + codebook.string() +
+		                " --audio " + take(id) +
+		                " --every-frame --avatar-width 160 --avatar-height 120 --out " +
+		                mp4File.string() + " --json - > " + lines.string() + " 2> " +
+		                log.string()),
+		          0)
+		        << fileText(log);
+		const std::string said = fileText(log);
+		EXPECT_NE(said.find("speech: phone recogniser"), std::string::npos) << said;
+
+		Result<AudioClip> wav = readWav(corpus_ / "takes" / id / "audio.wav");
+		ASSERT_TRUE(wav);
+		const double seconds = static_cast<double>(wav->frames()) / wav->sampleRate;
+		const int frames = static_cast<int>(std::ceil(seconds * 25 - 1e-9));
+		const std::vector<nlohmann::json> js = jsonLines(lines);
+		// Every frame of the sound, once, in order.
+		ASSERT_EQ(static_cast<int>(js.size()), frames);
+		Result<LandmarkTable> truth =
+		        readLandmarksCsv(corpus_ / "takes" / id / "landmarks.csv");
+		ASSERT_TRUE(truth) << truth.error().message();
+		for (int f = 0; f < frames; ++f) {
+			ASSERT_EQ(js[static_cast<size_t>(f)]["seq"].get<int>(), f);
+			if (static_cast<size_t>(f) >= truth->frame.size())
+				continue;
+			const double *xy = truth->xy.data() + 2 * 68 * f;
+			jaw[id].push_back(
+			        js[static_cast<size_t>(f)]["blendshapes"]["jawOpen"].get<double>());
+			gap[id].push_back((distance(xy, 62, 66) + distance(xy, 61, 67) +
+			                   distance(xy, 63, 65)) /
+			                  (3 * distance(xy, 36, 45)));
+		}
+
+		// The MP4: a frame for every 40 ms of the sound, the sound in step.
+		const test::ReadBack mp4 = test::readBack(mp4File);
+		ASSERT_TRUE(mp4.opened);
+		EXPECT_EQ(mp4.frames, frames);
+		std::vector<float> source(wav->samples.size());
+		for (size_t i = 0; i < source.size(); ++i)
+			source[i] = static_cast<float>(wav->samples[i]) / 32768.0f;
+		const double lag = bestLag(source, mp4.audio, mp4.sampleRate, 0.3);
+		std::printf("speech drive, take %s: %d frames, MP4 sound against the take's: %.1f "
+		            "ms\n",
+		            id.c_str(), frames, lag * 1000);
+		EXPECT_LT(std::abs(lag), 0.04);
+	}
+	// Over both takes: each take's jaw against its own sound's true mouth,
+	// and against the other's (both sentences open and close the mouth
+	// somewhere, and both start and end closed, so this is not zero).
+	std::vector<double> jawAll, own, other;
+	const size_t n = std::min(jaw["s0002"].size(), jaw["s0009"].size());
+	for (const auto &[a, b] : { std::pair{ "s0002", "s0009" }, std::pair{ "s0009", "s0002" } })
+		for (size_t f = 0; f < n; ++f) {
+			jawAll.push_back(jaw[a][f]);
+			own.push_back(gap[a][f]);
+			other.push_back(gap[b][f]);
+		}
+	const double rOwn = pearsonCorrelation(jawAll, own);
+	const double rOther = pearsonCorrelation(jawAll, other);
+	std::printf("speech-driven jawOpen against the true mouth opening: r = %.3f over both "
+	            "takes; against the other take's: %.3f\n",
+	            rOwn, rOther);
+	EXPECT_GT(rOwn, 0.4);
+	EXPECT_GT(rOwn, rOther + 0.2);
 }
 
 TEST_F(LiveCli, ACodebookGrownLiveFromReplayedTakesMatchesTheOneBuiltOffline)

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "live/live_pipeline.h"
+#include "platform/clock.h"
 #include "render/egl_context.h"
 #include "scripted_source.h"
 #include "synthetic_face.h"
@@ -423,6 +424,156 @@ TEST(LivePipeline, RefusesNoSource)
 	        LivePipeline::create(test::syntheticModel(), nullptr, nullptr, {}, smallOptions());
 	ASSERT_FALSE(p);
 	EXPECT_EQ(p.error().code(), ErrorCode::InvalidArgument);
+}
+
+// A driver that makes a face for every 40 ms of audio it is given: b_s[0]
+// the frame's index / 100, its time stamp the audio's at that instant. It
+// fails after `failAfter` faces when that is set.
+class CountingDriver : public FaceDriver
+{
+public:
+	CountingDriver(int shapeParams, int appearanceParams, int failAfter = -1)
+	        : ns_(shapeParams), na_(appearanceParams), failAfter_(failAfter)
+	{}
+	std::string describe() const override { return "test driver"; }
+	Status start(const AudioFormat &format) override
+	{
+		rate_ = format.sampleRate;
+		return {};
+	}
+	void audio(const AudioBlock &block) override
+	{
+		std::lock_guard lock(mutex_);
+		heard_ = block.firstFrame + static_cast<int64_t>(block.samples.size());
+		cv_.notify_all();
+	}
+	void audioEnded() override
+	{
+		std::lock_guard lock(mutex_);
+		ended_ = true;
+		cv_.notify_all();
+	}
+	Result<bool> next(DrivenFace &out, int timeoutMs) override
+	{
+		std::unique_lock lock(mutex_);
+		const int64_t need = (next_ + 1) * rate_ / 25; // the end of frame next_
+		cv_.wait_for(lock, std::chrono::milliseconds(timeoutMs),
+		             [&] { return heard_ >= need || ended_ || stopped_; });
+		if (failAfter_ >= 0 && next_ >= failAfter_)
+			return Error{ ErrorCode::Device, "test driver: the recogniser died" };
+		if (heard_ < need)
+			return ended_ || stopped_
+			               ? Result<bool>(false)
+			               : Result<bool>(Error{ ErrorCode::Timeout, "later" });
+		out.bs = Eigen::VectorXd::Zero(ns_);
+		out.ba = Eigen::VectorXd::Zero(na_);
+		out.bs[0] = static_cast<double>(next_) / 100;
+		out.index = next_;
+		out.seconds = static_cast<double>(next_) / 25;
+		out.timestampNs = next_ * 40'000'000;
+		out.captureNs = monotonicNs();
+		++next_;
+		return true;
+	}
+	void interrupt() override
+	{
+		std::lock_guard lock(mutex_);
+		stopped_ = true;
+		cv_.notify_all();
+	}
+
+private:
+	int ns_, na_, failAfter_;
+	int64_t rate_ = 16000;
+	std::mutex mutex_;
+	std::condition_variable cv_;
+	int64_t heard_ = 0, next_ = 0;
+	bool ended_ = false, stopped_ = false;
+};
+
+struct DrivenRun {
+	Gate gate;
+	Recording rec;
+	std::unique_ptr<LivePipeline> pipeline;
+
+	Status start(std::unique_ptr<FaceDriver> driver, std::unique_ptr<AudioSource> audio)
+	{
+		std::vector<std::unique_ptr<LiveSink>> sinks;
+		sinks.push_back(std::make_unique<RecordingSink>("recorder", rec, gate,
+		                                                SinkScript{ .audio = true }));
+		LiveOptions o = smallOptions();
+		o.dropFrames = false;
+		Result<std::unique_ptr<LivePipeline>> p =
+		        LivePipeline::createDriven(test::syntheticModel(), std::move(driver),
+		                                   std::move(audio), std::move(sinks), o);
+		if (!p)
+			return p.error();
+		pipeline = std::move(*p);
+		return pipeline->start();
+	}
+};
+
+TEST(LivePipeline, ADriversFacesReachTheSinksInOrderAndTheAudioEndsTheRun)
+{
+	TH_EGL_OR_SKIP();
+	const FaceModel &model = test::syntheticModel();
+	DrivenRun run;
+	ASSERT_TRUE(run.start(std::make_unique<CountingDriver>(model.shape().numParams(),
+	                                                       model.appearance().numParams()),
+	                      std::make_unique<ScriptedAudio>(1.0)));
+	ASSERT_TRUE(run.pipeline->wait());
+	EXPECT_EQ(run.pipeline->state(), LiveState::Ended);
+	// A face for every 40 ms of the second of audio, in order, with the
+	// driver's parameters, under the model's mean pose; every sample too.
+	ASSERT_EQ(run.rec.indices.size(), 25u);
+	for (size_t k = 0; k < 25; ++k) {
+		EXPECT_EQ(run.rec.indices[k], static_cast<int64_t>(k));
+		EXPECT_NEAR(run.rec.bsNorm[k], static_cast<double>(k) / 100, 1e-12);
+		EXPECT_TRUE(run.rec.found[k]);
+	}
+	// The landmarks are the driven shape: the mean's at b_s = 0.
+	const ShapeVector mean = model.meanPose().apply(model.shape().mean());
+	EXPECT_LT((run.rec.landmarks[0] - mean).cwiseAbs().maxCoeff(), 1e-9);
+	EXPECT_GT((run.rec.landmarks[24] - mean).cwiseAbs().maxCoeff(), 1e-3);
+	EXPECT_TRUE(run.rec.audioInOrder);
+	EXPECT_EQ(run.rec.audioSamples, 16000);
+	EXPECT_EQ(run.rec.finishes, 1);
+}
+
+TEST(LivePipeline, AFailingDriverEndsTheRunWithItsErrorThoughTheAudioGoesOn)
+{
+	TH_EGL_OR_SKIP();
+	const FaceModel &model = test::syntheticModel();
+	DrivenRun run;
+	// An hour of audio: only the driver's failure can end this run soon.
+	ASSERT_TRUE(run.start(std::make_unique<CountingDriver>(model.shape().numParams(),
+	                                                       model.appearance().numParams(), 5),
+	                      std::make_unique<ScriptedAudio>(3600.0)));
+	Status ended = run.pipeline->wait();
+	ASSERT_FALSE(ended);
+	EXPECT_NE(ended.error().message().find("the recogniser died"), std::string::npos);
+	EXPECT_EQ(run.pipeline->state(), LiveState::Failed);
+	EXPECT_EQ(run.rec.indices.size(), 5u);
+	EXPECT_EQ(run.rec.finishes, 1);
+}
+
+TEST(LivePipeline, ADrivenAvatarNeedsAudioAndShowsTheAvatarAlone)
+{
+	const FaceModel &model = test::syntheticModel();
+	auto driver = [&] {
+		return std::make_unique<CountingDriver>(model.shape().numParams(),
+		                                        model.appearance().numParams());
+	};
+	Result<std::unique_ptr<LivePipeline>> p =
+	        LivePipeline::createDriven(model, driver(), nullptr, {}, smallOptions());
+	ASSERT_FALSE(p);
+	EXPECT_NE(p.error().message().find("--audio"), std::string::npos);
+	LiveOptions o = smallOptions();
+	o.layout = LiveLayout::SideBySide;
+	p = LivePipeline::createDriven(model, driver(), std::make_unique<ScriptedAudio>(1.0), {},
+	                               o);
+	ASSERT_FALSE(p);
+	EXPECT_NE(p.error().message().find("side by side"), std::string::npos);
 }
 
 } // namespace
