@@ -9,9 +9,10 @@
 // --codebook measures the speech-driven avatar instead (live --drive speech):
 // the take's sound replayed in a loop at its real rate, the phone recogniser
 // and the incremental synthesiser at each --lags value, the avatar rendered
-// at 640x480. Latency then runs from the release of the audio of a frame's
-// instant to the frame's hand-over to the sinks; it includes the lag by
-// design, so beside it stands its baseline, the lag itself, and the excess
+// at 640x480. Latency then runs from the capture of the audio of a frame's
+// instant (the replay releases a block when its last sample is due, so a
+// sample was "captured" that much before its block came) to the frame's
+// hand-over to the sinks; it includes the lag by design, so beside it stands its baseline, the lag itself, and the excess
 // over it (the target: p99 within the lag plus 40 ms).
 //
 //   talkinghead train --corpus fixtures/corpus --count 12 --out /tmp/model
@@ -316,7 +317,7 @@ int runSpeechBench(const FaceModel &model, const std::string &codebookPath, cons
 	            take.c_str(), static_cast<double>(clip->frames()) / clip->sampleRate,
 	            clip->sampleRate, codebook->takes().size(), seconds);
 	std::printf("after a 1 s warm-up (drops in brackets: warm-up included); latency from the "
-	            "audio's release to the sink\n");
+	            "capture of a frame's instant of sound to the sink\n");
 	std::printf("%6s %6s %6s %9s | %7s %7s %7s | %13s | %13s | %9s\n", "lag ms", "in", "out",
 	            "drops", "p50 ms", "p95 ms", "p99 ms", "p99 - lag ms", "render p50/99",
 	            "RSS MiB");

@@ -168,11 +168,16 @@ struct SinkStage {
 };
 
 struct LivePipeline::Impl {
-	Impl(const FaceModel &m, std::unique_ptr<FrameSource> v, std::unique_ptr<AudioSource> a,
-	     const LiveOptions &o, std::function<std::unique_ptr<FaceDetector>()> d)
+	// A driver's faces reach the renderer without loss: they come at the
+	// audio's pace but in a burst at the end (the last lag's worth), and the
+	// driver's own queue is where falling behind is counted.
+	Impl(const FaceModel &m, std::unique_ptr<FrameSource> v, std::unique_ptr<FaceDriver> f,
+	     std::unique_ptr<AudioSource> a, const LiveOptions &o,
+	     std::function<std::unique_ptr<FaceDetector>()> d)
 	        : model(m), video(std::move(v)), audio(std::move(a)), options(o),
-	          makeDetector(std::move(d)), toDecode(o.stageQueue, videoPolicy()),
-	          toTrack(o.stageQueue, videoPolicy()), toRender(o.stageQueue, videoPolicy()),
+	          makeDetector(std::move(d)), driver(std::move(f)),
+	          toDecode(o.stageQueue, videoPolicy()), toTrack(o.stageQueue, videoPolicy()),
+	          toRender(o.stageQueue, driver ? QueuePolicy::Lossless : videoPolicy()),
 	          decodeTimes(512), trackTimes(512), renderTimes(512)
 	{}
 
@@ -300,9 +305,8 @@ LivePipeline::make(const FaceModel &model, std::unique_ptr<FrameSource> video,
 	if (model.shape().numPoints() != 68)
 		TH_LOG(LivePipeline, Info) << "the model has " << model.shape().numPoints()
 		                           << " landmarks, not the 68 iBUG points: no blendshapes";
-	auto impl = std::make_unique<Impl>(model, std::move(video), std::move(audio), options,
-	                                   std::move(makeDetector));
-	impl->driver = std::move(driver);
+	auto impl = std::make_unique<Impl>(model, std::move(video), std::move(driver),
+	                                   std::move(audio), options, std::move(makeDetector));
 	for (std::unique_ptr<LiveSink> &s : sinks) {
 		if (!s)
 			continue;

@@ -136,6 +136,7 @@ void SpeechDriver::audio(const AudioBlock &block)
 		times_.push_back(
 		        { block.firstFrame, block.timestampNs,
 		          block.clock == AudioClock::Monotonic ? block.timestampNs : monotonicNs(),
+		          static_cast<int64_t>(block.samples.size() / ch),
 		          block.clock == AudioClock::Monotonic });
 		for (int16_t v : block.samples)
 			put(v);
@@ -295,9 +296,15 @@ void SpeechDriver::pushEmitted()
 			d.index = f;
 			d.seconds = seconds;
 			d.timestampNs = bt.timestampNs + offsetNs;
-			// A device's capture time moves with the sample; a replayed
-			// block was all released at once.
-			d.captureNs = bt.captureNs + (bt.monotonic ? offsetNs : 0);
+			// A device's capture time moves with the sample. A block that
+			// came without one arrived when its last sample was due: each
+			// sample was heard that much before (latency counts from there,
+			// not from the block's arrival).
+			const int64_t beforeArrivalNs = std::llround(
+			        static_cast<double>(bt.firstFrame + bt.frames - sample) * 1e9 /
+			        format_.sampleRate);
+			d.captureNs = bt.monotonic ? bt.captureNs + offsetNs
+			                           : bt.captureNs - beforeArrivalNs;
 			++facesSize_;
 		}
 	}

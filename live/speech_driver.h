@@ -87,6 +87,7 @@ private:
 		int64_t firstFrame = 0;
 		int64_t timestampNs = 0;
 		int64_t captureNs = 0;
+		int64_t frames = 0;
 		bool monotonic = false; // a device's clock: captureNs is the sample's own
 	};
 	struct Emitted {
