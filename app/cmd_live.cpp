@@ -479,8 +479,10 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	        "--auto); a replayed take or file is recorded whole. Each take kept is aligned\n"
 	        "to its prompt, its live tracking stored as track.params (no second pass), and\n"
 	        "with --extend CODEBOOK appended to the codebook, saved after every take.\n"
-	        "--drive speech --codebook CODEBOOK --audio URI needs no camera: the avatar speaks\n"
-	        "what the microphone hears, the speaker's own visual speech --lag behind the sound\n"
+	        "--drive speech --codebook CODEBOOK --audio URI needs no camera: the avatar "
+	        "speaks\n"
+	        "what the microphone hears, the speaker's own visual speech --lag behind the "
+	        "sound\n"
 	        "(streaming phone recognition, incremental unit selection; docs/speech.md).");
 	cmd->add_option("--model", args->model, "The speaker's face model")->required();
 	cmd->add_option("--video", args->video,

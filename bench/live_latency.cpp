@@ -12,8 +12,8 @@
 // at 640x480. Latency then runs from the capture of the audio of a frame's
 // instant (the replay releases a block when its last sample is due, so a
 // sample was "captured" that much before its block came) to the frame's
-// hand-over to the sinks; it includes the lag by design, so beside it stands its baseline, the lag itself, and the excess
-// over it (the target: p99 within the lag plus 40 ms).
+// hand-over to the sinks; it includes the lag by design, so beside it stands its baseline, the lag
+// itself, and the excess over it (the target: p99 within the lag plus 40 ms).
 //
 //   talkinghead train --corpus fixtures/corpus --count 12 --out /tmp/model
 //   live_latency --model /tmp/model --take fixtures/corpus/s0002 --rates 25,30,40,50
