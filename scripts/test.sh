@@ -21,7 +21,12 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 "$top/scripts/build.sh" "$top/build-asan" -DTH_SANITIZE=ON -DTH_BUILD_BENCH=OFF \
 	-DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
-ctest --test-dir "$top/build-asan" --output-on-failure -j "$jobs"
+# A failing test is run once more here, and only here: LeakSanitizer's tracer
+# now and then crashes at a process's exit while other threads (llvmpipe's)
+# are still winding down ("Tracer caught signal 11 ... LeakSanitizer has
+# encountered a fatal error", google/sanitizers#1353), which says nothing of
+# the code under test. A test that fails twice fails the run.
+ctest --test-dir "$top/build-asan" --output-on-failure -j "$jobs" --repeat until-pass:2
 
 # ThreadSanitizer: only the suites that run threads, and what they link.
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$top/tests/tsan.supp"
