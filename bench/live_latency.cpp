@@ -423,13 +423,21 @@ int run(int argc, char **argv)
 			std::fprintf(stderr, "live_latency: %s\n", r.error().message().c_str());
 			return 1;
 		}
-		if (r->rssPerMinute.size() >= 2)
-			std::printf(
-			        "resident memory after the first minute %.2f MiB, at the end %.2f "
-			        "MiB: growth %.3f MiB; drops %llu, p99 %.1f ms\n",
-			        r->rssPerMinute.front(), r->rssAfter,
-			        r->rssAfter - r->rssPerMinute.front(),
-			        static_cast<unsigned long long>(r->dropped), r->latency.p99Ms);
+		// The growth is read while running, at the last minute against the
+		// first: after the pipeline has ended its buffers are freed, and a
+		// reading then would flatter the figure.
+		if (r->rssPerMinute.size() >= 2) {
+			const double first = r->rssPerMinute.front();
+			const double highest =
+			        *std::max_element(r->rssPerMinute.begin(), r->rssPerMinute.end());
+			std::printf("resident memory at minute 1 %.2f MiB, at the last minute %.2f "
+			            "MiB: "
+			            "growth %.3f MiB (highest %.3f MiB above minute 1; after the "
+			            "pipeline ended %.2f MiB); drops %llu, p99 %.1f ms\n",
+			            first, r->rssPerMinute.back(), r->rssPerMinute.back() - first,
+			            highest - first, r->rssAfter,
+			            static_cast<unsigned long long>(r->dropped), r->latency.p99Ms);
+		}
 	}
 	return 0;
 }
