@@ -69,10 +69,8 @@ IncrementalSynthesiser::create(const Codebook &codebook, const IncrementalSynthe
 		return Error{ ErrorCode::InvalidArgument,
 			      "incremental synthesis: the lag and the history must be finite and "
 			      "not negative" };
-	Result<UnitSelector> selector = UnitSelector::create(codebook, options.synthesis.context);
-	if (!selector)
-		return selector.error();
-	return IncrementalSynthesiser(codebook, std::move(*selector), options, check->fps());
+	// Its selector too: built once, not a second time here.
+	return IncrementalSynthesiser(codebook, check->selector(), options, check->fps());
 }
 
 void IncrementalSynthesiser::reset()
