@@ -327,20 +327,25 @@ LivePipeline::make(const FaceModel &model, std::unique_ptr<FrameSource> video,
 	};
 	// Every stage holds one frame, every queue up to its capacity, and one
 	// more lets the capture stage fill a slot while the rest are full.
-	// Every image is made now, at the size it will have: a slot first used
-	// later in the run must not allocate then.
+	// Every image is made now, at the size it will have, and written: a slot
+	// first used later in the run must not allocate then, nor take its pages
+	// then. The free lists hand back the slot freed last, so a slot deep in a
+	// pool is first used at the first backlog that deep, perhaps minutes in;
+	// an image only created would come in then as page faults on the hot
+	// path and as a step in resident memory (0.9 MiB a 640x480 frame).
 	const FrameFormat format = impl->video ? impl->video->format() : FrameFormat{};
 	const cv::Size outSize = outputSizeFor(options, format);
 	impl->frames = std::make_unique<SlotPool<LiveFrame>>(
 	        3 * options.stageQueue + 5, [&](LiveFrame &f) {
 		        makeFace(f.face);
 		        if (format.width > 0 && format.height > 0)
-			        f.frame.image.create(format.height, format.width, CV_8UC3);
+			        f.frame.image =
+			                cv::Mat::zeros(format.height, format.width, CV_8UC3);
 	        });
 	impl->outputs = std::make_unique<SlotPool<OutputFrame>>(
 	        impl->sinks.size() * (options.sinkQueue + 1) + 2, [&](OutputFrame &f) {
 		        makeFace(f.face);
-		        f.image.create(outSize, CV_8UC3);
+		        f.image = cv::Mat::zeros(outSize, CV_8UC3);
 	        });
 	if (impl->audio) {
 		const size_t samples =
@@ -348,7 +353,10 @@ LivePipeline::make(const FaceModel &model, std::unique_ptr<FrameSource> video,
 		                                                options.audioBlockMs / 1000) *
 		                            std::max(1, impl->audio->format().channels));
 		impl->audioBlocks = std::make_unique<SlotPool<AudioBlock>>(
-		        options.audioQueue + 4, [&](AudioBlock &b) { b.samples.reserve(samples); });
+		        options.audioQueue + 4, [&](AudioBlock &b) {
+			        b.samples.assign(samples, 0);
+			        b.samples.clear();
+		        });
 	}
 	return std::unique_ptr<LivePipeline>(new LivePipeline(std::move(impl)));
 }

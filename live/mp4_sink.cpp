@@ -39,8 +39,12 @@ Mp4Sink::Mp4Sink(std::unique_ptr<Mp4Writer> writer, const VideoFileFormat &forma
 {
 	last_.create(format.height, format.width, CV_8UC3);
 	if (format.audioRate > 0) {
-		pending_.reserve(static_cast<size_t>(kPendingSeconds * format.audioRate *
-		                                     format.audioChannels));
+		// Written once, so that its pages are in before the first frame:
+		// the backlog reaches its deepest whenever the video stalls.
+		pending_.assign(static_cast<size_t>(kPendingSeconds * format.audioRate *
+		                                    format.audioChannels),
+		                0);
+		pending_.clear();
 		silence_.assign(static_cast<size_t>(format.audioRate / 10 * format.audioChannels),
 		                0);
 	}
