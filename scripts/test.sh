@@ -17,16 +17,20 @@ jobs=$(nproc)
 ctest --test-dir "$top/build" --output-on-failure -j "$jobs"
 
 # Sanitizers: the same suites, without the benchmarks.
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+# intercept_tls_get_addr=0: GCC 12's LeakSanitizer records the dynamic TLS
+# blocks of dlopen()ed libraries (Mesa's, through libglvnd) by intercepting
+# __tls_get_addr, and with Debian 12's glibc it can record a block with a
+# garbage range (seen: "DTLS 44 at 0x551a-0x180000661c"); scanning it crashes
+# the tracer at exit ("Tracer caught signal 11 ... LeakSanitizer has
+# encountered a fatal error"). Whether it does depends on the heap layout, so
+# the same command crashes every time or never. Without the interception only
+# those dynamic TLS blocks go unscanned, as roots; every heap block, stack and
+# static TLS is still checked for leaks.
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:intercept_tls_get_addr=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 "$top/scripts/build.sh" "$top/build-asan" -DTH_SANITIZE=ON -DTH_BUILD_BENCH=OFF \
 	-DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
-# A failing test is run once more here, and only here: LeakSanitizer's tracer
-# now and then crashes at a process's exit while other threads (llvmpipe's)
-# are still winding down ("Tracer caught signal 11 ... LeakSanitizer has
-# encountered a fatal error", google/sanitizers#1353), which says nothing of
-# the code under test. A test that fails twice fails the run.
-ctest --test-dir "$top/build-asan" --output-on-failure -j "$jobs" --repeat until-pass:2
+ctest --test-dir "$top/build-asan" --output-on-failure -j "$jobs"
 
 # ThreadSanitizer: only the suites that run threads, and what they link.
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$top/tests/tsan.supp"
