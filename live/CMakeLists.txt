@@ -6,6 +6,7 @@ find_package(X11 REQUIRED)
 # synthesis and the avatar, which live knows both of.
 th_module(live
 	SOURCES
+		audio_block_times.cpp
 		blendshapes.cpp
 		codebook_grower.cpp
 		face_easing.cpp
@@ -18,6 +19,8 @@ th_module(live
 		one_euro_filter.cpp
 		preview_window.cpp
 		speech_driver.cpp
+		spoken_text.cpp
+		text_driver.cpp
 		synthesis_composer.cpp
 		v4l2_output.cpp
 		vmc_sender.cpp

@@ -133,11 +133,7 @@ void SpeechDriver::audio(const AudioBlock &block)
 			ringFirstFrame_ += gap - fill;
 			lostFrames_ += gap - fill;
 		}
-		times_.push_back(
-		        { block.firstFrame, block.timestampNs,
-		          block.clock == AudioClock::Monotonic ? block.timestampNs : monotonicNs(),
-		          static_cast<int64_t>(block.samples.size() / ch),
-		          block.clock == AudioClock::Monotonic });
+		times_.add(block, format_.channels, monotonicNs());
 		for (int16_t v : block.samples)
 			put(v);
 	}
@@ -276,14 +272,8 @@ void SpeechDriver::pushEmitted()
 			const double seconds = static_cast<double>(f) / synthesiser_.fps();
 			const int64_t sample =
 			        std::llround(seconds * format_.sampleRate) + streamFirstFrame_;
-			// The block the frame's instant was heard in: the newest that
-			// starts at or before it; older ones are not needed again.
-			while (times_.size() > 1 && times_[1].firstFrame <= sample)
-				times_.pop_front();
-			const BlockTime bt = times_.empty() ? BlockTime{} : times_.front();
-			const int64_t offsetNs = static_cast<int64_t>(
-			        std::llround(static_cast<double>(sample - bt.firstFrame) * 1e9 /
-			                     format_.sampleRate));
+			const AudioBlockTimes::Stamp stamp =
+			        times_.stamp(sample, format_.sampleRate);
 			if (facesSize_ == faces_.size()) {
 				facesStart_ = (facesStart_ + 1) % faces_.size();
 				--facesSize_;
@@ -295,16 +285,8 @@ void SpeechDriver::pushEmitted()
 			d.ba = Eigen::Map<const Eigen::VectorXd>(p.data() + ts, ta);
 			d.index = f;
 			d.seconds = seconds;
-			d.timestampNs = bt.timestampNs + offsetNs;
-			// A device's capture time moves with the sample. A block that
-			// came without one arrived when its last sample was due: each
-			// sample was heard that much before (latency counts from there,
-			// not from the block's arrival).
-			const int64_t beforeArrivalNs = std::llround(
-			        static_cast<double>(bt.firstFrame + bt.frames - sample) * 1e9 /
-			        format_.sampleRate);
-			d.captureNs = bt.monotonic ? bt.captureNs + offsetNs
-			                           : bt.captureNs - beforeArrivalNs;
+			d.timestampNs = stamp.timestampNs;
+			d.captureNs = stamp.captureNs;
 			++facesSize_;
 		}
 	}

@@ -15,13 +15,13 @@
 
 #include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <thread>
 #include <vector>
 
+#include "live/audio_block_times.h"
 #include "live/face_driver.h"
 #include "platform/error.h"
 #include "synth/codebook.h"
@@ -80,16 +80,6 @@ private:
 	AudioFormat format_;
 	std::thread thread_;
 
-	// Where a stretch of audio came from: its first sample frame, its time
-	// stamp on the audio clock and when it arrived (CLOCK_MONOTONIC, or the
-	// device's own time).
-	struct BlockTime {
-		int64_t firstFrame = 0;
-		int64_t timestampNs = 0;
-		int64_t captureNs = 0;
-		int64_t frames = 0;
-		bool monotonic = false; // a device's clock: captureNs is the sample's own
-	};
 	struct Emitted {
 		DrivenFace face;
 		bool used = false;
@@ -103,7 +93,7 @@ private:
 	int64_t streamFirstFrame_ = 0; // the first block's first frame: time 0
 	int64_t ringFirstFrame_ = 0;   // stream frame of the ring's first sample
 	int64_t lostFrames_ = 0;
-	std::deque<BlockTime> times_;
+	AudioBlockTimes times_;
 	std::vector<Emitted> faces_; // a ring of frameQueue
 	size_t facesStart_ = 0, facesSize_ = 0;
 	uint64_t droppedFaces_ = 0;

@@ -42,6 +42,17 @@ th_test(speech_driver_test
 target_include_directories(speech_driver_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../synth
 			   ${CMAKE_CURRENT_SOURCE_DIR}/../tracking ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
 
+# The text drive: espeak-ng's voice and the driver, with the same codebook.
+th_test(text_driver_test
+	SOURCES
+		text_driver_test.cpp
+		${CMAKE_CURRENT_SOURCE_DIR}/../synth/synthesis_fixture.cpp
+		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
+	LIBS th::live th::synth th::tracking th::capture th::platform ${OpenCV_LIBS}
+	LABELS threads)
+target_include_directories(text_driver_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../synth
+			   ${CMAKE_CURRENT_SOURCE_DIR}/../tracking ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
+
 # The MP4 sink's picture and sound, read back with libavformat/libavcodec.
 pkg_check_modules(LIVE_TEST_AV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale
 		  libavutil)
