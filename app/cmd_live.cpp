@@ -1,14 +1,20 @@
 // talkinghead live: camera (or a replayed take) to avatar in real time, with
 // live retargeting (Section 5.1) and any number of sinks at once.
 
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
+#include <vector>
 
+#include <fcntl.h>
 #include <poll.h>
 #include <pthread.h>
 #include <unistd.h>
@@ -24,6 +30,8 @@
 #include "live/live_pipeline.h"
 #include "live/preview_window.h"
 #include "live/speech_driver.h"
+#include "live/spoken_text.h"
+#include "live/text_driver.h"
 #include "platform/clock.h"
 #include "synth/codebook.h"
 #include "tracking/face_detector.h"
@@ -35,9 +43,11 @@ namespace {
 struct LiveArgs {
 	std::string model, video, audio = "auto", out, frames, json, vmc, v4l2Out, stats;
 	std::string layout = "avatar";
-	// --drive speech: the avatar speaks what the microphone hears.
+	// --drive speech: the avatar speaks what the microphone hears; --drive
+	// text: what is typed, in espeak-ng's voice.
 	std::string drive = "camera", codebook;
 	double lagMs = IncrementalSynthesisOptions{}.lagSeconds * 1000;
+	std::string text = "-", voice = "en-us";
 	AvatarVideoOptions avatar;
 	LiveOptions live;
 	// --record: takes recorded while the avatar runs, and the codebook grown.
@@ -49,6 +59,108 @@ struct LiveArgs {
 	bool preview = false;
 	bool quiet = false;
 	bool noDetector = false;
+};
+
+// The lines --drive text speaks: read from stdin or a file (a named pipe
+// too) on a thread of its own, each handed to the voice; the voice is closed
+// at the end of the input. poll() with a timeout, so that stopping never
+// waits on a read.
+class TextInput
+{
+public:
+	// Opens `path` ("-": stdin). NotFound or Io naming the file.
+	static Result<std::unique_ptr<TextInput>> open(const std::string &path,
+	                                               std::shared_ptr<SpokenText> voice)
+	{
+		int fd = STDIN_FILENO;
+		if (path != "-") {
+			fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+			if (fd < 0)
+				return Error{ errno == ENOENT ? ErrorCode::NotFound : ErrorCode::Io,
+					      "--text " + path + ": " + std::strerror(errno) };
+		}
+		return std::unique_ptr<TextInput>(new TextInput(fd, path, std::move(voice)));
+	}
+	~TextInput()
+	{
+		stop_ = true;
+		if (thread_.joinable())
+			thread_.join();
+		if (fd_ != STDIN_FILENO)
+			::close(fd_);
+	}
+	void start()
+	{
+		thread_ = std::thread([this] { run(); });
+	}
+	// What went wrong since the last call (lines refused, a failed read).
+	std::vector<std::string> problems()
+	{
+		std::lock_guard lock(mutex_);
+		return std::exchange(problems_, {});
+	}
+	uint64_t lines() const { return lines_.load(); }
+
+private:
+	TextInput(int fd, std::string path, std::shared_ptr<SpokenText> voice)
+	        : fd_(fd), path_(std::move(path)), voice_(std::move(voice))
+	{}
+	void problem(const std::string &what)
+	{
+		std::lock_guard lock(mutex_);
+		problems_.push_back(what);
+	}
+	void line(std::string &text)
+	{
+		if (!text.empty() && text.back() == '\r')
+			text.pop_back();
+		if (text.find_first_not_of(" \t") != std::string::npos) {
+			if (Status s = voice_->say(text); !s)
+				problem(s.error().message());
+			else
+				++lines_;
+		}
+		text.clear();
+	}
+	void run()
+	{
+		std::string pending;
+		char buf[4096];
+		while (!stop_) {
+			pollfd p{ fd_, POLLIN, 0 };
+			const int r = ::poll(&p, 1, 100);
+			if (r < 0 && errno == EINTR)
+				continue;
+			if (r == 0)
+				continue;
+			const ssize_t n = r > 0 ? ::read(fd_, buf, sizeof buf) : -1;
+			if (n < 0 && (errno == EAGAIN || errno == EINTR))
+				continue;
+			if (n < 0)
+				problem("--text " + path_ + ": " + std::strerror(errno));
+			if (n <= 0)
+				break; // the end of the text
+			for (ssize_t i = 0; i < n; ++i) {
+				if (buf[i] == '\n')
+					line(pending);
+				else if (pending.size() < kMaxLine)
+					pending.push_back(buf[i]);
+			}
+		}
+		if (!stop_ && !pending.empty())
+			line(pending);
+		voice_->close();
+	}
+
+	static constexpr size_t kMaxLine = 64 * 1024;
+	int fd_;
+	std::string path_;
+	std::shared_ptr<SpokenText> voice_;
+	std::thread thread_;
+	std::atomic<bool> stop_{ false };
+	std::atomic<uint64_t> lines_{ 0 };
+	std::mutex mutex_;
+	std::vector<std::string> problems_;
 };
 
 // "in 250 out 248 drop 2 lost 0 conf 0.93 latency p50 21.4 p99 38.0 ms", the state
@@ -90,7 +202,7 @@ int runLive(LiveArgs &args)
 	pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
 	const int64_t t0 = monotonicNs();
-	const bool driven = args.drive == "speech";
+	const bool driven = args.drive == "speech" || args.drive == "text";
 	Result<FaceModel> model = FaceModel::load(args.model);
 	if (!model)
 		return fail(model.error());
@@ -104,14 +216,44 @@ int runLive(LiveArgs &args)
 	std::string audioUri;
 	std::unique_ptr<AudioSource> audio;
 	std::optional<Codebook> codebook; // --drive speech; outlives the pipeline
-	std::unique_ptr<SpeechDriver> driver;
+	std::unique_ptr<FaceDriver> driver;
+	std::unique_ptr<TextInput> textInput;
 	std::optional<Corpus> corpus;
 	std::unique_ptr<TakeRecorder> recorder;
 	std::shared_ptr<CaptureTee> tee;
 	std::unique_ptr<RecordSession> session;
 	std::unique_ptr<TrackLog> trackLog;
 	std::unique_ptr<CodebookGrower> grower;
-	if (driven) {
+	if (args.drive == "text") {
+		SpokenTextOptions vo;
+		vo.voice = args.voice;
+		vo.leadSeconds = args.lagMs / 1000.0;
+		vo.paced = !args.everyFrame;
+		Result<std::shared_ptr<SpokenText>> v = SpokenText::create(vo);
+		if (!v)
+			return fail(v.error());
+		Result<std::unique_ptr<TextInput>> in = TextInput::open(args.text, *v);
+		if (!in)
+			return fail(in.error());
+		textInput = std::move(*in);
+		audio = (*v)->audioSource();
+		audioUri = audio->uri();
+		Result<Codebook> cb = Codebook::load(args.codebook);
+		if (!cb)
+			return fail(cb.error());
+		codebook.emplace(std::move(*cb));
+		TextDriverOptions to;
+		to.synthesis.lagSeconds = args.lagMs / 1000.0;
+		Result<std::unique_ptr<TextDriver>> d =
+		        TextDriver::create(*codebook, *model, *v, to);
+		if (!d)
+			return fail(d.error());
+		driver = std::move(*d);
+		format.fps = codebook->fps() > 0 ? codebook->fps() : 25;
+		say("drive " + driver->describe() + "; lines from " +
+		    (args.text == "-" ? std::string("stdin") : args.text) + ", spoken at " +
+		    std::to_string(audio->format().sampleRate) + " Hz");
+	} else if (driven) {
 		audioUri = audioUriFor(args.audio, args.video);
 		if (audioUri == "none")
 			return fail("live: --drive speech needs the sound to listen to (--audio "
@@ -258,6 +400,8 @@ int runLive(LiveArgs &args)
 		pipeline.setTrackListener(trackLog.get());
 	if (Status s = pipeline.start(); !s)
 		return fail(s.error());
+	if (textInput)
+		textInput->start();
 	// A replayed take or file, without other take controls, is recorded
 	// whole: its take begins before the first frame is read.
 	const bool replay = [&] {
@@ -282,6 +426,8 @@ int runLive(LiveArgs &args)
 	              static_cast<double>(monotonicNs() - t0) * 1e-9);
 	say("running on " + pipeline.glRenderer() + ", ready in " + ready +
 	    (args.duration > 0 ? "" : "; Ctrl-C stops and finishes the outputs"));
+	if (textInput && args.text == "-" && isatty(STDIN_FILENO))
+		say("type a line and Enter to have it spoken; Ctrl-D when done");
 
 	const bool tty = !args.quiet && isatty(STDERR_FILENO);
 	const int64_t statusEveryNs = tty ? 250'000'000 : 5'000'000'000;
@@ -388,6 +534,9 @@ int runLive(LiveArgs &args)
 				sayNow("every prompt is recorded; the avatar goes on");
 			}
 		}
+		if (textInput)
+			for (const std::string &p : textInput->problems())
+				sayNow(p);
 		if (!args.quiet && now >= nextStatus) {
 			std::string line = statusLine(pipeline);
 			if (recorder) {
@@ -433,6 +582,12 @@ int runLive(LiveArgs &args)
 	Status ended = pipeline.wait();
 	if (tty)
 		std::fputc('\n', stderr);
+	if (textInput) {
+		for (const std::string &p : textInput->problems())
+			say(p);
+		say(std::to_string(textInput->lines()) + " line" +
+		    (textInput->lines() == 1 ? "" : "s") + " spoken");
+	}
 	if (statsFile) {
 		pipeline.stats().jsonRecord(monotonicNs(), record);
 		(void)statsFile->append(record);
@@ -483,23 +638,37 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	        "speaks\n"
 	        "what the microphone hears, the speaker's own visual speech --lag behind the "
 	        "sound\n"
-	        "(streaming phone recognition, incremental unit selection; docs/speech.md).");
+	        "(streaming phone recognition, incremental unit selection; docs/speech.md).\n"
+	        "--drive text --codebook CODEBOOK speaks the lines of --text (stdin, a file or a\n"
+	        "named pipe) in espeak-ng's voice, the avatar's mouth in step with the sound: a\n"
+	        "talking avatar for an assistant.");
 	cmd->add_option("--model", args->model, "The speaker's face model")->required();
 	cmd->add_option("--video", args->video,
 	                "Frames: v4l2:/dev/videoN?..., libcamera:ID, take:CORPUS/ID, file:VIDEO "
 	                "(the camera drive)");
 	cmd->add_option("--drive", args->drive,
-	                "What drives the avatar: camera (tracked), or speech (the phone "
-	                "recogniser on --audio and the --codebook's visual speech)")
+	                "What drives the avatar: camera (tracked), speech (the phone "
+	                "recogniser on --audio and the --codebook's visual speech), or text "
+	                "(lines spoken by espeak-ng)")
 	        ->capture_default_str()
-	        ->check(CLI::IsMember({ "camera", "speech" }));
+	        ->check(CLI::IsMember({ "camera", "speech", "text" }));
 	cmd->add_option("--codebook", args->codebook,
-	                "With --drive speech: the speaker's codebook (built with --model)");
+	                "With --drive speech or text: the speaker's codebook (built with "
+	                "--model)");
 	cmd->add_option("--lag", args->lagMs,
 	                "With --drive speech: how far the avatar runs behind the sound, ms (the "
-	                "look-ahead; docs/speech.md)")
+	                "look-ahead; docs/speech.md). With --drive text: how long before a "
+	                "line sounds its phones are planned, the silence before each line "
+	                "(default 300)")
 	        ->capture_default_str()
 	        ->check(CLI::Range(0.0, 5000.0));
+	cmd->add_option("--text", args->text,
+	                "With --drive text: where the lines come from, - (stdin) or a file or "
+	                "named pipe; the run ends when it does")
+	        ->capture_default_str();
+	cmd->add_option("--voice", args->voice,
+	                "With --drive text: espeak-ng's voice (en-us, en-gb, en-us+shelby...)")
+	        ->capture_default_str();
 	cmd->add_option("--audio", args->audio,
 	                "Sound: alsa:PCM?..., take:CORPUS/ID, file:WAV, none; auto: the take's "
 	                "own sound when --video is a take, else none")
@@ -549,22 +718,35 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	addAvatarOptions(*cmd, args->avatar);
 	cmd->add_flag("-q,--quiet", args->quiet, "No status on stderr");
 	cmd->callback([args, cmd, &exitCode] {
-		const bool speech = args->drive == "speech";
+		const bool speech = args->drive == "speech", text = args->drive == "text";
 		auto usage = [&](const std::string &what) {
 			exitCode = fail("live: " + what, kExitUsage);
 		};
-		if (!speech && args->video.empty())
-			return usage("--video is needed (or --drive speech with --audio)");
-		if (speech && !args->video.empty())
+		if (!speech && !text && args->video.empty())
 			return usage(
-			        "--drive speech takes no --video: the sound drives the avatar");
-		if (speech && args->codebook.empty())
-			return usage("--drive speech needs the speaker's --codebook");
-		if (speech && !args->record.empty())
+			        "--video is needed (or --drive speech with --audio, or --drive "
+			        "text)");
+		if ((speech || text) && !args->video.empty())
+			return usage("--drive " + args->drive + " takes no --video: the " +
+			             (speech ? "sound" : "text") + " drives the avatar");
+		if ((speech || text) && args->codebook.empty())
+			return usage("--drive " + args->drive + " needs the speaker's --codebook");
+		if ((speech || text) && !args->record.empty())
 			return usage("--record needs the camera drive");
+		if (text && cmd->count("--audio") > 0)
+			return usage("--drive text takes no --audio: the voice is the sound");
 		for (const char *o : { "--codebook", "--lag" })
-			if (cmd->count(o) > 0 && !speech)
-				return usage(std::string(o) + " goes with --drive speech");
+			if (cmd->count(o) > 0 && !speech && !text)
+				return usage(std::string(o) + " goes with --drive speech or text");
+		for (const char *o : { "--text", "--voice" })
+			if (cmd->count(o) > 0 && !text)
+				return usage(std::string(o) + " goes with --drive text");
+		// The text drive's look-ahead is also its lead: a line's phones are
+		// planned that long before it sounds. 300 ms puts the frames within
+		// 3e-5 of the offline synthesis while a line's phones sound
+		// (text_driver_test, on the synthetic talker's codebook).
+		if (text && cmd->count("--lag") == 0)
+			args->lagMs = 300;
 		for (const char *o : { "--prompts", "--extend", "--take-seconds", "--auto" })
 			if (cmd->count(o) > 0 && args->record.empty()) {
 				exitCode = fail(std::string("live: ") + o + " goes with --record",

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -146,6 +147,53 @@ protected:
 
 	static std::string take(const std::string &id) { return "take:" + (corpus_ / id).string(); }
 	static std::string live() { return kBinary + " live --model " + model_.string(); }
+
+	// The takes the speech and text drives speak, and the codebook of the
+	// corpus without them, tracked and built as a user would (once).
+	static inline const std::vector<std::string> kHeldOut = { "s0002", "s0009" };
+	static fs::path heldOutCodebook()
+	{
+		const fs::path cbCorpus = dir_->path() / "speech-corpus";
+		const fs::path codebook = dir_->path() / "speech.thcb";
+		if (fs::exists(codebook))
+			return codebook;
+		if (shell("cp -a " + corpus_.string() + " " + cbCorpus.string()) != 0)
+			return {};
+		nlohmann::json c = nlohmann::json::parse(fileText(cbCorpus / "corpus.json"));
+		nlohmann::json kept = nlohmann::json::array();
+		for (const auto &t : c["takes"])
+			if (std::find(kHeldOut.begin(), kHeldOut.end(), t.get<std::string>()) ==
+			    kHeldOut.end())
+				kept.push_back(t);
+		c["takes"] = kept;
+		std::ofstream(cbCorpus / "corpus.json") << c.dump(2) << "\n";
+		for (const std::string &id : kHeldOut)
+			fs::remove_all(cbCorpus / "takes" / id);
+		if (shell(kBinary + " track --corpus " + cbCorpus.string() + " --model " +
+		          model_.string() + " -q > /dev/null 2>&1") != 0 ||
+		    shell(kBinary + " codebook --corpus " + cbCorpus.string() + " --model " +
+		          model_.string() + " --out " + codebook.string() + " > /dev/null") != 0)
+			return {};
+		return codebook;
+	}
+	// A fixture take's true mouth opening a frame (the inner lips' gaps over
+	// the eye corners' distance), from its landmarks.
+	static std::vector<double> mouthOpening(const std::string &id)
+	{
+		std::vector<double> gap;
+		Result<LandmarkTable> truth =
+		        readLandmarksCsv(corpus_ / "takes" / id / "landmarks.csv");
+		EXPECT_TRUE(truth) << truth.error().message();
+		if (!truth)
+			return gap;
+		for (size_t f = 0; f < truth->frame.size(); ++f) {
+			const double *xy = truth->xy.data() + 2 * 68 * f;
+			gap.push_back((distance(xy, 62, 66) + distance(xy, 61, 67) +
+			               distance(xy, 63, 65)) /
+			              (3 * distance(xy, 36, 45)));
+		}
+		return gap;
+	}
 
 	static inline std::string skip_;
 	static inline test::TempDir *dir_ = nullptr;
@@ -505,35 +553,37 @@ TEST_F(LiveCli, BadInputIsAClearErrorNamingIt)
 	          1);
 	EXPECT_EQ(shell("grep -q /nonexistent/cb " + err), 0);
 	EXPECT_EQ(shell(live() + " --video " + take("s0001") + " --lag 100 2> " + err), 2);
+	// The text drive: the same, and its own.
+	EXPECT_EQ(shell(live() + " --drive text < /dev/null 2> " + err), 2);
+	EXPECT_EQ(shell("grep -q -- --codebook " + err), 0);
+	EXPECT_EQ(shell(live() + " --drive text --codebook /nonexistent/cb --audio " +
+	                take("s0001") + " < /dev/null 2> " + err),
+	          2);
+	EXPECT_EQ(shell("grep -q -- \"takes no --audio\" " + err), 0);
+	EXPECT_EQ(shell(live() + " --video " + take("s0001") + " --voice en-gb 2> " + err), 2);
+	EXPECT_EQ(shell("grep -q -- \"--voice goes with\" " + err), 0);
+	EXPECT_EQ(shell(live() + " --drive text --codebook /nonexistent/cb < /dev/null 2> " + err),
+	          1);
+	EXPECT_EQ(shell("grep -q /nonexistent/cb " + err), 0);
+	EXPECT_EQ(shell(live() +
+	                " --drive text --codebook /nonexistent/cb --text /nonexistent/lines "
+	                "2> " +
+	                err),
+	          1);
+	EXPECT_EQ(shell("grep -q /nonexistent/lines " + err), 0);
+	EXPECT_EQ(shell(live() +
+	                " --drive text --codebook /nonexistent/cb --voice xx-nonesuch "
+	                "< /dev/null 2> " +
+	                err),
+	          1);
+	EXPECT_EQ(shell("grep -q xx-nonesuch " + err), 0);
 }
 
 TEST_F(LiveCli, SpeechAloneDrivesTheAvatarsMouthInStepWithTheSound)
 {
-	// The codebook: the corpus without the two takes spoken here, tracked
-	// and built as a user would.
-	const fs::path cbCorpus = dir_->path() / "speech-corpus";
-	const fs::path codebook = dir_->path() / "speech.thcb";
-	const std::vector<std::string> spoken = { "s0002", "s0009" };
-	ASSERT_EQ(shell("cp -a " + corpus_.string() + " " + cbCorpus.string()), 0);
-	{
-		nlohmann::json c = nlohmann::json::parse(fileText(cbCorpus / "corpus.json"));
-		nlohmann::json kept = nlohmann::json::array();
-		for (const auto &t : c["takes"])
-			if (std::find(spoken.begin(), spoken.end(), t.get<std::string>()) ==
-			    spoken.end())
-				kept.push_back(t);
-		c["takes"] = kept;
-		std::ofstream(cbCorpus / "corpus.json") << c.dump(2) << "\n";
-		for (const std::string &id : spoken)
-			fs::remove_all(cbCorpus / "takes" / id);
-	}
-	ASSERT_EQ(shell(kBinary + " track --corpus " + cbCorpus.string() + " --model " +
-	                model_.string() + " -q > /dev/null 2>&1"),
-	          0);
-	ASSERT_EQ(shell(kBinary + " codebook --corpus " + cbCorpus.string() + " --model " +
-	                model_.string() + " --out " + codebook.string() + " > /dev/null"),
-	          0);
-
+	const fs::path codebook = heldOutCodebook();
+	ASSERT_FALSE(codebook.empty());
+	const std::vector<std::string> spoken = kHeldOut;
 	// The jaw as the avatar opens it, against each take's true mouth opening,
 	// and against the other take's (a mouth that moves, but not with this sound).
 	std::map<std::string, std::vector<double>> jaw, gap;
@@ -558,19 +608,15 @@ TEST_F(LiveCli, SpeechAloneDrivesTheAvatarsMouthInStepWithTheSound)
 		const std::vector<nlohmann::json> js = jsonLines(lines);
 		// Every frame of the sound, once, in order.
 		ASSERT_EQ(static_cast<int>(js.size()), frames);
-		Result<LandmarkTable> truth =
-		        readLandmarksCsv(corpus_ / "takes" / id / "landmarks.csv");
-		ASSERT_TRUE(truth) << truth.error().message();
+		const std::vector<double> truth = mouthOpening(id);
+		ASSERT_FALSE(truth.empty());
 		for (int f = 0; f < frames; ++f) {
 			ASSERT_EQ(js[static_cast<size_t>(f)]["seq"].get<int>(), f);
-			if (static_cast<size_t>(f) >= truth->frame.size())
+			if (static_cast<size_t>(f) >= truth.size())
 				continue;
-			const double *xy = truth->xy.data() + 2 * 68 * f;
 			jaw[id].push_back(
 			        js[static_cast<size_t>(f)]["blendshapes"]["jawOpen"].get<double>());
-			gap[id].push_back((distance(xy, 62, 66) + distance(xy, 61, 67) +
-			                   distance(xy, 63, 65)) /
-			                  (3 * distance(xy, 36, 45)));
+			gap[id].push_back(truth[static_cast<size_t>(f)]);
 		}
 
 		// The MP4: a frame for every 40 ms of the sound, the sound in step.
@@ -604,6 +650,78 @@ TEST_F(LiveCli, SpeechAloneDrivesTheAvatarsMouthInStepWithTheSound)
 	            rOwn, rOther);
 	EXPECT_GT(rOwn, 0.4);
 	EXPECT_GT(rOwn, rOther + 0.2);
+}
+
+TEST_F(LiveCli, TextSpokenByTheVoiceDrivesTheAvatarsMouthInStepWithIt)
+{
+	// Each held-out take's transcript typed in: espeak-ng speaks it as the
+	// fixture's talker did, so the take's face is the right answer, a lead
+	// later. 400 ms: ten frames at 25 fps.
+	const fs::path codebook = heldOutCodebook();
+	ASSERT_FALSE(codebook.empty());
+	const double lead = 0.4;
+	const int shift = 10;
+	std::map<std::string, std::vector<double>> jaw;
+	for (const std::string &id : kHeldOut) {
+		const nlohmann::json t =
+		        nlohmann::json::parse(fileText(corpus_ / "takes" / id / "take.json"));
+		const fs::path text = dir_->path() / ("text-" + id + ".txt");
+		std::ofstream(text) << t["transcript"].get<std::string>() << "\n";
+		const fs::path lines = dir_->path() / ("text-" + id + ".json");
+		const fs::path mp4File = dir_->path() / ("text-" + id + ".mp4");
+		const fs::path log = dir_->path() / ("text-" + id + ".log");
+		ASSERT_EQ(shell(live() + " --drive text --codebook " + codebook.string() +
+		                " --lag 400 --every-frame --avatar-width 160 --avatar-height 120 "
+		                "--out " +
+		                mp4File.string() + " --json - < " + text.string() + " > " +
+		                lines.string() + " 2> " + log.string()),
+		          0)
+		        << fileText(log);
+		const std::string said = fileText(log);
+		EXPECT_NE(said.find("text: espeak-ng en-us"), std::string::npos) << said;
+		EXPECT_NE(said.find("1 line spoken"), std::string::npos) << said;
+
+		// The MP4's sound is the take's, a lead later; a frame for every 40 ms.
+		Result<AudioClip> wav = readWav(corpus_ / "takes" / id / "audio.wav");
+		ASSERT_TRUE(wav);
+		const test::ReadBack mp4 = test::readBack(mp4File);
+		ASSERT_TRUE(mp4.opened);
+		std::vector<float> source(wav->samples.size());
+		for (size_t i = 0; i < source.size(); ++i)
+			source[i] = static_cast<float>(wav->samples[i]) / 32768.0f;
+		const double lag = bestLag(source, mp4.audio, mp4.sampleRate, 0.6);
+		const std::vector<nlohmann::json> js = jsonLines(lines);
+		std::printf("text drive, take %s: %zu frames, MP4 sound against the take's: %.1f "
+		            "ms\n",
+		            id.c_str(), js.size(), lag * 1000);
+		EXPECT_NEAR(lag, lead, 0.01);
+		const double seconds = static_cast<double>(mp4.audio.size()) / mp4.sampleRate;
+		EXPECT_NEAR(static_cast<double>(js.size()), seconds * 25, 1.5);
+		EXPECT_EQ(mp4.frames, static_cast<int>(js.size()));
+		for (size_t f = 0; f < js.size(); ++f) {
+			ASSERT_EQ(js[f]["seq"].get<size_t>(), f);
+			jaw[id].push_back(js[f]["blendshapes"]["jawOpen"].get<double>());
+		}
+	}
+	// Each take's jaw, a lead later, against its own take's true mouth and
+	// against the other's.
+	std::vector<double> jawAll, own, other;
+	const std::vector<double> a = mouthOpening(kHeldOut[0]), b = mouthOpening(kHeldOut[1]);
+	const size_t n = std::min(a.size(), b.size());
+	for (const auto &[id, mine, theirs] :
+	     { std::tuple{ kHeldOut[0], &a, &b }, std::tuple{ kHeldOut[1], &b, &a } })
+		for (size_t f = 0; f < n && f + shift < jaw[id].size(); ++f) {
+			jawAll.push_back(jaw[id][f + shift]);
+			own.push_back((*mine)[f]);
+			other.push_back((*theirs)[f]);
+		}
+	const double rOwn = pearsonCorrelation(jawAll, own);
+	const double rOther = pearsonCorrelation(jawAll, other);
+	std::printf("text-driven jawOpen against the true mouth opening: r = %.3f over both "
+	            "takes; against the other take's: %.3f\n",
+	            rOwn, rOther);
+	EXPECT_GT(rOwn, 0.6);
+	EXPECT_GT(rOwn, rOther + 0.3);
 }
 
 TEST_F(LiveCli, ACodebookGrownLiveFromReplayedTakesMatchesTheOneBuiltOffline)
