@@ -24,6 +24,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <string>
 #include <thread>
@@ -51,6 +52,29 @@ double residentMiB()
 	statm >> pages >> resident;
 	return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) /
 	       (1024.0 * 1024.0);
+}
+
+// Resident memory by kind (/proc/self/status): anonymous (what the process
+// allocated and wrote) and file-backed (code and mapped files, which come in
+// as a code path first runs and which the kernel may drop and read again).
+// A leak shows in the first; the second moves with what has been executed.
+struct Resident {
+	double anonMiB = 0, fileMiB = 0;
+};
+Resident residentByKind()
+{
+	std::ifstream status("/proc/self/status");
+	Resident r;
+	std::string key;
+	double kb = 0;
+	while (status >> key) {
+		if (key == "RssAnon:" && status >> kb)
+			r.anonMiB = kb / 1024.0;
+		else if (key == "RssFile:" && status >> kb)
+			r.fileMiB = kb / 1024.0;
+		status.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+	}
+	return r;
 }
 
 // A take's frames, decoded once, served in a loop at `fps` in real time, as a
@@ -194,6 +218,7 @@ struct RunResult {
 	StageTimes stages;
 	double rssBefore = 0, rssAfter = 0;
 	std::vector<double> rssPerMinute;
+	std::vector<Resident> byKindPerMinute;
 };
 
 // The figures of a run that ended.
@@ -248,8 +273,12 @@ Result<RunResult> runAt(const FaceModel &model, const std::vector<cv::Mat> &fram
 		std::this_thread::sleep_for(std::chrono::milliseconds(100));
 		if (sampleRss && monotonicNs() >= nextSample) {
 			r.rssPerMinute.push_back(residentMiB());
-			std::printf("  minute %zu: resident %.2f MiB\n", r.rssPerMinute.size(),
-			            r.rssPerMinute.back());
+			r.byKindPerMinute.push_back(residentByKind());
+			std::printf("  minute %zu: resident %.2f MiB (anonymous %.2f, file-backed "
+			            "%.2f)\n",
+			            r.rssPerMinute.size(), r.rssPerMinute.back(),
+			            r.byKindPerMinute.back().anonMiB,
+			            r.byKindPerMinute.back().fileMiB);
 			std::fflush(stdout);
 			nextSample += 60'000'000'000;
 		}
@@ -437,6 +466,13 @@ int run(int argc, char **argv)
 			            first, r->rssPerMinute.back(), r->rssPerMinute.back() - first,
 			            highest - first, r->rssAfter,
 			            static_cast<unsigned long long>(r->dropped), r->latency.p99Ms);
+			const Resident &a = r->byKindPerMinute.front(),
+			               &b = r->byKindPerMinute.back();
+			std::printf(
+			        "of which anonymous %.3f MiB (%.2f to %.2f), file-backed %.3f MiB "
+			        "(%.2f to %.2f)\n",
+			        b.anonMiB - a.anonMiB, a.anonMiB, b.anonMiB, b.fileMiB - a.fileMiB,
+			        a.fileMiB, b.fileMiB);
 		}
 	}
 	return 0;
