@@ -41,7 +41,7 @@ namespace th::cli {
 namespace {
 
 struct LiveArgs {
-	std::string model, video, audio = "auto", out, frames, json, vmc, v4l2Out, stats;
+	std::string model, video, audio = "auto", out, frames, json, vmc, v4l2Out, stats, play;
 	std::string layout = "avatar";
 	// --drive speech: the avatar speaks what the microphone hears; --drive
 	// text: what is typed, in espeak-ng's voice.
@@ -366,9 +366,10 @@ int runLive(LiveArgs &args)
 	        driven ? cv::Size(args.live.avatar.render.width, args.live.avatar.render.height)
 	               : LivePipeline::outputSizeFor(args.live, format);
 	const double fps = format.fps > 0 ? format.fps : 25;
-	Result<std::vector<std::unique_ptr<LiveSink>>> sinks = openLiveOutputs(
-	        { args.out, args.frames, args.json, args.vmc, args.v4l2Out, args.preview }, size,
-	        fps, audio ? audio->format() : AudioFormat{});
+	Result<std::vector<std::unique_ptr<LiveSink>>> sinks =
+	        openLiveOutputs({ args.out, args.frames, args.json, args.vmc, args.v4l2Out,
+	                          args.preview, args.play },
+	                        size, fps, audio ? audio->format() : AudioFormat{});
 	if (!sinks)
 		return fail(sinks.error());
 	// Closing the preview window is the user asking to stop.
@@ -688,6 +689,9 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	cmd->add_flag("--preview", args->preview,
 	              "Show the output in a window on the desktop (X11: DISPLAY; closing it, q "
 	              "or Escape stops)");
+	cmd->add_option("--play", args->play,
+	                "Play the sound on a sound card as it goes out: alsa:PCM[?latency_ms=] "
+	                "(alsa:default; the text drive's voice, or the captured sound)");
 	cmd->add_option("--stats", args->stats, "A JSON stats record a second to this file");
 	cmd->add_flag("--smooth", args->live.smooth,
 	              "One Euro smoothing of the pose and b_s (steadier, ~1-2 frames of lag "

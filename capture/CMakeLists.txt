@@ -49,6 +49,8 @@ th_module(capture
 		v4l2_device.cpp
 		v4l2_frame_source.cpp
 		alsa_audio_source.cpp
+		alsa_common.cpp
+		alsa_playback.cpp
 		libcamera_frame_source.cpp
 	PUBLIC_DEPS th::platform opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
 	PRIVATE_DEPS PkgConfig::AVFORMAT PkgConfig::TURBOJPEG PkgConfig::ALSA PkgConfig::LIBCAMERA

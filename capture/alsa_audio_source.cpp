@@ -12,68 +12,23 @@
 #include <sys/eventfd.h>
 #include <unistd.h>
 
+#include "capture/alsa_common.h"
 #include "capture/source_factory.h"
 #include "platform/clock.h"
 #include "platform/log.h"
 
 namespace th {
 
-TH_LOG_DEFINE_CATEGORY(alsa)
-
 namespace {
 
 std::string alsaError(int err)
 {
-	return snd_strerror(err);
+	return alsa::errorText(err);
 }
 
-// A device that went away (unplugged, or suspended under us) needs reopening;
-// anything else alsa-lib reports is a fault of this stream.
 bool isLoss(int err)
 {
-	return err == -ENODEV || err == -ESTRPIPE || err == -EBADFD || err == -ENXIO;
-}
-
-// alsa-lib prints its own complaints to stderr; send them to our log instead,
-// where the category's level decides (our errors carry the same facts). The
-// format attribute says `fmt` is alsa-lib's printf format, as it is.
-[[gnu::format(printf, 5, 6)]] void alsaLibMessage(const char *file, int line, const char *function,
-                                                  int err, const char *fmt, ...)
-{
-	if (!thLogCategoryalsa().enabled(LogLevel::Debug))
-		return;
-	char text[512];
-	va_list args;
-	va_start(args, fmt);
-	vsnprintf(text, sizeof(text), fmt, args);
-	va_end(args);
-	TH_LOG(alsa, Debug) << "alsa-lib " << file << ":" << line << " " << function << ": " << text
-	                    << (err ? std::string(" (") + snd_strerror(err) + ")" : "");
-}
-
-void routeAlsaLibMessages()
-{
-	static std::once_flag once;
-	std::call_once(once, [] { snd_lib_error_set_handler(alsaLibMessage); });
-}
-
-// Opens `name` from a configuration given as text (a test's plugin graph).
-int openFromText(snd_pcm_t **pcm, const std::string &name, const std::string &text)
-{
-	snd_input_t *input = nullptr;
-	int err = snd_input_buffer_open(&input, text.data(), static_cast<ssize_t>(text.size()));
-	if (err < 0)
-		return err;
-	snd_config_t *top = nullptr;
-	err = snd_config_top(&top);
-	if (err >= 0)
-		err = snd_config_load(top, input);
-	snd_input_close(input);
-	if (err >= 0)
-		err = snd_pcm_open_lconf(pcm, name.c_str(), SND_PCM_STREAM_CAPTURE, 0, top);
-	if (top)
-		snd_config_delete(top);
-	return err;
+	return alsa::isLoss(err);
 }
 
 } // namespace
@@ -134,11 +89,10 @@ Result<std::unique_ptr<AlsaAudioSource>> AlsaAudioSource::open(const AlsaCapture
 		return Error{ ErrorCode::InvalidArgument,
 			      name + ": rate, channels and period must be positive and the buffer "
 			             "at least two periods" };
-	routeAlsaLibMessages();
+	alsa::routeLibMessages();
 	snd_pcm_t *pcm = nullptr;
-	const int err = config.configText.empty()
-	                        ? snd_pcm_open(&pcm, config.pcm.c_str(), SND_PCM_STREAM_CAPTURE, 0)
-	                        : openFromText(&pcm, config.pcm, config.configText);
+	const int err =
+	        alsa::openPcm(&pcm, config.pcm, SND_PCM_STREAM_CAPTURE, 0, config.configText);
 	if (err < 0)
 		return Error{ err == -ENOENT || err == -ENODEV || err == -ENXIO
 			              ? ErrorCode::NotFound
@@ -422,7 +376,7 @@ Result<bool> AlsaAudioSource::readUntil(AudioBlock &block, size_t maxFrames, int
 
 AlsaDeviceList listAlsaCaptureDevices()
 {
-	routeAlsaLibMessages();
+	alsa::routeLibMessages();
 	AlsaDeviceList out;
 	int card = -1;
 	while (snd_card_next(&card) == 0 && card >= 0)

@@ -6,6 +6,7 @@ find_package(X11 REQUIRED)
 # synthesis and the avatar, which live knows both of.
 th_module(live
 	SOURCES
+		alsa_playback_sink.cpp
 		audio_block_times.cpp
 		blendshapes.cpp
 		codebook_grower.cpp

@@ -1,5 +1,6 @@
 #include "live/live_outputs.h"
 
+#include "live/alsa_playback_sink.h"
 #include "live/frame_sinks.h"
 #include "live/mp4_sink.h"
 #include "live/preview_window.h"
@@ -44,6 +45,13 @@ openLiveOutputs(const LiveOutputs &args, cv::Size size, double fps, const AudioF
 	if (args.preview) {
 		Result<std::unique_ptr<PreviewWindow>> s =
 		        PreviewWindow::open(size, "talkinghead live");
+		if (!s)
+			return s.error();
+		sinks.push_back(std::move(*s));
+	}
+	if (!args.play.empty()) {
+		Result<std::unique_ptr<AlsaPlaybackSink>> s =
+		        AlsaPlaybackSink::open(args.play, audio);
 		if (!s)
 			return s.error();
 		sinks.push_back(std::move(*s));

@@ -23,6 +23,7 @@ struct LiveOutputs {
 	std::string vmc;      // HOST:PORT of a VMC receiver (VSeeFace, VTube Studio, ...)
 	std::string v4l2Out;  // a v4l2loopback device: a virtual webcam
 	bool preview = false; // a window on the desktop (DISPLAY)
+	std::string play;     // alsa:PCM: the sound played (the text drive's voice)
 };
 
 // Every output of `outputs` at the output frame `size` and `fps`, with `audio`

@@ -1,5 +1,6 @@
 th_test(live_test
 	SOURCES
+		alsa_playback_sink_test.cpp
 		blendshapes_test.cpp
 		face_easing_test.cpp
 		json_lines_sink_test.cpp

@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -670,11 +672,18 @@ TEST_F(LiveCli, TextSpokenByTheVoiceDrivesTheAvatarsMouthInStepWithIt)
 		const fs::path lines = dir_->path() / ("text-" + id + ".json");
 		const fs::path mp4File = dir_->path() / ("text-" + id + ".mp4");
 		const fs::path log = dir_->path() / ("text-" + id + ".log");
-		ASSERT_EQ(shell(live() + " --drive text --codebook " + codebook.string() +
+		// And played, through alsa-lib's file plugin: the sound a listener
+		// hears, as raw samples.
+		const fs::path played = dir_->path() / ("played-" + id + ".raw");
+		const fs::path alsaConf = dir_->path() / ("play-" + id + ".conf");
+		std::ofstream(alsaConf) << "pcm.th_play { type file slave.pcm { type null } file \""
+		                        << played.string() << "\" format \"raw\" }\n";
+		ASSERT_EQ(shell("ALSA_CONFIG_PATH=/usr/share/alsa/alsa.conf:" + alsaConf.string() +
+		                " " + live() + " --drive text --codebook " + codebook.string() +
 		                " --lag 400 --every-frame --avatar-width 160 --avatar-height 120 "
 		                "--out " +
-		                mp4File.string() + " --json - < " + text.string() + " > " +
-		                lines.string() + " 2> " + log.string()),
+		                mp4File.string() + " --json - --play alsa:th_play < " +
+		                text.string() + " > " + lines.string() + " 2> " + log.string()),
 		          0)
 		        << fileText(log);
 		const std::string said = fileText(log);
@@ -695,6 +704,16 @@ TEST_F(LiveCli, TextSpokenByTheVoiceDrivesTheAvatarsMouthInStepWithIt)
 		            "ms\n",
 		            id.c_str(), js.size(), lag * 1000);
 		EXPECT_NEAR(lag, lead, 0.01);
+		// What was played is the take's sound exactly, a lead in.
+		std::ifstream raw(played, std::ios::binary);
+		std::vector<char> bytes((std::istreambuf_iterator<char>(raw)),
+		                        std::istreambuf_iterator<char>());
+		std::vector<int16_t> heard(bytes.size() / 2);
+		std::memcpy(heard.data(), bytes.data(), heard.size() * 2);
+		const size_t at = static_cast<size_t>(std::lround(lead * wav->sampleRate));
+		ASSERT_GE(heard.size(), at + wav->samples.size());
+		EXPECT_TRUE(std::equal(wav->samples.begin(), wav->samples.end(),
+		                       heard.begin() + static_cast<std::ptrdiff_t>(at)));
 		const double seconds = static_cast<double>(mp4.audio.size()) / mp4.sampleRate;
 		EXPECT_NEAR(static_cast<double>(js.size()), seconds * 25, 1.5);
 		EXPECT_EQ(mp4.frames, static_cast<int>(js.size()));

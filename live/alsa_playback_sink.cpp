@@ -1,0 +1,69 @@
+#include "live/alsa_playback_sink.h"
+
+#include "capture/source_factory.h"
+#include "platform/log.h"
+
+namespace th {
+
+TH_LOG_DEFINE_CATEGORY(AlsaPlaybackSink)
+
+namespace {
+
+// A block a device has not taken in this long is given up: twice what a
+// device holds by default, so a passing stall costs one block, not the stream.
+constexpr int kWriteTimeoutMs = 250;
+
+} // namespace
+
+AlsaPlaybackSink::AlsaPlaybackSink(std::unique_ptr<AlsaPlayback> playback, std::string name)
+        : playback_(std::move(playback)), name_(std::move(name))
+{}
+
+Result<std::unique_ptr<AlsaPlaybackSink>> AlsaPlaybackSink::open(const std::string &uri,
+                                                                 const AudioFormat &format,
+                                                                 const std::string &configText)
+{
+	const std::string name = "--play " + uri;
+	if (format.sampleRate <= 0)
+		return Error{ ErrorCode::InvalidArgument, name + ": there is no sound to play" };
+	Result<SourceUri> u = parseSourceUri(uri);
+	if (!u)
+		return u.error();
+	Result<AlsaPlaybackConfig> config = alsaPlaybackConfigFromUri(*u);
+	if (!config)
+		return config.error();
+	config->configText = configText;
+	Result<std::unique_ptr<AlsaPlayback>> p = AlsaPlayback::open(*config, format, uri);
+	if (!p)
+		return p.error();
+	return std::unique_ptr<AlsaPlaybackSink>(new AlsaPlaybackSink(std::move(*p), name));
+}
+
+Status AlsaPlaybackSink::consume(const OutputFrame &frame)
+{
+	(void)frame;
+	return {};
+}
+
+Status AlsaPlaybackSink::consumeAudio(const AudioBlock &block)
+{
+	Status s = playback_->write(block.samples, kWriteTimeoutMs);
+	if (!s && s.error().code() == ErrorCode::Timeout) {
+		if (stalls_++ == 0)
+			TH_LOG(AlsaPlaybackSink, Warning) << s.error().message();
+		return {};
+	}
+	return s;
+}
+
+Status AlsaPlaybackSink::finish()
+{
+	return playback_->drain(playback_->format().sampleRate > 0 ? 2000 : 0);
+}
+
+uint64_t AlsaPlaybackSink::faults() const
+{
+	return stalls_ + playback_->underruns();
+}
+
+} // namespace th
