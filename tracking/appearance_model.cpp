@@ -102,13 +102,25 @@ Result<AppearanceModel> AppearanceModel::fromParts(Eigen::VectorXf mean, Eigen::
 void AppearanceModel::project(const float *pixels, Eigen::VectorXd &ba) const
 {
 	Eigen::Map<const Eigen::VectorXf> a(pixels, mean_.size());
-	ba = (components_.transpose() * (a - mean_)).cast<double>();
+	// b_a = P_a^T (a - mean), with the difference and the product kept per
+	// thread: written as one expression, Eigen would make both temporaries
+	// anew, an allocation each frame (the live tracker encodes every frame).
+	thread_local Eigen::VectorXf difference, product;
+	difference.resize(mean_.size());
+	product.resize(components_.cols());
+	difference.noalias() = a - mean_;
+	product.noalias() = components_.transpose() * difference;
+	ba = product.cast<double>();
 }
 
 void AppearanceModel::instance(const Eigen::VectorXd &ba, float *pixels) const
 {
 	Eigen::Map<Eigen::VectorXf> a(pixels, mean_.size());
-	a.noalias() = mean_ + components_ * ba.cast<float>();
+	// b_a in single precision kept per thread: cast inside the expression, it
+	// would be a temporary made anew, an allocation each frame.
+	thread_local Eigen::VectorXf b;
+	b = ba.cast<float>();
+	a.noalias() = mean_ + components_ * b;
 }
 
 } // namespace th

@@ -121,11 +121,25 @@ void ShapeModel::project(const ShapeVector &shape, Eigen::VectorXd &bs,
 	// Alternate pose and shape: align the current model instance to the target,
 	// then read b_s from the target brought back to the model frame. Two rounds
 	// reach the fixed point to well below a hundredth of a pixel in practice.
-	bs = Eigen::VectorXd::Zero(numParams());
+	//
+	// The live tracker projects every frame: the model instance and the
+	// target in the model frame are kept per thread, so that projecting
+	// allocates nothing once a thread has projected a shape of this size.
+	bs.setZero(numParams());
+	pose = SimilarityTransform{};
+	if (shape.size() != mean_.size())
+		return; // not this model's shape (callers check; nothing is read past it)
+	thread_local ShapeVector model, local;
+	model.resize(mean_.size());
+	local.resize(mean_.size());
 	for (int round = 0; round < 3; ++round) {
-		pose = alignSimilarity(instance(bs), shape);
-		const ShapeVector local = pose.inverse().apply(shape);
-		bs = components_.transpose() * (local - mean_);
+		model.noalias() = components_ * bs;
+		model += mean_;
+		pose = alignSimilarity(model, shape);
+		pose.inverse().apply(shape.data(), local.data(),
+		                     static_cast<int>(shape.size() / 2));
+		local -= mean_;
+		bs.noalias() = components_.transpose() * local;
 	}
 }
 

@@ -20,7 +20,9 @@ th_test(live_allocation_test
 	SOURCES
 		allocation_test.cpp
 		counting_allocator.cpp
-	LIBS th::live th_fake_v4l2 th::platform)
+		${CMAKE_CURRENT_SOURCE_DIR}/../tracking/synthetic_face.cpp
+	LIBS th::live th::tracking th_fake_v4l2 th::platform ${OpenCV_LIBS})
+target_include_directories(live_allocation_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tracking)
 
 # The pipeline on the tracking tests' procedural face, through EGL (skips without).
 th_test(live_pipeline_test

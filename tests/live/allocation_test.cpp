@@ -20,6 +20,8 @@
 #include "live/v4l2_output.h"
 #include "live/vmc_sender.h"
 #include "platform/bounded_queue.h"
+#include "synthetic_face.h"
+#include "tracking/face_tracker.h"
 
 namespace th {
 namespace {
@@ -120,6 +122,42 @@ TEST(Allocation, NonePerFrameInTheVirtualWebcam)
 	EXPECT_TRUE(ok);
 	EXPECT_EQ(test::countedAllocations(), 0);
 	EXPECT_EQ((*out)->written(), 34u);
+}
+
+TEST(Allocation, TrackingAndEncodingAFrameMallocNothing)
+{
+	// The live tracking stage's work on a frame: the fit, then the face
+	// encoded; and the render stage's before OpenGL: the face texture made
+	// from b_a. Eigen's temporaries go to malloc, not operator new: counted
+	// here with malloc itself.
+	if (!test::countsMallocs())
+		GTEST_SKIP() << "malloc belongs to the sanitizer in this build: not counted";
+	const FaceModel &model = test::syntheticModel();
+	FaceTracker tracker(model, nullptr);
+	std::vector<cv::Mat> frames;
+	for (int k = 0; k < 4; ++k) {
+		test::FaceParams p;
+		p.mouthOpen = 0.2 + 0.2 * k;
+		p.cx = 78 + k;
+		frames.push_back(test::renderFace(p));
+	}
+	FaceEncoding e;
+	std::vector<float> scratch, textureScratch;
+	cv::Mat texture;
+	auto frame = [&](const cv::Mat &image) {
+		const TrackResult &r = tracker.track(image);
+		model.encode(image, r.shape, e, scratch);
+		model.shapeNormalisedImage(e.ba, texture, textureScratch);
+	};
+	for (const cv::Mat &f : frames)
+		frame(f);
+	test::startCountingAllocations(test::AllocationScope::ThisThread);
+	for (int round = 0; round < 2; ++round)
+		for (const cv::Mat &f : frames)
+			frame(f);
+	test::stopCountingAllocations();
+	EXPECT_EQ(test::countedMallocs(), 0);
+	EXPECT_EQ(test::countedAllocations(), 0);
 }
 
 } // namespace

@@ -1,6 +1,7 @@
 #include "counting_allocator.h"
 
 #include <atomic>
+#include <cerrno>
 #include <cstdlib>
 #include <new>
 
@@ -32,6 +33,63 @@ void *allocate(std::size_t size)
 }
 
 } // namespace
+
+// malloc and its kin, counted on the thread that counts (ThisThread scope
+// only: every thread's would count Mesa's, which allocates each frame). Not
+// under a sanitizer, which owns malloc itself.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define TH_COUNT_MALLOC 0
+#else
+#define TH_COUNT_MALLOC 1
+namespace {
+std::atomic<long> mallocs{ 0 };
+void countMalloc()
+{
+	if (countingHere)
+		mallocs.fetch_add(1, std::memory_order_relaxed);
+}
+} // namespace
+extern "C" {
+void *__libc_malloc(std::size_t);
+void *__libc_calloc(std::size_t, std::size_t);
+void *__libc_realloc(void *, std::size_t);
+void *__libc_memalign(std::size_t, std::size_t);
+void *malloc(std::size_t size)
+{
+	countMalloc();
+	return __libc_malloc(size);
+}
+void *calloc(std::size_t n, std::size_t size)
+{
+	countMalloc();
+	return __libc_calloc(n, size);
+}
+void *realloc(void *p, std::size_t size)
+{
+	countMalloc();
+	return __libc_realloc(p, size);
+}
+void *memalign(std::size_t alignment, std::size_t size)
+{
+	countMalloc();
+	return __libc_memalign(alignment, size);
+}
+void *aligned_alloc(std::size_t alignment, std::size_t size)
+{
+	countMalloc();
+	return __libc_memalign(alignment, size);
+}
+int posix_memalign(void **out, std::size_t alignment, std::size_t size)
+{
+	countMalloc();
+	void *p = __libc_memalign(alignment, size);
+	if (!p)
+		return ENOMEM;
+	*out = p;
+	return 0;
+}
+}
+#endif
 
 void *operator new(std::size_t size)
 {
@@ -82,6 +140,9 @@ namespace th::test {
 void startCountingAllocations(AllocationScope scope)
 {
 	allocations.store(0);
+#if TH_COUNT_MALLOC
+	mallocs.store(0);
+#endif
 	if (scope == AllocationScope::AllThreads)
 		countingAll.store(true);
 	else
@@ -97,6 +158,20 @@ void stopCountingAllocations()
 long countedAllocations()
 {
 	return allocations.load();
+}
+
+bool countsMallocs()
+{
+	return TH_COUNT_MALLOC != 0;
+}
+
+long countedMallocs()
+{
+#if TH_COUNT_MALLOC
+	return mallocs.load();
+#else
+	return 0;
+#endif
 }
 
 } // namespace th::test

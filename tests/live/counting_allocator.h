@@ -2,8 +2,8 @@
 
 // A counting global operator new for the allocation tests. Linking
 // counting_allocator.cpp into a test executable replaces operator new and
-// delete in that executable only; allocations the C libraries make with
-// malloc are not counted.
+// delete in that executable only, and malloc and its kin too (counted on the
+// counting thread only).
 
 namespace th::test {
 
@@ -18,5 +18,11 @@ void startCountingAllocations(AllocationScope scope);
 void stopCountingAllocations();
 // The operator new calls counted since the last start.
 long countedAllocations();
+// malloc, calloc, realloc and the aligned forms (Eigen's and OpenCV's
+// buffers), counted since the last start in ThisThread scope; operator new
+// counts here too, as it calls malloc. False under a sanitizer, which owns
+// malloc: nothing is counted then.
+bool countsMallocs();
+long countedMallocs();
 
 } // namespace th::test
