@@ -146,6 +146,9 @@ void addEvalLiveSpeechCommand(CLI::App &eval, int &exitCode)
 	cmd->add_option("--params", args->options.codebook.paramsName,
 	                "Trajectory file of each take")
 	        ->capture_default_str();
+	cmd->add_option("--phone-lm", args->options.recognizer.phoneLm,
+	                "The recogniser's phone language model (ARPA or pocketsphinx binary; "
+	                "default: pocketsphinx's en-us-phone.lm.bin)");
 	cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
 	cmd->callback([args, &exitCode] { exitCode = runEvalLiveSpeech(*args); });
 }

@@ -95,6 +95,9 @@ void addEvalPhonesCommand(CLI::App &eval, int &exitCode)
 	cmd->add_option("--beam", r.beam, "Decoder beam (and phone beam)")->capture_default_str();
 	cmd->add_option("--language-weight", r.languageWeight, "Weight of the phone language model")
 	        ->capture_default_str();
+	cmd->add_option("--phone-lm", r.phoneLm,
+	                "The phone language model (ARPA or pocketsphinx binary; default: "
+	                "pocketsphinx's en-us-phone.lm.bin)");
 	cmd->add_flag("--triphones{false}", r.contextIndependent,
 	              "Score the phone loop with triphones, not the context-independent phones");
 	cmd->add_option("--block-ms", args->options.blockMs, "Audio fed at a time")
