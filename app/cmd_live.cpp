@@ -115,9 +115,16 @@ private:
 		if (!text.empty() && text.back() == '\r')
 			text.pop_back();
 		if (text.find_first_not_of(" \t") != std::string::npos) {
-			if (Status s = voice_->say(text); !s)
+			// A full voice: the line waits for room (the input is read no
+			// further meanwhile), rather than be lost.
+			Status s = voice_->say(text);
+			while (!s && s.error().code() == ErrorCode::Transient && !stop_) {
+				std::this_thread::sleep_for(std::chrono::milliseconds(50));
+				s = voice_->say(text);
+			}
+			if (!s && !stop_)
 				problem(s.error().message());
-			else
+			else if (s)
 				++lines_;
 		}
 		text.clear();
@@ -244,6 +251,7 @@ int runLive(LiveArgs &args)
 		codebook.emplace(std::move(*cb));
 		TextDriverOptions to;
 		to.synthesis.lagSeconds = args.lagMs / 1000.0;
+		to.lossless = args.everyFrame;
 		Result<std::unique_ptr<TextDriver>> d =
 		        TextDriver::create(*codebook, *model, *v, to);
 		if (!d)

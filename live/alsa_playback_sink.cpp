@@ -47,11 +47,22 @@ Status AlsaPlaybackSink::consume(const OutputFrame &frame)
 
 Status AlsaPlaybackSink::consumeAudio(const AudioBlock &block)
 {
-	Status s = playback_->write(block.samples, kWriteTimeoutMs);
+	// Once a device has stalled, it is not waited for again until it takes
+	// sound: a device that stays stalled would otherwise hold every block
+	// for the timeout, and the pipeline's audio behind it.
+	Status s = playback_->write(block.samples, stalled_ ? 0 : kWriteTimeoutMs);
 	if (!s && s.error().code() == ErrorCode::Timeout) {
-		if (stalls_++ == 0)
-			TH_LOG(AlsaPlaybackSink, Warning) << s.error().message();
+		if (!stalled_)
+			TH_LOG(AlsaPlaybackSink, Warning)
+			        << s.error().message()
+			        << "; blocks are dropped until it takes sound";
+		stalled_ = true;
+		stalls_.fetch_add(1, std::memory_order_relaxed);
 		return {};
+	}
+	if (s && stalled_) {
+		TH_LOG(AlsaPlaybackSink, Info) << name_ << ": the device takes sound again";
+		stalled_ = false;
 	}
 	return s;
 }

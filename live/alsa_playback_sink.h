@@ -3,8 +3,9 @@
 // `talkinghead live --play alsa:PCM`: the sound the pipeline reads, played
 // on a sound card as it goes to the other sinks (the text drive's voice; or
 // the captured sound, monitored). A device that stalls costs the block it
-// would not take (counted, as an underrun is); a device that is gone ends
-// this sink alone, reported.
+// would not take, after 250 ms, and every block after it at once until it
+// takes sound again (each counted, as an underrun is); a device that is gone
+// ends this sink alone, reported.
 
 #include <atomic>
 #include <memory>
@@ -36,6 +37,7 @@ private:
 	std::unique_ptr<AlsaPlayback> playback_;
 	std::string name_;
 	std::atomic<uint64_t> stalls_{ 0 };
+	bool stalled_ = false; // the sink thread's own
 };
 
 } // namespace th

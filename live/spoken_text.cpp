@@ -80,9 +80,10 @@ Status SpokenText::say(const std::string &line)
 		if (closed_)
 			return Error{ ErrorCode::InvalidArgument,
 				      "--drive text: the text has ended" };
-		if (queue_.size() >= options_.maxQueuedLines)
-			return Error{ ErrorCode::InvalidArgument,
-				      "--drive text: " + std::to_string(queue_.size()) +
+		if (queue_.size() + sound_.size() >= options_.maxQueuedLines)
+			return Error{ ErrorCode::Transient,
+				      "--drive text: " +
+				              std::to_string(queue_.size() + sound_.size()) +
 				              " lines are waiting to be spoken already" };
 	}
 	// Synthesised outside the lock: the stream goes on meanwhile.
@@ -125,7 +126,7 @@ void SpokenText::interrupt()
 size_t SpokenText::queued() const
 {
 	std::lock_guard lock(mutex_);
-	return queue_.size();
+	return queue_.size() + sound_.size();
 }
 
 void SpokenText::takeUpLocked()
@@ -240,7 +241,8 @@ Result<bool> SpokenText::fill(AudioBlock &block, size_t maxFrames, int64_t deadl
 	return true;
 }
 
-void SpokenText::linesBetween(int64_t sinceFrame, int64_t beforeFrame, std::vector<SpokenLine> &out)
+size_t SpokenText::linesBetween(int64_t sinceFrame, int64_t beforeFrame,
+                                std::vector<SpokenLine> &out, bool withText)
 {
 	std::lock_guard lock(mutex_);
 	while (!timeline_.empty() &&
@@ -256,9 +258,10 @@ void SpokenText::linesBetween(int64_t sinceFrame, int64_t beforeFrame, std::vect
 		o.startFrame = l.startFrame;
 		o.frames = l.frames;
 		o.phones.assign(l.phones.begin(), l.phones.end());
-		o.text = l.text;
+		if (withText)
+			o.text = l.text;
 	}
-	out.resize(n);
+	return n;
 }
 
 } // namespace th

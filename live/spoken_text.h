@@ -41,7 +41,8 @@ struct SpokenTextOptions {
 	int wordsPerMinute = EspeakTts::kDefaultRate;
 	double leadSeconds = 0.3;
 	bool paced = true;
-	// Lines said and not yet spoken before say() refuses more.
+	// Lines said and not yet spoken (waiting or sounding) before say()
+	// refuses more: what the voice holds in memory.
 	size_t maxQueuedLines = 64;
 	// The longest line, in bytes.
 	size_t maxLineBytes = 2000;
@@ -70,8 +71,10 @@ public:
 	const std::string &voice() const { return tts_->voice(); }
 	int sampleRate() const { return tts_->sampleRate(); }
 
-	// Synthesises `line` and queues it. Errors (InvalidArgument): blank or
-	// too long text, a NUL byte, a full queue, a line after close().
+	// Synthesises `line` and queues it. Errors: InvalidArgument for blank or
+	// too long text, a NUL byte, a line after close(); Transient when
+	// maxQueuedLines lines are waiting or sounding (try again once the
+	// stream has spoken one).
 	Status say(const std::string &line);
 	// No more lines: the stream ends once every queued line is spoken.
 	void close();
@@ -82,10 +85,13 @@ public:
 	// The lines the stream has taken up that start before sample frame
 	// `beforeFrame`, oldest first, from the first one that ends after
 	// `sinceFrame`; older ones are forgotten (ask with `sinceFrame` not
-	// going backwards). Copied into `out` (reusing its storage).
-	void linesBetween(int64_t sinceFrame, int64_t beforeFrame, std::vector<SpokenLine> &out);
+	// going backwards). Copied into the first elements of `out`, whose
+	// storage is reused (`out` grows when it must, and never shrinks); the
+	// number copied is returned. The text comes too with `withText`.
+	size_t linesBetween(int64_t sinceFrame, int64_t beforeFrame, std::vector<SpokenLine> &out,
+	                    bool withText = false);
 
-	// Lines queued and not yet taken up by the stream.
+	// Lines said and not yet spoken to their end.
 	size_t queued() const;
 
 private:

@@ -38,6 +38,9 @@ Result<std::unique_ptr<TextDriver>> TextDriver::create(const Codebook &codebook,
 		return Error{ ErrorCode::InvalidArgument, "--drive text: no voice" };
 	// A line must be known before its start comes into the look-ahead, or
 	// the frames would depend on when it was typed.
+	if (options.lossless && !(options.maxAheadSeconds > 0))
+		return Error{ ErrorCode::InvalidArgument,
+			      "--drive text: the sound may run ahead by a positive time" };
 	if (voice->options().leadSeconds + 1e-9 < options.synthesis.lagSeconds)
 		return Error{
 			ErrorCode::InvalidArgument,
@@ -78,7 +81,7 @@ Status TextDriver::start(const AudioFormat &format)
 	std::lock_guard lock(mutex_);
 	times_.clear();
 	heardAny_ = ended_ = interrupted_ = finished_ = false;
-	heardFrames_ = 0;
+	heardFrames_ = madeUpTo_ = 0;
 	readyNext_ = readyCount_ = 0;
 	return {};
 }
@@ -88,7 +91,15 @@ void TextDriver::audio(const AudioBlock &block)
 	if (block.samples.empty() || format_.channels <= 0)
 		return;
 	{
-		std::lock_guard lock(mutex_);
+		std::unique_lock lock(mutex_);
+		if (options_.lossless) {
+			const int64_t ahead =
+			        std::llround(options_.maxAheadSeconds * format_.sampleRate);
+			room_.wait(lock, [&] {
+				return interrupted_ || !heardAny_ ||
+				       heardFrames_ - madeUpTo_ < ahead;
+			});
+		}
 		if (!heardAny_) {
 			heardAny_ = true;
 			streamFirstFrame_ = block.firstFrame;
@@ -117,6 +128,7 @@ void TextDriver::interrupt()
 		interrupted_ = true;
 	}
 	heard_.notify_all();
+	room_.notify_all();
 }
 
 int64_t TextDriver::neededSample() const
@@ -136,8 +148,9 @@ void TextDriver::hypothesisUpTo(int64_t horizon)
 	        options_.synthesis.historySeconds - 1.0;
 	// A line the voice takes up from now on starts after the horizon (its
 	// lead is at least the look-ahead): the lines up to it are all known.
-	voice_->linesBetween(streamFirstFrame_ + std::llround(windowStart * format_.sampleRate),
-	                     streamFirstFrame_ + horizon + 1, lines_);
+	const size_t lines = voice_->linesBetween(
+	        streamFirstFrame_ + std::llround(windowStart * format_.sampleRate),
+	        streamFirstFrame_ + horizon + 1, lines_);
 	const double rate = format_.sampleRate;
 	auto units = [&](int64_t frame) {
 		return static_cast<int64_t>(
@@ -156,7 +169,8 @@ void TextDriver::hypothesisUpTo(int64_t horizon)
 	};
 	static const std::string sil = "sil";
 	int64_t at = 0;
-	for (const SpokenLine &line : lines_) {
+	for (size_t i = 0; i < lines; ++i) {
+		const SpokenLine &line = lines_[i];
 		const int64_t offset = units(line.startFrame);
 		put(at, offset, sil); // a gap is silence
 		at = std::max(at, offset);
@@ -234,6 +248,11 @@ Result<bool> TextDriver::next(DrivenFace &out, int timeoutMs)
 					              " was due and not made" };
 			collect();
 		}
+		{
+			std::lock_guard lock(mutex_);
+			madeUpTo_ = std::min(heard, neededSample());
+		}
+		room_.notify_all();
 		// At the end: every frame before it is out.
 		if (ended)
 			finished_ = true;

@@ -35,6 +35,12 @@ struct TextDriverOptions {
 	// lagSeconds is the look-ahead: how far ahead of the sound the phones
 	// are planned. The voice's lead must be at least as long.
 	IncrementalSynthesisOptions synthesis;
+	// An unpaced voice (a replay processed in full) runs as fast as espeak-ng
+	// speaks: audio() then waits while the sound heard is this far ahead of
+	// the frames made, so that the voice never forgets a line the driver
+	// still needs and the sinks never hold more than this of sound.
+	bool lossless = false;
+	double maxAheadSeconds = 2;
 };
 
 class TextDriver : public FaceDriver
@@ -76,7 +82,8 @@ private:
 	int64_t lagFrames_ = 0;
 
 	std::mutex mutex_; // guards what follows
-	std::condition_variable heard_;
+	std::condition_variable heard_, room_;
+	int64_t madeUpTo_ = 0; // the sound the frames made so far needed
 	AudioBlockTimes times_;
 	bool heardAny_ = false;
 	int64_t streamFirstFrame_ = 0;

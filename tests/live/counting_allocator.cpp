@@ -37,7 +37,13 @@ void *allocate(std::size_t size)
 // malloc and its kin, counted on the thread that counts (ThisThread scope
 // only: every thread's would count Mesa's, which allocates each frame). Not
 // under a sanitizer, which owns malloc itself.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) ||                         \
+        __has_feature(memory_sanitizer)
+#define TH_SANITIZED_MALLOC 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || defined(TH_SANITIZED_MALLOC)
 #define TH_COUNT_MALLOC 0
 #else
 #define TH_COUNT_MALLOC 1

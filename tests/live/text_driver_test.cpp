@@ -89,6 +89,9 @@ protected:
 		EXPECT_TRUE(source);
 		TextDriverOptions o;
 		o.synthesis.lagSeconds = lag;
+		// The voice may not run more than half a second ahead of the frames.
+		o.lossless = true;
+		o.maxAheadSeconds = 0.5;
 		Result<std::unique_ptr<TextDriver>> d =
 		        TextDriver::create(*codebook_, test::syntheticModel(), v, o);
 		EXPECT_TRUE(d.ok()) << d.error().message();
@@ -138,7 +141,7 @@ protected:
 		for (const AudioBlock &b : readAll(*s, 4096))
 			frames += static_cast<int64_t>(b.samples.size());
 		EXPECT_EQ(frames, run.streamFrames);
-		alone->linesBetween(0, INT64_MAX, run.lines);
+		run.lines.resize(alone->linesBetween(0, INT64_MAX, run.lines, true));
 		return run;
 	}
 
@@ -200,7 +203,7 @@ TEST_F(TextDriverTest, TheVoiceSpeaksEachLineALeadAfterTheLastAndThenEnds)
 		stream.insert(stream.end(), b.samples.begin(), b.samples.end());
 	}
 	std::vector<SpokenLine> lines;
-	v->linesBetween(0, INT64_MAX, lines);
+	lines.resize(v->linesBetween(0, INT64_MAX, lines, true));
 	ASSERT_EQ(lines.size(), kLines.size());
 	const int64_t leadFrames = std::llround(lead * rate);
 	Result<std::unique_ptr<EspeakTts>> tts = EspeakTts::create();
@@ -227,7 +230,8 @@ TEST_F(TextDriverTest, TheVoiceSpeaksEachLineALeadAfterTheLastAndThenEnds)
 	// A lead of silence after the last line, then the end.
 	EXPECT_EQ(static_cast<int64_t>(stream.size()), expectedStart);
 	// Forgotten once the asker is past them.
-	v->linesBetween(lines[0].startFrame + lines[0].frames, INT64_MAX, lines);
+	lines.resize(
+	        v->linesBetween(lines[0].startFrame + lines[0].frames, INT64_MAX, lines, true));
 	ASSERT_EQ(lines.size(), 1u);
 	EXPECT_EQ(lines[0].text, kLines[1]);
 }
@@ -244,6 +248,17 @@ TEST_F(TextDriverTest, BadLinesAndOptionsAreRefused)
 	EXPECT_EQ(v->queued(), 1u);
 	v->close();
 	EXPECT_EQ(v->say("Too late.").error().code(), ErrorCode::InvalidArgument);
+
+	// A voice holds at most maxQueuedLines lines: the next is to be said
+	// again later (Transient), not lost.
+	SpokenTextOptions few;
+	few.maxQueuedLines = 2;
+	Result<std::shared_ptr<SpokenText>> small = SpokenText::create(few);
+	ASSERT_TRUE(small.ok());
+	ASSERT_TRUE((*small)->say("One.").ok());
+	ASSERT_TRUE((*small)->say("Two.").ok());
+	EXPECT_EQ((*small)->say("Three.").error().code(), ErrorCode::Transient);
+	EXPECT_EQ((*small)->queued(), 2u);
 
 	SpokenTextOptions bad;
 	bad.leadSeconds = -1;
