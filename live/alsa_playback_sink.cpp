@@ -12,6 +12,8 @@ namespace {
 // A block a device has not taken in this long is given up: twice what a
 // device holds by default, so a passing stall costs one block, not the stream.
 constexpr int kWriteTimeoutMs = 250;
+// What is queued at the end is played, for at most this long.
+constexpr int kDrainTimeoutMs = 2000;
 
 } // namespace
 
@@ -69,7 +71,7 @@ Status AlsaPlaybackSink::consumeAudio(const AudioBlock &block)
 
 Status AlsaPlaybackSink::finish()
 {
-	return playback_->drain(playback_->format().sampleRate > 0 ? 2000 : 0);
+	return playback_->drain(kDrainTimeoutMs);
 }
 
 uint64_t AlsaPlaybackSink::faults() const

@@ -299,13 +299,7 @@ Result<bool> SpeechDriver::next(DrivenFace &out, int timeoutMs)
 	faceReady_.wait_for(lock, std::chrono::milliseconds(timeoutMs),
 	                    [this] { return facesSize_ > 0 || done_ || interrupted_; });
 	if (facesSize_ > 0) {
-		const DrivenFace &d = faces_[facesStart_].face;
-		out.bs = d.bs;
-		out.ba = d.ba;
-		out.index = d.index;
-		out.seconds = d.seconds;
-		out.timestampNs = d.timestampNs;
-		out.captureNs = d.captureNs;
+		out = faces_[facesStart_].face; // same sizes: Eigen reuses out's storage
 		facesStart_ = (facesStart_ + 1) % faces_.size();
 		--facesSize_;
 		lock.unlock();

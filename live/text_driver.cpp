@@ -257,13 +257,7 @@ Result<bool> TextDriver::next(DrivenFace &out, int timeoutMs)
 		if (ended)
 			finished_ = true;
 	}
-	const DrivenFace &d = ready_[readyNext_++];
-	out.bs = d.bs;
-	out.ba = d.ba;
-	out.index = d.index;
-	out.seconds = d.seconds;
-	out.timestampNs = d.timestampNs;
-	out.captureNs = d.captureNs;
+	out = ready_[readyNext_++]; // same sizes: Eigen reuses out's storage
 	return true;
 }
 
