@@ -126,6 +126,8 @@ int runVideo(const EvalTrackArgs &args)
 	j["share_above_0.05"] = err.shareAbove(0.05);
 	j["scored_frames"] = { e->scoredFrames.front(), e->scoredFrames.back() };
 	j["confidence"] = calibrationJson(e->calibration);
+	j["shape_reach_mean_iod"] = e->reach.mean();
+	j["shape_reach_max_iod"] = e->reach.max();
 	j["reinitialised"] = stats.reinitialised;
 	j["detected"] = stats.detected;
 	j["low_confidence"] = stats.lowConfidence;
@@ -146,6 +148,11 @@ int runVideo(const EvalTrackArgs &args)
 	             "above %.2f, mean error %.4f, worst %.4f; %zu below, mean %.4f\n",
 	             c.pearson, c.spearman, c.accepted, c.threshold, c.acceptedMean, c.acceptedMax,
 	             c.rejected, c.rejectedMean);
+	std::fprintf(
+	        stderr,
+	        "eval track: the shape model reaches the annotations to %.4f IOD (worst %.4f): "
+	        "about the least error any fitter on this model can have\n",
+	        e->reach.mean(), e->reach.max());
 	return kExitOk;
 }
 
@@ -230,7 +237,8 @@ void addEvalCommand(CLI::App &app, int &exitCode)
 	                "With --video: also train on a labelling folder's frames (label's "
 	                "output, .pts scaled by --truth-scale), not scored; repeatable");
 	cmd->add_option("--algorithm", args->algorithm,
-	                "With --video: the fitting algorithm (project-out, robust-project-out)")
+	                "With --video: the fitting algorithm (project-out, robust-project-out, "
+	                "alternating)")
 	        ->capture_default_str();
 	cmd->add_option("--corpus", args->corpus, "Corpus with landmarks.csv ground truth");
 	cmd->add_option("--holdout", args->holdout, "Takes held out (the corpus's last)")

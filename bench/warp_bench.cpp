@@ -17,6 +17,7 @@
 #include "fixtures/face/talking_face.h"
 #include "platform/htk_label.h"
 #include "tracking/aam_fitter.h"
+#include "tracking/alternating_ic.h"
 #include "tracking/appearance_model.h"
 #include "tracking/face_model.h"
 #include "tracking/project_out_ic.h"
@@ -221,6 +222,20 @@ void BM_RobustProjectOutFit(benchmark::State &state)
 	wholeFit<RobustProjectOutInverseCompositional>(state);
 }
 BENCHMARK(BM_RobustProjectOutFit);
+
+// The alternating algorithm (appearance solved each iteration, the template's
+// Jacobian rebuilt from it): its cost beside project-out's.
+void BM_AlternatingIteration(benchmark::State &state)
+{
+	iteration<AlternatingInverseCompositional>(state);
+}
+BENCHMARK(BM_AlternatingIteration);
+
+void BM_AlternatingFit(benchmark::State &state)
+{
+	wholeFit<AlternatingInverseCompositional>(state);
+}
+BENCHMARK(BM_AlternatingFit);
 
 // What the tracker does per frame before fitting: grey conversion and pyramid.
 void BM_FitterSetImage(benchmark::State &state)

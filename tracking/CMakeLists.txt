@@ -3,6 +3,7 @@ find_package(dlib REQUIRED)
 th_module(tracking
 	SOURCES
 		aam_fitter.cpp
+		alternating_ic.cpp
 		annotated_frames.cpp
 		appearance_model.cpp
 		async_face_detector.cpp

@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "tracking/alternating_ic.h"
 #include "tracking/image_pyramid.h"
 #include "tracking/project_out_ic.h"
 #include "tracking/robust_project_out_ic.h"
@@ -16,9 +17,11 @@ Result<FittingAlgorithmKind> fittingAlgorithmKind(const std::string &name)
 		return FittingAlgorithmKind::ProjectOut;
 	if (name == "robust-project-out")
 		return FittingAlgorithmKind::RobustProjectOut;
+	if (name == "alternating")
+		return FittingAlgorithmKind::Alternating;
 	return Error{ ErrorCode::InvalidArgument,
 		      "no fitting algorithm \"" + name +
-		              "\" (there are project-out and robust-project-out)" };
+		              "\" (there are project-out, robust-project-out and alternating)" };
 }
 
 AamFitter::AlgorithmFactory AamFitter::factoryFor(FittingAlgorithmKind kind)
@@ -27,6 +30,11 @@ AamFitter::AlgorithmFactory AamFitter::factoryFor(FittingAlgorithmKind kind)
 		return [](const ShapeModel &shape, const FitLevel &level) {
 			return std::unique_ptr<FittingAlgorithm>(
 			        new RobustProjectOutInverseCompositional(shape, level));
+		};
+	if (kind == FittingAlgorithmKind::Alternating)
+		return [](const ShapeModel &shape, const FitLevel &level) {
+			return std::unique_ptr<FittingAlgorithm>(
+			        new AlternatingInverseCompositional(shape, level));
 		};
 	return {};
 }

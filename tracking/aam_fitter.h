@@ -31,8 +31,9 @@ struct FitResult {
 };
 
 // The fitting algorithms by name: "project-out" (ProjectOutInverseCompositional)
-// and "robust-project-out" (RobustProjectOutInverseCompositional).
-enum class FittingAlgorithmKind { ProjectOut, RobustProjectOut };
+// "robust-project-out" (RobustProjectOutInverseCompositional) and "alternating"
+// (AlternatingInverseCompositional).
+enum class FittingAlgorithmKind { ProjectOut, RobustProjectOut, Alternating };
 
 // The kind a name stands for; InvalidArgument (naming the choices) otherwise.
 Result<FittingAlgorithmKind> fittingAlgorithmKind(const std::string &name);

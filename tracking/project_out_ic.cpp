@@ -48,12 +48,75 @@ ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel 
 	raw.rightCols(ts) = shape.components();
 	basis_ = orthonormalColumns(raw);
 
-	// Mean appearance and its gradient in the reference frame, using only
-	// neighbours inside the face region so that the border does not see the
-	// background.
+	// Steepest-descent images of the mean appearance.
 	a0_ = level.grey.mean();
+	const Eigen::MatrixXf sd = steepestDescent(a0_);
+
+	// Project out the appearance subspace, and gain and bias, so that neither
+	// appearance variation nor lighting changes pull the shape.
+	const int ta = level.grey.numParams();
+	Eigen::MatrixXd app(npix, ta + 2);
+	app.leftCols(ta) = level.grey.components().cast<double>();
+	app.col(ta) = a0_.cast<double>().normalized();
+	app.col(ta + 1) = Eigen::VectorXd::Ones(npix).normalized();
+	apo_ = orthonormalColumns(app).cast<float>();
+	const Eigen::MatrixXf sdpo = sd - apo_ * (apo_.transpose() * sd);
+	sdpoT_ = sdpo.transpose();
+	const Eigen::MatrixXd h = (sdpo.transpose() * sdpo).cast<double>();
+	// A model without texture in some direction of motion (a flat region, a tiny
+	// reference frame) leaves H singular: the minimum-norm solution then simply
+	// does not move along that direction, where LDLT would return garbage.
+	const Eigen::LDLT<Eigen::MatrixXd> ldlt(h);
+	const Eigen::MatrixXd sdT = sdpo.transpose().cast<double>();
+	const double floor = 1e-9 * std::max(1e-300, h.diagonal().maxCoeff());
+	if (ldlt.info() == Eigen::Success && ldlt.isPositive() && ldlt.vectorD().minCoeff() > floor)
+		update_ = ldlt.solve(sdT).cast<float>();
+	else
+		update_ = h.completeOrthogonalDecomposition().solve(sdT).cast<float>();
+
+	// For composition: each triangle's map from reference coordinates to
+	// barycentric weights, and the triangles around each vertex.
+	const auto &tris = warp.triangulation().triangles();
+	vertexTriangles_.assign(static_cast<size_t>(n), {});
+	for (size_t ti = 0; ti < tris.size(); ++ti) {
+		const auto &t = tris[ti];
+		const double ax = s0[2 * t[0]], ay = s0[2 * t[0] + 1];
+		const double bx = s0[2 * t[1]], by = s0[2 * t[1] + 1];
+		const double cx = s0[2 * t[2]], cy = s0[2 * t[2] + 1];
+		const double det = (by - cy) * (ax - cx) + (cx - bx) * (ay - cy);
+		// l0 = m0 x + m1 y + m2; l1 = m3 x + m4 y + m5; l2 = 1 - l0 - l1
+		refInverse_.push_back({ (by - cy) / det, (cx - bx) / det,
+		                        (-(by - cy) * cx - (cx - bx) * cy) / det, (cy - ay) / det,
+		                        (ax - cx) / det,
+		                        (-(cy - ay) * cx - (ax - cx) * cy) / det });
+		for (int v : t)
+			vertexTriangles_[static_cast<size_t>(v)].push_back(static_cast<int>(ti));
+	}
+
+	update0_ = update_ * a0_;
+	warped_.resize(npix);
+	error_.resize(npix);
+	coeff_.resize(apo_.cols());
+	dp_.resize(np);
+	dpf_.resize(np);
+	delta_.resize(2 * n);
+	local_.resize(2 * n);
+	bs_.resize(ts);
+	next_.resize(2 * n);
+	instance_.resize(2 * n);
+}
+
+Eigen::MatrixXf
+ProjectOutInverseCompositional::steepestDescent(const Eigen::VectorXf &appearance) const
+{
+	const PiecewiseAffineWarp &warp = level_.warp;
+	const ShapeVector &s0 = warp.reference();
+	const int np = static_cast<int>(basis_.cols());
+	const int npix = warp.numPixels();
+	// The appearance's gradient in the reference frame, using only neighbours
+	// inside the face region so that the border does not see the background.
 	cv::Mat a0img;
-	warp.toImage(a0_.data(), 1, a0img);
+	warp.toImage(appearance.data(), 1, a0img);
 	const cv::Mat &mask = warp.mask();
 	auto inside = [&](int x, int y) {
 		return x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uint8_t>(y, x);
@@ -101,57 +164,7 @@ ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel 
 		}
 	}
 
-	// Project out the appearance subspace, and gain and bias, so that neither
-	// appearance variation nor lighting changes pull the shape.
-	const int ta = level.grey.numParams();
-	Eigen::MatrixXd app(npix, ta + 2);
-	app.leftCols(ta) = level.grey.components().cast<double>();
-	app.col(ta) = a0_.cast<double>().normalized();
-	app.col(ta + 1) = Eigen::VectorXd::Ones(npix).normalized();
-	apo_ = orthonormalColumns(app).cast<float>();
-	const Eigen::MatrixXf sdpo = sd - apo_ * (apo_.transpose() * sd);
-	sdpoT_ = sdpo.transpose();
-	const Eigen::MatrixXd h = (sdpo.transpose() * sdpo).cast<double>();
-	// A model without texture in some direction of motion (a flat region, a tiny
-	// reference frame) leaves H singular: the minimum-norm solution then simply
-	// does not move along that direction, where LDLT would return garbage.
-	const Eigen::LDLT<Eigen::MatrixXd> ldlt(h);
-	const Eigen::MatrixXd sdT = sdpo.transpose().cast<double>();
-	const double floor = 1e-9 * std::max(1e-300, h.diagonal().maxCoeff());
-	if (ldlt.info() == Eigen::Success && ldlt.isPositive() && ldlt.vectorD().minCoeff() > floor)
-		update_ = ldlt.solve(sdT).cast<float>();
-	else
-		update_ = h.completeOrthogonalDecomposition().solve(sdT).cast<float>();
-
-	// For composition: each triangle's map from reference coordinates to
-	// barycentric weights, and the triangles around each vertex.
-	vertexTriangles_.assign(static_cast<size_t>(n), {});
-	for (size_t ti = 0; ti < tris.size(); ++ti) {
-		const auto &t = tris[ti];
-		const double ax = s0[2 * t[0]], ay = s0[2 * t[0] + 1];
-		const double bx = s0[2 * t[1]], by = s0[2 * t[1] + 1];
-		const double cx = s0[2 * t[2]], cy = s0[2 * t[2] + 1];
-		const double det = (by - cy) * (ax - cx) + (cx - bx) * (ay - cy);
-		// l0 = m0 x + m1 y + m2; l1 = m3 x + m4 y + m5; l2 = 1 - l0 - l1
-		refInverse_.push_back({ (by - cy) / det, (cx - bx) / det,
-		                        (-(by - cy) * cx - (cx - bx) * cy) / det, (cy - ay) / det,
-		                        (ax - cx) / det,
-		                        (-(cy - ay) * cx - (ax - cx) * cy) / det });
-		for (int v : t)
-			vertexTriangles_[static_cast<size_t>(v)].push_back(static_cast<int>(ti));
-	}
-
-	update0_ = update_ * a0_;
-	warped_.resize(npix);
-	error_.resize(npix);
-	coeff_.resize(apo_.cols());
-	dp_.resize(np);
-	dpf_.resize(np);
-	delta_.resize(2 * n);
-	local_.resize(2 * n);
-	bs_.resize(ts);
-	next_.resize(2 * n);
-	instance_.resize(2 * n);
+	return sd;
 }
 
 void ProjectOutInverseCompositional::compose(const ShapeVector &current, const Eigen::VectorXd &dp,
@@ -185,7 +198,6 @@ void ProjectOutInverseCompositional::constrain(ShapeVector &shape)
 {
 	const ShapeVector &mean = shapeModel_.mean();
 	const Eigen::MatrixXd &p = shapeModel_.components();
-	const Eigen::VectorXd &var = shapeModel_.variances();
 	bs_.setZero();
 	SimilarityTransform pose;
 	for (int round = 0; round < 2; ++round) {
@@ -196,10 +208,7 @@ void ProjectOutInverseCompositional::constrain(ShapeVector &shape)
 		local_ -= mean;
 		bs_.noalias() = p.transpose() * local_;
 	}
-	for (Eigen::Index k = 0; k < bs_.size(); ++k) {
-		const double limit = 3 * std::sqrt(var[k]);
-		bs_[k] = std::clamp(bs_[k], -limit, limit);
-	}
+	shapeModel_.clampParams(bs_);
 	instance_.noalias() = p * bs_;
 	instance_ += mean;
 	pose.apply(instance_.data(), shape.data(), numPoints_);
@@ -254,6 +263,17 @@ void ProjectOutInverseCompositional::finish(const cv::Mat &grey, const ShapeVect
 {
 	level_.warp.warpToReference(grey, shape, warped_.data());
 	measure(result);
+}
+
+bool ProjectOutInverseCompositional::solveStep(Eigen::LDLT<Eigen::MatrixXd> &ldlt,
+                                               const Eigen::MatrixXd &hessian,
+                                               const Eigen::VectorXd &gradient, Eigen::VectorXd &dp)
+{
+	ldlt.compute(hessian);
+	if (ldlt.info() != Eigen::Success)
+		return false;
+	dp = ldlt.solve(gradient);
+	return dp.allFinite();
 }
 
 bool ProjectOutInverseCompositional::step(Eigen::VectorXd &dp)

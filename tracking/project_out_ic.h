@@ -11,6 +11,7 @@
 #include <array>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "tracking/face_model.h"
@@ -38,12 +39,19 @@ protected:
 	void compose(const ShapeVector &current, const Eigen::VectorXd &dp, ShapeVector &out);
 	// Bring a shape back into the span of the shape model (pose + b_s within ±3 sd).
 	void constrain(ShapeVector &shape);
+	// Steepest-descent images of an appearance in the reference frame (pixels x
+	// (4 + t_s)): its gradient times ∂W/∂p, the warp's Jacobian at the identity.
+	Eigen::MatrixXf steepestDescent(const Eigen::VectorXf &appearance) const;
 	// Residual and contrast of the image in warped_ (error_ filled from it).
 	void measure(LevelFit &result);
 	// The Gauss-Newton step from the image in warped_ (already warped at the
 	// current shape) into `dp`; false when it is not finite. The only part of
 	// an iteration a variant of project-out changes.
 	virtual bool step(Eigen::VectorXd &dp);
+	// dp = H^-1 g by `ldlt` (sized for H, reused); false when H is not
+	// factorisable or the step is not finite. For variants whose H changes.
+	static bool solveStep(Eigen::LDLT<Eigen::MatrixXd> &ldlt, const Eigen::MatrixXd &hessian,
+	                      const Eigen::VectorXd &gradient, Eigen::VectorXd &dp);
 	// Takes the step `dp` of iteration `iteration`: composes and constrains it
 	// into `shape`. True when no landmark moved `tolerance` or more: `result` is
 	// then measured (at the last warp) and marked converged.

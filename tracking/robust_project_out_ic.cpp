@@ -62,11 +62,7 @@ bool RobustProjectOutInverseCompositional::step(Eigen::VectorXd &dp)
 		        static_cast<double>(residual_[i]));
 	dpf_.noalias() = sdpoT_ * weighted_;
 	gradient_ = dpf_.cast<double>();
-	ldlt_.compute(hessian_);
-	if (ldlt_.info() != Eigen::Success)
-		return false;
-	dp = ldlt_.solve(gradient_);
-	return dp.allFinite();
+	return solveStep(ldlt_, hessian_, gradient_, dp);
 }
 
 } // namespace th

@@ -1,5 +1,6 @@
 #include "tracking/shape_model.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "platform/log.h"
@@ -140,6 +141,14 @@ void ShapeModel::project(const ShapeVector &shape, Eigen::VectorXd &bs,
 		                     static_cast<int>(shape.size() / 2));
 		local -= mean_;
 		bs.noalias() = components_.transpose() * local;
+	}
+}
+
+void ShapeModel::clampParams(Eigen::VectorXd &bs, double sds) const
+{
+	for (Eigen::Index k = 0; k < bs.size() && k < variances_.size(); ++k) {
+		const double limit = sds * std::sqrt(variances_[k]);
+		bs[k] = std::clamp(bs[k], -limit, limit);
 	}
 }
 

@@ -19,6 +19,10 @@ struct ShapeModelOptions {
 	int maxComponents = 0;       // 0: as many as the share needs
 };
 
+// How far the fitters let a shape parameter go, in standard deviations of
+// its mode over the training shapes (Cootes et al.'s ±3).
+inline constexpr double kShapeLimitSds = 3.0;
+
 class ShapeModel
 {
 public:
@@ -50,6 +54,9 @@ public:
 	void project(const ShapeVector &shape, Eigen::VectorXd &bs,
 	             SimilarityTransform &pose) const;
 
+	// b_s brought within ±sds standard deviations, mode by mode: the box the
+	// fitters keep their shapes in (kShapeLimitSds).
+	void clampParams(Eigen::VectorXd &bs, double sds = kShapeLimitSds) const;
 	// Mahalanobis distance of b_s, squared: how plausible a shape is.
 	double mahalanobis2(const Eigen::VectorXd &bs) const;
 

@@ -125,8 +125,12 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 	        trackSource(*model, videoUri, marks, nullptr, nullptr, lastScored, options.tracker);
 	if (!stats)
 		return stats.error();
-	VideoEvaluation out{ std::move(*model), std::move(chosen->frames), *stats, {}, {}, {}, {} };
+	VideoEvaluation out{
+		std::move(*model), std::move(chosen->frames), *stats, {}, {}, {}, {}, {}
+	};
 	const auto [a, b] = options.iod;
+	Eigen::VectorXd bs;
+	SimilarityTransform pose;
 	for (size_t r = 0; r < marks.rows(); ++r) {
 		const int64_t f = marks.frame[r];
 		auto it = truth.find(f);
@@ -138,6 +142,10 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 		out.errors.errors.push_back(meanPointError(marks.row(r), g.data(), points) / iod);
 		out.scoredFrames.push_back(f);
 		out.confidence.push_back(marks.confidence.empty() ? 1.0 : marks.confidence[r]);
+		out.model.shape().project(g, bs, pose);
+		out.model.shape().clampParams(bs);
+		const ShapeVector reached = out.model.shape().instance(bs, pose);
+		out.reach.errors.push_back(meanPointError(reached.data(), g.data(), points) / iod);
 	}
 	if (out.errors.errors.empty())
 		return Error{ ErrorCode::InvalidArgument,

@@ -75,6 +75,11 @@ struct VideoEvaluation {
 	std::vector<int64_t> scoredFrames; // the frame of each error
 	std::vector<double> confidence;    // the tracker's, per scored frame
 	ConfidenceCalibration calibration; // at the tracker's lost-fit threshold
+	// The shape model's reach: each scored frame's annotation projected onto
+	// the model (pose, and b_s within the fitters' ±kShapeLimitSds), in
+	// inter-ocular distances. No fitter on this model can do better than about
+	// this; the tracker's error above it is the fitter's.
+	ErrorStats reach;
 };
 
 // Errors: the annotation's and the video's, and InvalidArgument for --iod

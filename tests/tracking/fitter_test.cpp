@@ -7,6 +7,7 @@
 
 #include "synthetic_face.h"
 #include "tracking/aam_fitter.h"
+#include "tracking/alternating_ic.h"
 #include "tracking/project_out_ic.h"
 #include "tracking/robust_project_out_ic.h"
 
@@ -32,6 +33,24 @@ test::FaceParams unseenFace()
 ShapeVector perturbed(const ShapeVector &truth, int sign = 1)
 {
 	return test::perturb(truth, sign > 0 ? 1.05 : 0.95, 3.0 * sign, 3.0 * sign, -2.0 * sign);
+}
+
+// `algo` fits the unseen face from the standard perturbation both ways, to
+// within a quarter pixel; `afterEach` checks more after each fit.
+template <class Algorithm, class Check>
+void convergesOnTheUnseenFace(Algorithm &algo, Check afterEach)
+{
+	const test::FaceParams p = unseenFace();
+	cv::Mat grey;
+	toGreyFloat(test::renderFace(p), grey);
+	const ShapeVector truth = test::faceLandmarks(p);
+	for (int sign : { 1, -1 }) {
+		ShapeVector shape = perturbed(truth, sign);
+		const LevelFit f = algo.fit(grey, shape, 30, 0.01);
+		EXPECT_TRUE(f.converged) << sign;
+		EXPECT_LT(test::rmsPointError(shape, truth), 0.25) << sign;
+		afterEach();
+	}
 }
 
 TEST(ProjectOutInverseCompositional, ResidualIsLowestAtTheTruth)
@@ -109,19 +128,11 @@ TEST(RobustProjectOutInverseCompositional, ConvergesLikeProjectOutOnACleanFace)
 {
 	const FaceModel &m = test::syntheticModel();
 	RobustProjectOutInverseCompositional algo(m.shape(), m.fitLevels()[0]);
-	const test::FaceParams p = unseenFace();
-	cv::Mat grey;
-	toGreyFloat(test::renderFace(p), grey);
-	const ShapeVector truth = test::faceLandmarks(p);
-	for (int sign : { 1, -1 }) {
-		ShapeVector shape = perturbed(truth, sign);
-		const LevelFit f = algo.fit(grey, shape, 30, 0.01);
-		EXPECT_TRUE(f.converged) << sign;
-		EXPECT_LT(test::rmsPointError(shape, truth), 0.25) << sign;
+	convergesOnTheUnseenFace(algo, [&] {
 		// A face the model explains: every triangle weighs fully.
 		for (double w : algo.triangleWeights())
 			EXPECT_DOUBLE_EQ(w, 1.0);
-	}
+	});
 }
 
 TEST(RobustProjectOutInverseCompositional, AnOccludedPatchWeighsLessAndPullsLess)
@@ -152,17 +163,54 @@ TEST(RobustProjectOutInverseCompositional, AnOccludedPatchWeighsLessAndPullsLess
 	EXPECT_LT(robustError, 0.75 * plainError);
 }
 
+TEST(AlternatingInverseCompositional, ConvergesOnAnUnseenFace)
+{
+	const FaceModel &m = test::syntheticModel();
+	AlternatingInverseCompositional algo(m.shape(), m.fitLevels()[0]);
+	convergesOnTheUnseenFace(algo, [] {});
+}
+
+// Both algorithms minimise the same error, |I(W) - A0|^2 with the appearance
+// subspace projected out. Where the appearance modes are small beside the
+// mean (as on the synthetic face, even at the edge of its training ranges),
+// the mean's gradient is nearly the template's, and both end at the same place.
+TEST(AlternatingInverseCompositional, EndsWhereProjectOutDoesWhenTheMeanExplainsTheFace)
+{
+	const FaceModel &m = test::syntheticModel();
+	const FitLevel &level = m.fitLevels()[0];
+	test::FaceParams p = unseenFace();
+	p.mouthOpen = 0.95;
+	p.brow = 0.9;
+	p.gain = 0.8;
+	cv::Mat grey;
+	toGreyFloat(test::renderFace(p), grey);
+	const ShapeVector truth = test::faceLandmarks(p);
+	ProjectOutInverseCompositional plain(m.shape(), level);
+	AlternatingInverseCompositional alternating(m.shape(), level);
+	for (int sign : { 1, -1 }) {
+		ShapeVector a = perturbed(truth, sign), b = perturbed(truth, sign);
+		const LevelFit fa = plain.fit(grey, a, 60, 0.001);
+		const LevelFit fb = alternating.fit(grey, b, 60, 0.001);
+		EXPECT_TRUE(fb.converged) << sign;
+		EXPECT_LT(test::rmsPointError(a, b), 0.05) << sign;
+		EXPECT_NEAR(fb.residual, fa.residual, 0.01 * fa.residual) << sign;
+	}
+}
+
 TEST(AamFitter, NamesItsAlgorithms)
 {
 	EXPECT_EQ(*fittingAlgorithmKind("project-out"), FittingAlgorithmKind::ProjectOut);
 	EXPECT_EQ(*fittingAlgorithmKind("robust-project-out"),
 	          FittingAlgorithmKind::RobustProjectOut);
+	EXPECT_EQ(*fittingAlgorithmKind("alternating"), FittingAlgorithmKind::Alternating);
 	Result<FittingAlgorithmKind> bad = fittingAlgorithmKind("simultaneous");
 	ASSERT_FALSE(bad);
 	EXPECT_NE(bad.error().message().find("robust-project-out"), std::string::npos);
 	const FaceModel &m = test::syntheticModel();
 	AamFitter fitter(m, AamFitter::factoryFor(FittingAlgorithmKind::RobustProjectOut));
 	EXPECT_STREQ(fitter.algorithm(0).name(), "robust project-out inverse compositional");
+	AamFitter alternating(m, AamFitter::factoryFor(FittingAlgorithmKind::Alternating));
+	EXPECT_STREQ(alternating.algorithm(0).name(), "alternating inverse compositional");
 }
 
 TEST(AamFitter, ConvergesOverThePyramid)

@@ -174,6 +174,23 @@ TEST(ShapeModel, MahalanobisDistanceIsInStandardDeviations)
 	EXPECT_NEAR(m.mahalanobis2(b), 5, 1e-12);
 }
 
+TEST(ShapeModel, ClampsParamsModeByModeInStandardDeviations)
+{
+	const Generator g;
+	const ShapeModel m = trained(g);
+	Eigen::VectorXd b = Eigen::VectorXd::Zero(m.numParams());
+	const double sd0 = std::sqrt(m.variances()[0]), sd1 = std::sqrt(m.variances()[1]);
+	b[0] = 5 * sd0;
+	b[1] = -2 * sd1;
+	m.clampParams(b);
+	EXPECT_NEAR(b[0], kShapeLimitSds * sd0, 1e-12);
+	EXPECT_NEAR(b[1], -2 * sd1, 1e-12);
+	b[1] = -5 * sd1;
+	m.clampParams(b, 1.5);
+	EXPECT_NEAR(b[0], 1.5 * sd0, 1e-12);
+	EXPECT_NEAR(b[1], -1.5 * sd1, 1e-12);
+}
+
 TEST(ShapeModel, RefusesBadTrainingSets)
 {
 	const Generator g;

@@ -3,6 +3,7 @@
 // annotated video.
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <string>
 #include <vector>
@@ -72,6 +73,14 @@ TEST(TrackingEvaluationTest, ATakeAsAnAnnotatedVideo)
 	// Every annotated frame not trained on is scored, in inter-ocular distances.
 	EXPECT_EQ(e->errors.errors.size(), truth.size() - 8);
 	EXPECT_LT(e->errors.mean(), 0.05);
+	// The shape model's reach is measured on the same frames. The fixture's
+	// shapes come from a few parameters the model was trained on, so it
+	// reaches them closely, and the tracker cannot do much better than it.
+	ASSERT_EQ(e->reach.errors.size(), e->errors.errors.size());
+	std::printf("tracked %.4f IOD, the shape model's reach %.4f\n", e->errors.mean(),
+	            e->reach.mean());
+	EXPECT_LT(e->reach.mean(), 0.01);
+	EXPECT_LT(e->reach.mean(), e->errors.mean() + 0.002);
 	options.iod = { 0, 68 };
 	const Result<VideoEvaluation> bad =
 	        evaluateVideoTracking(takeUri(kCorpus, "s0001"), truth, options);
