@@ -29,6 +29,7 @@ struct EvalTrackArgs {
 	std::string video, truth, corpus, json, modelOut, trainRange, scoreRange;
 	std::vector<std::string> add;
 	std::string algorithm = "project-out";
+	bool predictorRestart = false;
 	double truthScale = 1;
 	std::vector<int> iod{ 36, 45 };
 	int trainCount = 30;
@@ -90,6 +91,7 @@ int runVideo(const EvalTrackArgs &args)
 	if (!algorithm)
 		return fail(algorithm.error().message(), kExitUsage);
 	options.tracker.algorithm = *algorithm;
+	options.tracker.predictorRestart = args.predictorRestart;
 	if (!args.trainRange.empty()) {
 		Result<std::array<int64_t, 2>> r = frameRange("--train-range", args.trainRange);
 		if (!r)
@@ -240,6 +242,9 @@ void addEvalCommand(CLI::App &app, int &exitCode)
 	                "With --video: the fitting algorithm (project-out, robust-project-out, "
 	                "alternating)")
 	        ->capture_default_str();
+	cmd->add_flag("--predictor-restart", args->predictorRestart,
+	              "With --video: restart a lost fit from dlib's landmark predictor too (its "
+	              "points mapped to the model's markup on the training frames)");
 	cmd->add_option("--corpus", args->corpus, "Corpus with landmarks.csv ground truth");
 	cmd->add_option("--holdout", args->holdout, "Takes held out (the corpus's last)")
 	        ->capture_default_str();

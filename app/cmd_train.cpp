@@ -107,6 +107,11 @@ void addModelOptions(CLI::App &cmd, FaceModelOptions &o)
 	           "face (1: the resolution it was captured at)")
 	        ->capture_default_str()
 	        ->check(CLI::Range(0.2, 8.0));
+	cmd.add_option("--fit-appearance-variance", o.fitAppearance.varianceShare,
+	               "Share of grey-level variance the fitter's appearance models keep (the "
+	               "appearance the fit projects out)")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.5, 1.0));
 	cmd.add_option("--levels", o.fitLevels, "Pyramid levels of the fitter")
 	        ->capture_default_str()
 	        ->check(CLI::Range(1, 4));

@@ -19,6 +19,7 @@ th_module(tracking
 		image_pyramid.cpp
 		labelling_folder.cpp
 		landmark_predictor.cpp
+		markup_mapping.cpp
 		parameter_track.cpp
 		pca.cpp
 		piecewise_affine_warp.cpp

@@ -8,10 +8,13 @@
 #include "capture/corpus.h"
 #include "capture/corpus_layout.h"
 #include "capture/source_factory.h"
+#include "platform/log.h"
 #include "platform/parallel.h"
 #include "tracking/face_tracker.h"
 
 namespace th {
+
+TH_LOG_DEFINE_CATEGORY(CorpusTracking)
 
 void TrackStats::add(const TrackStats &o)
 {
@@ -33,7 +36,17 @@ Result<TrackStats> trackSource(const FaceModel &model, const std::string &uri,
 		return src.error();
 	if (!detector && model.boxPrior())
 		detector = DlibFaceDetector::create(0);
-	FaceTracker tracker(model, std::move(detector), trackerOptions);
+	std::shared_ptr<const LandmarkPredictor> predictor;
+	if (detector && trackerOptions.predictorRestart && model.predictorMapping()) {
+		Result<std::shared_ptr<const LandmarkPredictor>> p = LandmarkPredictor::shared();
+		if (p)
+			predictor = std::move(*p);
+		else
+			TH_LOG(CorpusTracking, Warning)
+			        << p.error().message()
+			        << ": restarting from the face detector alone";
+	}
+	FaceTracker tracker(model, std::move(detector), trackerOptions, std::move(predictor));
 	const int n = model.shape().numPoints();
 	landmarks = {};
 	landmarks.numPoints = n;

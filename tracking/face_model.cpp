@@ -230,6 +230,8 @@ ArrayFileWriter FaceModel::writer(bool full) const
 				              { "dy", boxPrior_->dy },
 				              { "rotation", boxPrior_->rotation },
 				              { "samples", boxPrior_->samples } };
+		if (predictorMapping_)
+			meta["predictor_mapping"] = predictorMapping_->toJson();
 	}
 	return w;
 }
@@ -363,6 +365,18 @@ Result<FaceModel> FaceModel::load(const fs::path &path)
 			p.rotation = b.at("rotation").get<double>();
 			p.samples = b.at("samples").get<int>();
 			m.boxPrior_ = p;
+		}
+		if (meta.contains("predictor_mapping")) {
+			Result<MarkupMapping> mapping =
+			        MarkupMapping::fromJson(meta["predictor_mapping"]);
+			if (!mapping)
+				return bad(mapping.error().message());
+			if (mapping->targetPoints() != m.shape_.numPoints())
+				return bad("the predictor mapping places " +
+				           std::to_string(mapping->targetPoints()) +
+				           " points, the model has " +
+				           std::to_string(m.shape_.numPoints()));
+			m.predictorMapping_ = std::move(*mapping);
 		}
 		Status s = m.finish();
 		if (!s)

@@ -15,6 +15,7 @@
 #include "platform/error.h"
 #include "platform/file.h"
 #include "tracking/appearance_model.h"
+#include "tracking/markup_mapping.h"
 #include "tracking/piecewise_affine_warp.h"
 #include "tracking/shape_model.h"
 
@@ -93,6 +94,11 @@ public:
 
 	const std::optional<BoxPrior> &boxPrior() const { return boxPrior_; }
 	void setBoxPrior(const BoxPrior &prior) { boxPrior_ = prior; }
+	// dlib's 68 predicted points to this model's markup, learned on the
+	// training frames; absent when the predictor was not available or found
+	// too few of them.
+	const std::optional<MarkupMapping> &predictorMapping() const { return predictorMapping_; }
+	void setPredictorMapping(MarkupMapping mapping) { predictorMapping_ = std::move(mapping); }
 
 	// A checksum of the model's contents: codebooks and trajectories name the model
 	// they were made with.
@@ -120,6 +126,7 @@ private:
 	AppearanceModel appearance_;
 	std::vector<FitLevel> levels_;
 	std::optional<BoxPrior> boxPrior_;
+	std::optional<MarkupMapping> predictorMapping_;
 	std::string pointScheme_;
 	double meanScale_ = 1;
 	SimilarityTransform meanPose_;

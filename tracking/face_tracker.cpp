@@ -11,13 +11,16 @@ namespace th {
 TH_LOG_DEFINE_CATEGORY(FaceTracker)
 
 FaceTracker::FaceTracker(const FaceModel &model, std::unique_ptr<FaceDetector> detector,
-                         const TrackerOptions &options)
+                         const TrackerOptions &options,
+                         std::shared_ptr<const LandmarkPredictor> predictor)
         : model_(model), fitter_(model, AamFitter::factoryFor(options.algorithm)),
-          detector_(std::move(detector)), options_(options)
+          detector_(std::move(detector)), predictor_(std::move(predictor)), options_(options)
 {
 	const Eigen::VectorXf &a0 = model_.fitLevels().front().grey.mean();
 	modelContrast_ = std::sqrt(static_cast<double>((a0.array() - a0.mean()).square().mean()));
 }
+
+FaceTracker::~FaceTracker() = default;
 
 double FaceTracker::judge(const FitResult &fit) const
 {
@@ -60,9 +63,19 @@ void FaceTracker::initialise(const cv::Mat &frame, FitResult &best, double &best
 	result_.detected = false;
 	std::vector<ShapeVector> starts;
 	if (detector_ && model_.boxPrior()) {
+		const bool predict =
+		        predictor_ && model_.predictorMapping() &&
+		        model_.predictorMapping()->sourcePoints() == predictor_->numPoints();
+		int boxes = 0;
 		for (const FaceBox &box : detector_->detect(frame)) {
+			if (predict) {
+				ShapeVector s = model_.predictorMapping()->apply(
+				        predictor_->predict(frame, box));
+				if (s.size() == 2 * model_.shape().numPoints())
+					starts.push_back(std::move(s));
+			}
 			starts.push_back(shapeFromBox(model_, *model_.boxPrior(), box));
-			if (starts.size() == 2)
+			if (++boxes == 2)
 				break;
 		}
 		result_.detected = !starts.empty();

@@ -9,6 +9,7 @@
 
 #include "tracking/aam_fitter.h"
 #include "tracking/face_detector.h"
+#include "tracking/landmark_predictor.h"
 
 namespace th {
 
@@ -20,6 +21,11 @@ struct TrackerOptions {
 	FitOptions init{ .maxIterations = 40, .tolerance = 0.02, .coarsestLevel = -1 };
 	double minConfidence = 0.3; // below this the fit counts as lost
 	FittingAlgorithmKind algorithm = FittingAlgorithmKind::ProjectOut;
+	// Restart a lost fit from dlib's landmark predictor too (in each detected
+	// box, its points mapped to the model's markup), beside the detector's box
+	// prior; when the model maps the predictor's points. Loading the predictor
+	// takes about half a second.
+	bool predictorRestart = false;
 };
 
 struct TrackResult {
@@ -34,9 +40,13 @@ struct TrackResult {
 class FaceTracker
 {
 public:
-	// Borrows `model`; owns the detector (may be null: then the mean pose is used).
+	// Borrows `model`; owns the detector (may be null: then the mean pose is
+	// used); shares the landmark predictor (may be null; used only with a
+	// detector and a model that maps its points).
 	FaceTracker(const FaceModel &model, std::unique_ptr<FaceDetector> detector,
-	            const TrackerOptions &options = {});
+	            const TrackerOptions &options = {},
+	            std::shared_ptr<const LandmarkPredictor> predictor = nullptr);
+	~FaceTracker();
 
 	const TrackResult &track(const cv::Mat &frame);
 	void reset() { havePrevious_ = false; }
@@ -53,6 +63,7 @@ private:
 	const FaceModel &model_;
 	AamFitter fitter_;
 	std::unique_ptr<FaceDetector> detector_;
+	std::shared_ptr<const LandmarkPredictor> predictor_;
 	TrackerOptions options_;
 	bool havePrevious_ = false;
 	TrackResult result_;

@@ -1,6 +1,7 @@
 #include "tracking/landmark_predictor.h"
 
 #include <algorithm>
+#include <mutex>
 
 #include <dlib/image_processing.h>
 #include <dlib/opencv.h>
@@ -11,7 +12,6 @@ namespace th {
 
 struct LandmarkPredictor::Impl {
 	dlib::shape_predictor predictor;
-	cv::Mat grey;
 };
 
 LandmarkPredictor::LandmarkPredictor() = default;
@@ -42,13 +42,31 @@ int LandmarkPredictor::numPoints() const
 	return static_cast<int>(impl_->predictor.num_parts());
 }
 
-ShapeVector LandmarkPredictor::predict(const cv::Mat &image, const FaceBox &box)
+Result<std::shared_ptr<const LandmarkPredictor>> LandmarkPredictor::shared()
+{
+	static std::mutex mutex;
+	static std::weak_ptr<const LandmarkPredictor> cached;
+	std::lock_guard<std::mutex> lock(mutex);
+	if (std::shared_ptr<const LandmarkPredictor> p = cached.lock())
+		return p;
+	Result<std::unique_ptr<LandmarkPredictor>> p = load();
+	if (!p)
+		return p.error();
+	std::shared_ptr<const LandmarkPredictor> s(std::move(*p));
+	cached = s;
+	return s;
+}
+
+ShapeVector LandmarkPredictor::predict(const cv::Mat &image, const FaceBox &box) const
 {
 	// As in DlibFaceDetector::detect: never keep a header to the caller's frame.
+	// The grey copy is made per call (a restart, not every frame) so that
+	// trackers on several threads can share one predictor.
+	cv::Mat greyCopy;
 	const cv::Mat *grey = &image;
 	if (image.channels() == 3) {
-		cv::cvtColor(image, impl_->grey, cv::COLOR_BGR2GRAY);
-		grey = &impl_->grey;
+		cv::cvtColor(image, greyCopy, cv::COLOR_BGR2GRAY);
+		grey = &greyCopy;
 	}
 	dlib::cv_image<unsigned char> view(*grey);
 	const dlib::rectangle rect(static_cast<long>(box.x), static_cast<long>(box.y),
@@ -61,6 +79,30 @@ ShapeVector LandmarkPredictor::predict(const cv::Mat &image, const FaceBox &box)
 		s[2 * static_cast<Eigen::Index>(i) + 1] = static_cast<double>(d.part(i).y());
 	}
 	return s;
+}
+
+Result<MarkupMapping> learnPredictorMapping(FaceDetector &detector,
+                                            const LandmarkPredictor &predictor,
+                                            const std::vector<cv::Mat> &images,
+                                            const std::vector<ShapeVector> &shapes)
+{
+	std::vector<ShapeVector> predicted, truth;
+	for (size_t i = 0; i < images.size() && i < shapes.size(); ++i) {
+		const Eigen::Vector2d c = shapeCentroid(shapes[i]);
+		for (const FaceBox &b : detector.detect(images[i]))
+			if (c.x() >= b.x && c.x() <= b.x + b.width && c.y() >= b.y &&
+			    c.y() <= b.y + b.height) {
+				predicted.push_back(predictor.predict(images[i], b));
+				truth.push_back(shapes[i]);
+				break;
+			}
+	}
+	if (predicted.size() < 3)
+		return Error{ ErrorCode::NotFound,
+			      "the face detector found " + std::to_string(predicted.size()) +
+			              " of " + std::to_string(images.size()) +
+			              " training faces, too few to map the predictor's points" };
+	return MarkupMapping::learn(predicted, truth);
 }
 
 FaceBox boxAroundShape(const ShapeVector &shape)

@@ -7,12 +7,14 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "platform/error.h"
 #include "platform/file.h"
 #include "tracking/face_detector.h"
+#include "tracking/markup_mapping.h"
 
 namespace th {
 
@@ -25,17 +27,31 @@ class LandmarkPredictor
 public:
 	static Result<std::unique_ptr<LandmarkPredictor>>
 	load(const fs::path &path = kDlibPredictorPath);
+	// The one at kDlibPredictorPath, loaded once per process (it is 100 MB
+	// and takes about half a second) and shared while anyone holds it.
+	static Result<std::shared_ptr<const LandmarkPredictor>> shared();
 	~LandmarkPredictor();
 
 	int numPoints() const;
 	// The 68 iBUG points of the face in `box` (x0, y0, ...; image pixels).
-	ShapeVector predict(const cv::Mat &image, const FaceBox &box);
+	// Thread-safe: dlib's predictor is const, and a colour frame's grey copy is
+	// the call's own.
+	ShapeVector predict(const cv::Mat &image, const FaceBox &box) const;
 
 private:
 	LandmarkPredictor();
 	struct Impl;
 	std::unique_ptr<Impl> impl_;
 };
+
+// The mapping from the predictor's points to the markup of `shapes`: the
+// predictor run on each image in the detector's box that holds the labelled
+// face's centroid (as the tracker will run it). NotFound when the detector finds
+// fewer than 3 of the faces.
+Result<MarkupMapping> learnPredictorMapping(FaceDetector &detector,
+                                            const LandmarkPredictor &predictor,
+                                            const std::vector<cv::Mat> &images,
+                                            const std::vector<ShapeVector> &shapes);
 
 // A face box around a shape's points (for restarting a predictor from the previous frame).
 FaceBox boxAroundShape(const ShapeVector &shape);

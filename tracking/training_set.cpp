@@ -13,6 +13,7 @@
 #include "platform/pts.h"
 #include "tracking/face_detector.h"
 #include "tracking/frame_selection.h"
+#include "tracking/landmark_predictor.h"
 
 namespace th {
 
@@ -223,6 +224,19 @@ Result<FaceModel> trainFaceModel(const TrainingSet &set, const FaceModelOptions 
 			TH_LOG(Training, Warning) << prior.error().message()
 			                          << ": the tracker will initialise from the "
 			                             "training frames' mean pose";
+		// dlib's generic predictor restarts the tracker after a lost fit, once
+		// its points are mapped to this model's markup.
+		Result<std::unique_ptr<LandmarkPredictor>> predictor = LandmarkPredictor::load();
+		Result<MarkupMapping> mapping =
+		        predictor ? learnPredictorMapping(*detector, **predictor, set.images,
+		                                          set.shapes)
+		                  : Result<MarkupMapping>(predictor.error());
+		if (mapping)
+			model->setPredictorMapping(std::move(*mapping));
+		else
+			TH_LOG(Training, Warning) << mapping.error().message()
+			                          << ": the tracker will not restart from the "
+			                             "landmark predictor";
 	}
 	return model;
 }

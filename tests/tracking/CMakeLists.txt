@@ -22,6 +22,7 @@ th_test(tracking_test
 		contact_sheet_test.cpp
 		labelling_folder_test.cpp
 		frame_labelling_test.cpp
+		markup_mapping_test.cpp
 		annotated_frames_test.cpp
 		tracking_evaluation_test.cpp
 	LIBS th_test_support th::tracking th::capture th::platform ${OpenCV_LIBS})

@@ -135,6 +135,33 @@ TEST(FaceModel, SaveAndLoadRoundTrip)
 	EXPECT_EQ(test::readText(dir / "again.model"), test::readText(path));
 }
 
+TEST(FaceModel, KeepsThePredictorMappingItIsGiven)
+{
+	FaceModel m = test::syntheticModel();
+	EXPECT_FALSE(m.predictorMapping());
+	// The model's own points, perturbed and posed, as a stand-in predictor's.
+	std::vector<ShapeVector> predicted, truth;
+	for (int k = 0; k < 6; ++k) {
+		ShapeVector s = m.shape().instance(
+		        Eigen::VectorXd::Zero(m.shape().numParams()),
+		        SimilarityTransform::fromScaleAngle(20 + k, 0.05 * k, 80 + k, 80 - k));
+		for (Eigen::Index i = 0; i < s.size(); ++i)
+			s[i] += 0.3 * std::sin(1.7 * static_cast<double>(i + 13 * k));
+		predicted.push_back(s);
+		truth.push_back(s);
+	}
+	Result<MarkupMapping> mapping = MarkupMapping::learn(predicted, truth);
+	ASSERT_TRUE(mapping) << mapping.error().message();
+	m.setPredictorMapping(*mapping);
+	test::TempDir dir;
+	ASSERT_TRUE(m.save(dir / "face.model"));
+	Result<FaceModel> loaded = FaceModel::load(dir / "face.model");
+	ASSERT_TRUE(loaded) << loaded.error().message();
+	ASSERT_TRUE(loaded->predictorMapping());
+	EXPECT_EQ(loaded->predictorMapping()->toJson(), mapping->toJson());
+	EXPECT_EQ(loaded->fingerprint(), m.fingerprint());
+}
+
 TEST(FaceModel, DifferentModelsHaveDifferentFingerprints)
 {
 	// A model trained on fewer faces is another face space: codebooks and

@@ -5,6 +5,7 @@
 
 #include "synthetic_face.h"
 #include "tracking/face_tracker.h"
+#include "tracking/landmark_predictor.h"
 
 namespace th {
 namespace {
@@ -126,6 +127,59 @@ TEST(FaceTracker, ReinitialisesFromTheDetector)
 	// Tracking on, the detector is not asked again.
 	tracker.track(test::renderFace(p));
 	EXPECT_EQ(d.calls, 1);
+}
+
+TEST(FaceTracker, RestartsFromTheLandmarkPredictorWhereTheBoxPriorMisleads)
+{
+	Result<std::shared_ptr<const LandmarkPredictor>> predictor = LandmarkPredictor::shared();
+	if (!predictor)
+		GTEST_SKIP() << predictor.error().message();
+	FaceModel m = test::syntheticModel();
+	const test::FaceSet set = test::trainingFaces();
+	// A detector that boxes each face around its landmarks, for training the
+	// mapping as for the restart.
+	struct AroundShape : FaceDetector {
+		std::vector<ShapeVector> shapes;
+		size_t next = 0;
+		std::vector<FaceBox> detect(const cv::Mat &) override
+		{
+			return { boxAroundShape(shapes[next++ % shapes.size()]) };
+		}
+	} training;
+	training.shapes = set.shapes;
+	Result<MarkupMapping> mapping =
+	        learnPredictorMapping(training, **predictor, set.images, set.shapes);
+	ASSERT_TRUE(mapping) << mapping.error().message();
+	m.setPredictorMapping(*mapping);
+
+	// Away from where the training faces sat, so that the mean pose's start
+	// does not find it either.
+	test::FaceParams p = frameParams(3);
+	p.cx += 30;
+	p.cy -= 25;
+	const ShapeVector truth = test::faceLandmarks(p);
+	// A box prior that puts the mean face at two thirds of its size and off to
+	// one side: the fit from there does not find the face.
+	BoxPrior prior;
+	prior.scale = 0.66 * m.meanScale() / boxAroundShape(truth).width;
+	prior.dx = 0.25;
+	prior.rotation = m.meanPose().angle();
+	prior.samples = 1;
+	m.setBoxPrior(prior);
+	const cv::Mat frame = test::renderFace(p);
+	auto boxes = std::vector<FaceBox>{ boxAroundShape(truth) };
+
+	FaceTracker alone(m, std::make_unique<BoxDetector>(boxes));
+	const double aloneError = test::rmsPointError(alone.track(frame).shape, truth);
+	FaceTracker helped(m, std::make_unique<BoxDetector>(boxes), {}, *predictor);
+	const TrackResult &r = helped.track(frame);
+	const double helpedError = test::rmsPointError(r.shape, truth);
+	std::printf("restart from the box prior alone %.3f px, with the predictor %.3f px\n",
+	            aloneError, helpedError);
+	EXPECT_TRUE(r.reinitialised);
+	EXPECT_GT(r.confidence, 0.5);
+	EXPECT_LT(helpedError, 0.5);
+	EXPECT_GT(aloneError, 2.0);
 }
 
 } // namespace
