@@ -18,6 +18,7 @@ struct TrainArgs {
 	double landmarkScale = 1;
 	FaceModelOptions options;
 	bool detector = true;
+	bool predictorMapping = false;
 };
 
 int runTrain(TrainArgs &args)
@@ -74,18 +75,20 @@ int runTrain(TrainArgs &args)
 		if (Status a = addLabellingFolder(*set, dir); !a)
 			return fail(a.error());
 
-	Result<FaceModel> model = trainFaceModel(*set, args.options, args.detector);
+	Result<FaceModel> model =
+	        trainFaceModel(*set, args.options, args.detector, args.predictorMapping);
 	if (!model)
 		return fail(model.error());
 	Status s = model->save(args.out);
 	if (!s)
 		return fail(s.error());
 	std::printf("face model %s: %zu training frames, %d points, %d shape modes, %d appearance "
-	            "modes (%d RGB pixels), %zu fitting levels, detector prior %s\n",
+	            "modes (%d RGB pixels), %zu fitting levels, detector prior %s%s\n",
 	            args.out.c_str(), set->images.size(), model->shape().numPoints(),
 	            model->shape().numParams(), model->appearance().numParams(),
 	            model->warp().numPixels(), model->fitLevels().size(),
-	            model->boxPrior() ? "learned" : "absent (mean pose)");
+	            model->boxPrior() ? "learned" : "absent (mean pose)",
+	            model->predictorMapping() ? ", predictor mapping learned" : "");
 	return kExitOk;
 }
 
@@ -145,6 +148,9 @@ void addTrainCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--out", args->out, "Model file to write")->required();
 	cmd->add_flag("!--no-detector", args->detector,
 	              "Do not learn the face detector's box prior");
+	cmd->add_flag("--predictor-mapping", args->predictorMapping,
+	              "Also map dlib's 68-point landmark predictor to the model's markup, so "
+	              "that the tracker can restart lost fits from it (--predictor-restart)");
 	addModelOptions(*cmd, args->options);
 	cmd->callback([args, &exitCode] { exitCode = runTrain(*args); });
 }

@@ -112,7 +112,8 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 				chosen->frames.insert(f);
 		}
 	}
-	Result<FaceModel> model = trainFaceModel(chosen->set, options.model, true);
+	Result<FaceModel> model =
+	        trainFaceModel(chosen->set, options.model, true, options.tracker.predictorRestart);
 	if (!model)
 		return model.error();
 	chosen->set.images.clear();

@@ -210,23 +210,25 @@ Result<std::vector<TakeFrame>> parseFrameList(const std::string &spec)
 }
 
 Result<FaceModel> trainFaceModel(const TrainingSet &set, const FaceModelOptions &options,
-                                 bool learnDetectorPrior)
+                                 bool learnDetectorPrior, bool mapPredictor)
 {
 	Result<FaceModel> model = FaceModel::train(set.images, set.shapes, options);
 	if (!model)
 		return model.error();
-	if (learnDetectorPrior) {
-		std::unique_ptr<DlibFaceDetector> detector = DlibFaceDetector::create(1);
-		Result<BoxPrior> prior = learnBoxPrior(*detector, *model, set.images, set.shapes);
-		if (prior)
-			model->setBoxPrior(*prior);
-		else
-			TH_LOG(Training, Warning) << prior.error().message()
-			                          << ": the tracker will initialise from the "
-			                             "training frames' mean pose";
+	if (!learnDetectorPrior)
+		return model;
+	std::unique_ptr<DlibFaceDetector> detector = DlibFaceDetector::create(1);
+	if (Result<BoxPrior> prior = learnBoxPrior(*detector, *model, set.images, set.shapes))
+		model->setBoxPrior(*prior);
+	else
+		TH_LOG(Training, Warning) << prior.error().message()
+		                          << ": the tracker will initialise from the training "
+		                             "frames' mean pose";
+	if (mapPredictor) {
 		// dlib's generic predictor restarts the tracker after a lost fit, once
 		// its points are mapped to this model's markup.
-		Result<std::unique_ptr<LandmarkPredictor>> predictor = LandmarkPredictor::load();
+		Result<std::shared_ptr<const LandmarkPredictor>> predictor =
+		        LandmarkPredictor::shared();
 		Result<MarkupMapping> mapping =
 		        predictor ? learnPredictorMapping(*detector, **predictor, set.images,
 		                                          set.shapes)

@@ -47,7 +47,10 @@ Result<std::vector<TakeFrame>> parseFrameList(const std::string &spec);
 // differs from the set's.
 Status addLabellingFolder(TrainingSet &set, const fs::path &dir, double scale = 1);
 
+// With `mapPredictor` (and the detector prior) it also maps dlib's
+// landmark predictor's points to the set's markup, for restarting lost fits;
+// that loads the 100 MB predictor (about half a second), so it is asked for.
 Result<FaceModel> trainFaceModel(const TrainingSet &set, const FaceModelOptions &options,
-                                 bool learnDetectorPrior);
+                                 bool learnDetectorPrior, bool mapPredictor = false);
 
 } // namespace th
