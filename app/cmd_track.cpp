@@ -17,6 +17,8 @@ struct TrackArgs {
 	int sheetFrames = 24;
 	int threads = 0;
 	bool quiet = false;
+	std::string algorithm = "project-out";
+	bool predictorRestart = false;
 };
 
 void report(const TrackStats &s)
@@ -48,10 +50,21 @@ int runTrack(const TrackArgs &args)
 	}
 	if (args.video.empty() || args.out.empty())
 		return fail("track needs --video and --out, or --corpus", kExitUsage);
+	TrackerOptions tracker;
+	Result<FittingAlgorithmKind> algorithm = fittingAlgorithmKind(args.algorithm);
+	if (!algorithm)
+		return fail(algorithm.error().message(), kExitUsage);
+	tracker.algorithm = *algorithm;
+	tracker.predictorRestart = args.predictorRestart;
+	if (args.predictorRestart && !model->predictorMapping())
+		return fail(args.model + ": the model maps no landmark predictor (train it with "
+		                         "--predictor-mapping)",
+		            kExitUsage);
 	LandmarkTable marks;
 	FaceTrajectory traj;
 	Result<TrackStats> s =
-	        trackSource(*model, args.video, marks, args.paramsOut.empty() ? nullptr : &traj);
+	        trackSource(*model, args.video, marks, args.paramsOut.empty() ? nullptr : &traj,
+	                    nullptr, -1, tracker);
 	if (!s)
 		return fail(s.error());
 	// The outputs are committed together: a failure in the last leaves the
@@ -110,6 +123,13 @@ void addTrackCommand(CLI::App &app, int &exitCode)
 	        ->capture_default_str()
 	        ->check(CLI::NonNegativeNumber);
 	cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
+	cmd->add_option("--algorithm", args->algorithm,
+	                "With --video: the fitting algorithm (project-out, robust-project-out, "
+	                "alternating)")
+	        ->capture_default_str();
+	cmd->add_flag("--predictor-restart", args->predictorRestart,
+	              "With --video: restart a lost fit from dlib's landmark predictor too (a "
+	              "model trained with --predictor-mapping)");
 	cmd->callback([args, &exitCode] { exitCode = runTrack(*args); });
 }
 

@@ -374,6 +374,32 @@ int run(const Args &args)
 	fitOptions.coarsestLevel = 0;
 	FitResult fitResult;
 	std::unique_ptr<DlibFaceDetector> detector = DlibFaceDetector::create(0);
+	// The other fitting algorithms, each a whole tracker of its own on the same
+	// frames (the default, project-out, is "ours" above).
+	struct Variant {
+		const char *name;
+		std::unique_ptr<FaceTracker> tracker;
+		Times t;
+		Errors e;
+		int64_t reinitialised = 0;
+		ShapeVector shape; // this frame's
+	};
+	std::vector<Variant> variants;
+	for (const auto &[name, kind] :
+	     { std::pair{ "robust-project-out", FittingAlgorithmKind::RobustProjectOut },
+	       std::pair{ "alternating", FittingAlgorithmKind::Alternating } }) {
+		TrackerOptions o;
+		o.algorithm = kind;
+		variants.push_back(
+		        { name,
+		          std::make_unique<FaceTracker>(
+		                  *model, model->boxPrior() ? DlibFaceDetector::create(0) : nullptr,
+		                  o),
+		          {},
+		          {},
+		          0,
+		          {} });
+	}
 
 	Times oursT, fitT, aamT, dlibT, detT;
 	Errors oursE, aamE, dlibE, oursMappedE, aamMappedE, dlibUnshiftedE;
@@ -404,6 +430,13 @@ int run(const Args &args)
 			fitT.stop(timed);
 		}
 		oursPrev = r.shape;
+		for (Variant &v : variants) {
+			v.t.start();
+			const TrackResult &vr = v.tracker->track(image);
+			v.t.stop(timed);
+			v.reinitialised += vr.reinitialised;
+			v.shape = vr.shape;
+		}
 
 		// (b) FacemarkAAM from the previous result's box; the first frame from
 		// the box of its annotation (FacemarkAAM has no detector relation).
@@ -456,6 +489,8 @@ int run(const Args &args)
 			const ShapeVector &g = it->second;
 			oursE.add(meanError(r.shape, g));
 			oursMappedE.add(mappedError(r.shape, g));
+			for (Variant &v : variants)
+				v.e.add(meanError(v.shape, g));
 			if (aamPrev.size() == 2 * kPoints) {
 				aamE.add(meanError(aamPrev, g));
 				aamMappedE.add(mappedError(aamPrev, g));
@@ -536,6 +571,26 @@ int run(const Args &args)
 		j[std::string(name) + "_cpu_ms_per_frame_median"] = t->cpuMedian();
 	}
 	j["facemark_over_ours_cpu"] = aamT.cpuMean() / oursT.cpuMean();
+
+	// Every fitting algorithm beside the baselines: the whole tracker step per
+	// frame (wall and thread CPU), its error and restarts.
+	nlohmann::json algorithms = nlohmann::json::object();
+	algorithms["project-out"] = { { "ms_per_frame", oursT.mean() },
+		                      { "cpu_ms_per_frame", oursT.cpuMean() },
+		                      { "error_iod", oursE.mean() },
+		                      { "error_iod_median", oursE.median() },
+		                      { "reinitialised", reinitialised },
+		                      { "facemark_over_it", aamT.mean() / oursT.mean() },
+		                      { "dlib_over_it", dlibT.mean() / oursT.mean() } };
+	for (const Variant &v : variants)
+		algorithms[v.name] = { { "ms_per_frame", v.t.mean() },
+			               { "cpu_ms_per_frame", v.t.cpuMean() },
+			               { "error_iod", v.e.mean() },
+			               { "error_iod_median", v.e.median() },
+			               { "reinitialised", v.reinitialised },
+			               { "facemark_over_it", aamT.mean() / v.t.mean() },
+			               { "dlib_over_it", dlibT.mean() / v.t.mean() } };
+	j["algorithms"] = algorithms;
 	j["dlib_over_ours_cpu"] = dlibT.cpuMean() / oursT.cpuMean();
 
 	// What each fits with: our finest level's pixels and parameters; FacemarkAAM's

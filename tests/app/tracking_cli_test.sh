@@ -42,6 +42,21 @@ cp "$tmp/c/takes/$take/audio.wav" "$tmp/foreign.model"
 expect_error "model from another program" "foreign.model" "$th" track --model "$tmp/foreign.model" --video "take:$tmp/c/$take" --out "$tmp/x.csv"
 expect_error "missing model" "nosuch.model" "$th" track --model "$tmp/nosuch.model" --video "take:$tmp/c/$take" --out "$tmp/x.csv"
 echo "not a video" > "$tmp/bad.avi"
+expect_error "a predictor restart on a model without the mapping" "--predictor-mapping" "$th" track --model "$tmp/model" \
+	--video "take:$tmp/c/$take" --out "$tmp/x.csv" --predictor-restart
+expect_error "an unknown fitting algorithm" "alternating" "$th" track --model "$tmp/model" \
+	--video "take:$tmp/c/$take" --out "$tmp/x.csv" --algorithm simultaneous
+[ ! -e "$tmp/x.csv" ] || fail "track wrote landmarks after refusing its options"
+# With the mapping, the tracker restarts from dlib's predictor as well, when the
+# predictor is installed (Debian's libdlib-data).
+if [ -f /usr/share/dlib/shape_predictor_68_face_landmarks.dat ]; then
+	"$th" train --corpus "$tmp/c" --count 12 --predictor-mapping --out "$tmp/mapped.model" |
+		grep -q "predictor mapping learned" || fail "train --predictor-mapping learned no mapping"
+	"$th" track --model "$tmp/mapped.model" --video "take:$tmp/c/$take" --out "$tmp/mapped.csv" \
+		--predictor-restart --algorithm alternating >/dev/null || fail "track --predictor-restart failed"
+	[ "$(wc -l <"$tmp/mapped.csv")" = "$(wc -l <"$tmp/track.csv")" ] ||
+		fail "track --predictor-restart tracked another number of frames"
+fi
 expect_error "unreadable video" "bad.avi" "$th" track --model "$tmp/model" --video "$tmp/bad.avi" --out "$tmp/x.csv"
 
 # Labelling where the model is weakest needs a track with confidence; extra
