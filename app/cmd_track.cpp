@@ -41,6 +41,10 @@ int runTrack(const TrackArgs &args)
 	if (!model)
 		return fail(model.error());
 	if (!args.corpus.empty()) {
+		if (args.algorithm != "project-out" || args.predictorRestart)
+			return fail("--algorithm and --predictor-restart go with --video; --corpus "
+			            "tracks with the defaults",
+			            kExitUsage);
 		Result<TrackStats> s = trackCorpus(*model, args.corpus, args.threads,
 		                                   takeProgress("track", args.quiet));
 		if (!s)

@@ -15,8 +15,11 @@
 // eyes) that is not the minimum of the fitting error. Here the fixed point is a
 // stationary point of min over (p, c) of |I(W(p)) - A0 - A c|^2. The price is
 // that J and the Hessian are rebuilt each iteration: one (pixels·params x m)
-// product, two (pixels x params x m) products and one (params x params) solve,
-// all into buffers sized when the algorithm is built.
+// product, two (pixels x params x m) products, the (params x pixels x params)
+// Hessian and one (params x params) solve, into buffers sized when the
+// algorithm is built. (Eigen's products may take blocking scratch from the
+// heap on large models; this algorithm's iterations were not checked for
+// allocations, as project-out's are.)
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>

@@ -64,7 +64,7 @@ void FaceTracker::initialise(const cv::Mat &frame, FitResult &best, double &best
 	std::vector<ShapeVector> starts;
 	if (detector_ && model_.boxPrior()) {
 		const bool predict =
-		        predictor_ && model_.predictorMapping() &&
+		        options_.predictorRestart && predictor_ && model_.predictorMapping() &&
 		        model_.predictorMapping()->sourcePoints() == predictor_->numPoints();
 		int boxes = 0;
 		for (const FaceBox &box : detector_->detect(frame)) {

@@ -23,8 +23,8 @@ struct TrackerOptions {
 	FittingAlgorithmKind algorithm = FittingAlgorithmKind::ProjectOut;
 	// Restart a lost fit from dlib's landmark predictor too (in each detected
 	// box, its points mapped to the model's markup), beside the detector's box
-	// prior; when the model maps the predictor's points. Loading the predictor
-	// takes about half a second.
+	// prior: when this is set, the tracker has a predictor and the model maps
+	// its points. (trackSource loads the predictor, in about half a second.)
 	bool predictorRestart = false;
 };
 

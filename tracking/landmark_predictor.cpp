@@ -44,17 +44,18 @@ int LandmarkPredictor::numPoints() const
 
 Result<std::shared_ptr<const LandmarkPredictor>> LandmarkPredictor::shared()
 {
+	// Kept for the rest of the process once loaded: a model trained with the
+	// mapping and then tracked would otherwise load it twice.
 	static std::mutex mutex;
-	static std::weak_ptr<const LandmarkPredictor> cached;
+	static std::shared_ptr<const LandmarkPredictor> cached;
 	std::lock_guard<std::mutex> lock(mutex);
-	if (std::shared_ptr<const LandmarkPredictor> p = cached.lock())
-		return p;
+	if (cached)
+		return cached;
 	Result<std::unique_ptr<LandmarkPredictor>> p = load();
 	if (!p)
 		return p.error();
-	std::shared_ptr<const LandmarkPredictor> s(std::move(*p));
-	cached = s;
-	return s;
+	cached = std::move(*p);
+	return cached;
 }
 
 ShapeVector LandmarkPredictor::predict(const cv::Mat &image, const FaceBox &box) const

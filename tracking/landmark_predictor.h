@@ -27,8 +27,8 @@ class LandmarkPredictor
 public:
 	static Result<std::unique_ptr<LandmarkPredictor>>
 	load(const fs::path &path = kDlibPredictorPath);
-	// The one at kDlibPredictorPath, loaded once per process (it is 100 MB
-	// and takes about half a second) and shared while anyone holds it.
+	// The one at kDlibPredictorPath, loaded at the first call (it is 100 MB
+	// and takes about half a second) and kept for the rest of the process.
 	static Result<std::shared_ptr<const LandmarkPredictor>> shared();
 	~LandmarkPredictor();
 

@@ -141,12 +141,24 @@ Result<MarkupMapping> MarkupMapping::fromJson(const nlohmann::json &j)
 	    !j.contains("weights") || !j["source_points"].is_number_integer() ||
 	    !j["points"].is_array() || !j["weights"].is_array())
 		return bad("missing or mistyped fields");
+	// Integers are read wide and range-checked before narrowing: a file may
+	// hold any number.
+	auto count = [](const nlohmann::json &v, int64_t lo, int64_t hi, int &out) {
+		if (!v.is_number_integer())
+			return false;
+		const int64_t n = v.get<int64_t>();
+		if (n < lo || n > hi)
+			return false;
+		out = static_cast<int>(n);
+		return true;
+	};
 	MarkupMapping m;
-	m.sourcePoints_ = j["source_points"].get<int>();
-	m.frames_ = j.value("frames", 0);
+	if (!count(j["source_points"], kNeighbours, 10000, m.sourcePoints_))
+		return bad("the source point count is not an integer in [" +
+		           std::to_string(kNeighbours) + ", 10000]");
+	if (j.contains("frames") && !count(j["frames"], 0, 1000000, m.frames_))
+		return bad("the frame count is not an integer in [0, 1000000]");
 	const nlohmann::json &points = j["points"], &weights = j["weights"];
-	if (m.sourcePoints_ < kNeighbours || m.sourcePoints_ > 10000)
-		return bad("source point count " + std::to_string(m.sourcePoints_));
 	if (points.size() != weights.size() || points.empty() || points.size() > 10000)
 		return bad("points and weights differ in count, or there are none");
 	for (size_t i = 0; i < points.size(); ++i) {
@@ -158,13 +170,16 @@ Result<MarkupMapping> MarkupMapping::fromJson(const nlohmann::json &j)
 		std::array<double, kNeighbours> w{};
 		double sum = 0;
 		for (size_t k = 0; k < kNeighbours; ++k) {
-			if (!points[i][k].is_number_integer() || !weights[i][k].is_number())
-				return bad("point " + std::to_string(i) + ": mistyped entry");
-			idx[k] = points[i][k].get<int>();
-			w[k] = weights[i][k].get<double>();
-			if (idx[k] < 0 || idx[k] >= m.sourcePoints_ || !std::isfinite(w[k]))
+			// An affine combination of neighbours has modest weights; one of
+			// thousands would throw the start shape off the image.
+			if (!count(points[i][k], 0, m.sourcePoints_ - 1, idx[k]) ||
+			    !weights[i][k].is_number())
 				return bad("point " + std::to_string(i) +
-				           ": index or weight out of range");
+				           ": index or weight mistyped or "
+				           "out of range");
+			w[k] = weights[i][k].get<double>();
+			if (!std::isfinite(w[k]) || std::abs(w[k]) > 1000)
+				return bad("point " + std::to_string(i) + ": weight out of range");
 			sum += w[k];
 		}
 		if (std::abs(sum - 1) > 1e-6)

@@ -46,6 +46,8 @@ expect_error "a predictor restart on a model without the mapping" "--predictor-m
 	--video "take:$tmp/c/$take" --out "$tmp/x.csv" --predictor-restart
 expect_error "an unknown fitting algorithm" "alternating" "$th" track --model "$tmp/model" \
 	--video "take:$tmp/c/$take" --out "$tmp/x.csv" --algorithm simultaneous
+expect_error "an algorithm for a whole corpus" "go with --video" "$th" track --model "$tmp/model" \
+	--corpus "$tmp/c" --algorithm alternating
 [ ! -e "$tmp/x.csv" ] || fail "track wrote landmarks after refusing its options"
 # With the mapping, the tracker restarts from dlib's predictor as well, when the
 # predictor is installed (Debian's libdlib-data).

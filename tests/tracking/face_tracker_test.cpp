@@ -171,7 +171,12 @@ TEST(FaceTracker, RestartsFromTheLandmarkPredictorWhereTheBoxPriorMisleads)
 
 	FaceTracker alone(m, std::make_unique<BoxDetector>(boxes));
 	const double aloneError = test::rmsPointError(alone.track(frame).shape, truth);
-	FaceTracker helped(m, std::make_unique<BoxDetector>(boxes), {}, *predictor);
+	// The predictor is used only when asked for.
+	FaceTracker notAsked(m, std::make_unique<BoxDetector>(boxes), {}, *predictor);
+	EXPECT_NEAR(test::rmsPointError(notAsked.track(frame).shape, truth), aloneError, 1e-9);
+	TrackerOptions options;
+	options.predictorRestart = true;
+	FaceTracker helped(m, std::make_unique<BoxDetector>(boxes), options, *predictor);
 	const TrackResult &r = helped.track(frame);
 	const double helpedError = test::rmsPointError(r.shape, truth);
 	std::printf("restart from the box prior alone %.3f px, with the predictor %.3f px\n",

@@ -113,6 +113,24 @@ TEST(MarkupMapping, RoundTripsThroughJsonAndRefusesDamage)
 	shortRow["points"][0].erase(0);
 	EXPECT_FALSE(MarkupMapping::fromJson(shortRow));
 	EXPECT_FALSE(MarkupMapping::fromJson(nlohmann::json::array()));
+	// Numbers a file may hold that no mapping has: an index past 2^32 that
+	// would wrap to a valid one, a fractional index, a frame count of the
+	// wrong type, weights huge but summing to 1.
+	nlohmann::json wrap = j;
+	wrap["points"][0][0] = 4294967296LL + 3;
+	EXPECT_FALSE(MarkupMapping::fromJson(wrap));
+	nlohmann::json fraction = j;
+	fraction["points"][0][0] = 1.5;
+	EXPECT_FALSE(MarkupMapping::fromJson(fraction));
+	nlohmann::json frames = j;
+	frames["frames"] = "twelve";
+	EXPECT_FALSE(MarkupMapping::fromJson(frames));
+	nlohmann::json huge = j;
+	huge["weights"][0] = { 1e200, -1e200, 1, 0 };
+	EXPECT_FALSE(MarkupMapping::fromJson(huge));
+	nlohmann::json sources = j;
+	sources["source_points"] = 4294967296LL + 12;
+	EXPECT_FALSE(MarkupMapping::fromJson(sources));
 }
 
 } // namespace
