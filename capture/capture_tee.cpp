@@ -153,6 +153,10 @@ private:
 		if (!t.pending_.empty()) {
 			VideoSlot *s = t.pending_.front();
 			t.pending_.pop_front();
+			// Taking a pending frame makes room: a lossless recorder waiting
+			// for pending_ to shrink must hear it, for a consumer that holds
+			// the frames it takes releases nothing that would wake it.
+			t.videoRoom_.notify_all();
 			return s;
 		}
 		if (t.lost_ && !t.lostSeen_) {

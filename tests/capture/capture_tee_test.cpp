@@ -4,6 +4,7 @@
 // grabbed bytes copied into the tee's own buffers. Then through a TakeRecorder:
 // the consumer sees the frames and samples the take stores.
 
+#include <atomic>
 #include <chrono>
 #include <thread>
 
@@ -101,6 +102,53 @@ TEST(CaptureTee, ALosslessTeeDeliversEveryFrameInOrder)
 	producer.join();
 	EXPECT_EQ(expected, 100);
 	EXPECT_EQ(tee->droppedFrames(), 0u);
+}
+
+// A grabbing consumer that keeps the frames it takes releases no slot; taking
+// them must still wake a lossless recorder that waits for room. (Found as a
+// camera test that failed under load: the recorder slept on a full queue
+// that the consumer had emptied.)
+TEST(CaptureTee, TakingFramesWakesALosslessRecorderEvenWhenTheyAreKept)
+{
+	struct Bytes : FrameBuffer {
+		std::vector<uint8_t> b{ 0xFF, 0xD8, 0xFF, 0xD9 };
+		std::span<const uint8_t> bytes() const override { return b; }
+	};
+	TeeOptions o;
+	o.lossless = true;
+	o.frames = 2;
+	auto tee = std::make_shared<CaptureTee>(FrameFormat{ 64, 48, 25, "MJPG" }, "test:video",
+	                                        true, AudioFormat{}, "", o);
+	std::unique_ptr<FrameSource> src = CaptureTee::frameSource(tee);
+	std::atomic<int> given{ 0 };
+	std::thread recorder([&] {
+		for (int64_t i = 0; i < 4; ++i) {
+			CapturedFrame f;
+			f.buffer = std::make_shared<Bytes>();
+			f.width = 64;
+			f.height = 48;
+			f.pixelFormat = "MJPG";
+			f.sequence = i;
+			f.index = i;
+			tee->frameGrabbed(f); // the third waits: two are pending
+			++given;
+		}
+	});
+	// Let the recorder fill the queue and wait before the consumer comes.
+	for (int i = 0; i < 200 && given < 2; ++i)
+		std::this_thread::sleep_for(5ms);
+	std::this_thread::sleep_for(20ms);
+	ASSERT_EQ(given, 2);
+	std::vector<CapturedFrame> kept;
+	for (int64_t i = 0; i < 4; ++i) {
+		Result<CapturedFrame> g = src->grab(2000);
+		ASSERT_TRUE(g) << "frame " << i << ": " << g.error().message();
+		EXPECT_EQ(g->sequence, i);
+		kept.push_back(*g);
+	}
+	recorder.join();
+	EXPECT_EQ(tee->droppedFrames(), 0u);
+	tee->close();
 }
 
 TEST(CaptureTee, ClosingReleasesARecorderWaitingOnALosslessTee)
