@@ -74,6 +74,16 @@ std::vector<FaceBox> DlibFaceDetector::detect(const cv::Mat &image)
 	return boxes;
 }
 
+const FaceBox *boxHoldingShape(const std::vector<FaceBox> &boxes, const ShapeVector &shape)
+{
+	const Eigen::Vector2d c = shapeCentroid(shape);
+	for (const FaceBox &b : boxes)
+		if (c.x() >= b.x && c.x() <= b.x + b.width && c.y() >= b.y &&
+		    c.y() <= b.y + b.height)
+			return &b;
+	return nullptr;
+}
+
 Result<BoxPrior> learnBoxPrior(FaceDetector &detector, const FaceModel &model,
                                const std::vector<cv::Mat> &images,
                                const std::vector<ShapeVector> &shapes)
@@ -85,15 +95,8 @@ Result<BoxPrior> learnBoxPrior(FaceDetector &detector, const FaceModel &model,
 		SimilarityTransform pose;
 		model.shape().project(shapes[i], bs, pose);
 		const Eigen::Vector2d c = shapeCentroid(shapes[i]);
-		// The box that holds the landmarks' centroid and is nearest in size.
-		std::vector<FaceBox> boxes = detector.detect(images[i]);
-		const FaceBox *best = nullptr;
-		for (const FaceBox &b : boxes)
-			if (c.x() >= b.x && c.x() <= b.x + b.width && c.y() >= b.y &&
-			    c.y() <= b.y + b.height) {
-				best = &b;
-				break;
-			}
+		const std::vector<FaceBox> boxes = detector.detect(images[i]);
+		const FaceBox *best = boxHoldingShape(boxes, shapes[i]);
 		if (!best)
 			continue;
 		p.scale += pose.scale() / best->width;

@@ -45,6 +45,10 @@ private:
 	std::unique_ptr<Impl> impl_;
 };
 
+// The first of `boxes` that holds `shape`'s centroid (the detector's box of a
+// labelled face); null when none does.
+const FaceBox *boxHoldingShape(const std::vector<FaceBox> &boxes, const ShapeVector &shape);
+
 // Learn where the detector's box puts the model's pose, from training frames
 // whose landmarks are known. Fails when the detector finds none of the faces.
 Result<BoxPrior> learnBoxPrior(FaceDetector &detector, const FaceModel &model,

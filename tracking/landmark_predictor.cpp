@@ -89,14 +89,11 @@ Result<MarkupMapping> learnPredictorMapping(FaceDetector &detector,
 {
 	std::vector<ShapeVector> predicted, truth;
 	for (size_t i = 0; i < images.size() && i < shapes.size(); ++i) {
-		const Eigen::Vector2d c = shapeCentroid(shapes[i]);
-		for (const FaceBox &b : detector.detect(images[i]))
-			if (c.x() >= b.x && c.x() <= b.x + b.width && c.y() >= b.y &&
-			    c.y() <= b.y + b.height) {
-				predicted.push_back(predictor.predict(images[i], b));
-				truth.push_back(shapes[i]);
-				break;
-			}
+		const std::vector<FaceBox> boxes = detector.detect(images[i]);
+		if (const FaceBox *b = boxHoldingShape(boxes, shapes[i])) {
+			predicted.push_back(predictor.predict(images[i], *b));
+			truth.push_back(shapes[i]);
+		}
 	}
 	if (predicted.size() < 3)
 		return Error{ ErrorCode::NotFound,

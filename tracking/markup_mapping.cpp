@@ -33,15 +33,16 @@ Result<MarkupMapping> MarkupMapping::learn(const std::vector<ShapeVector> &predi
 				              " has shapes of another size, or not finite" };
 
 	// Neighbours are chosen on the mean face, each frame brought onto the
-	// first by the similarity that maps its predicted points there.
-	ShapeVector meanSource = ShapeVector::Zero(2 * ns), meanTarget = ShapeVector::Zero(2 * nt);
+	// first by the similarity that maps its predicted points there (summed:
+	// the ranking of distances does not need the division).
+	ShapeVector sumSource = ShapeVector::Zero(2 * ns), sumTarget = ShapeVector::Zero(2 * nt);
 	for (size_t f = 0; f < predicted.size(); ++f) {
 		const SimilarityTransform s = alignSimilarity(predicted[f], predicted.front());
 		ShapeVector a(2 * ns), b(2 * nt);
 		s.apply(predicted[f].data(), a.data(), static_cast<int>(ns));
 		s.apply(truth[f].data(), b.data(), static_cast<int>(nt));
-		meanSource += a;
-		meanTarget += b;
+		sumSource += a;
+		sumTarget += b;
 	}
 
 	MarkupMapping m;
@@ -52,8 +53,8 @@ Result<MarkupMapping> MarkupMapping::learn(const std::vector<ShapeVector> &predi
 	for (Eigen::Index i = 0; i < nt; ++i) {
 		std::iota(order.begin(), order.end(), 0);
 		auto dist = [&](int j) {
-			return std::hypot(meanSource[2 * j] - meanTarget[2 * i],
-			                  meanSource[2 * j + 1] - meanTarget[2 * i + 1]);
+			return std::hypot(sumSource[2 * j] - sumTarget[2 * i],
+			                  sumSource[2 * j + 1] - sumTarget[2 * i + 1]);
 		};
 		std::partial_sort(order.begin(), order.begin() + kNeighbours, order.end(),
 		                  [&](int a, int b) { return dist(a) < dist(b); });
