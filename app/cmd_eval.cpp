@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -27,6 +28,8 @@ namespace {
 
 struct EvalTrackArgs {
 	std::string video, truth, corpus, json, modelOut, trainRange, scoreRange;
+	std::string trainTakes, scoreTakes;
+	std::vector<double> trainAt;
 	std::vector<std::string> add;
 	std::string algorithm = "project-out";
 	bool predictorRestart = false;
@@ -37,14 +40,15 @@ struct EvalTrackArgs {
 	FaceModelOptions options;
 };
 
-// "A-B" (0 <= A <= B) as two frame numbers.
-Result<std::array<int64_t, 2>> frameRange(const std::string &option, const std::string &text)
+// "A-B" (0 <= A <= B) as two frame numbers (or whatever `what` names).
+Result<std::array<int64_t, 2>> frameRange(const std::string &option, const std::string &text,
+                                          const char *what = "frame numbers")
 {
 	long long a = -1, b = -1;
 	char tail = 0;
 	if (std::sscanf(text.c_str(), "%lld-%lld%c", &a, &b, &tail) != 2 || a < 0 || b < a)
 		return Error{ ErrorCode::InvalidArgument,
-			      option + " wants FIRST-LAST frame numbers, got \"" + text + "\"" };
+			      option + " wants FIRST-LAST " + what + ", got \"" + text + "\"" };
 	return std::array<int64_t, 2>{ a, b };
 }
 
@@ -171,6 +175,22 @@ int runCorpus(const EvalTrackArgs &args)
 	options.trainCount = args.trainCount;
 	options.holdout = args.holdout;
 	options.model = args.options;
+	options.trainAt = args.trainAt;
+	for (auto [text, range, option] :
+	     { std::tuple{ &args.trainTakes, &options.trainTakes, "--train-takes" },
+	       std::tuple{ &args.scoreTakes, &options.scoreTakes, "--score-takes" } }) {
+		if (text->empty())
+			continue;
+		Result<std::array<int64_t, 2>> r =
+		        frameRange(option, *text, "take positions (1-based)");
+		if (!r)
+			return fail(r.error().message(), kExitUsage);
+		if ((*r)[0] < 1 || (*r)[1] > 100000)
+			return fail(std::string(option) + " counts takes from 1, got \"" + *text +
+			                    "\"",
+			            kExitUsage);
+		*range = { static_cast<int>((*r)[0]), static_cast<int>((*r)[1]) };
+	}
 	Result<CorpusEvaluation> e = evaluateCorpusTracking(args.corpus, options);
 	if (!e)
 		return fail(e.error());
@@ -189,14 +209,30 @@ int runCorpus(const EvalTrackArgs &args)
 	j["mean_error_px"] = err.mean();
 	j["max_frame_error_px"] = err.max();
 	j["share_above_2px"] = err.shareAbove(2.0);
+	const WorstPoint &w = e->worstPoint;
+	j["max_point_error_px"] = w.error;
+	j["worst_point"] = { { "take", w.take }, { "frame", w.frame }, { "point", w.point } };
+	const WorstPoint &rw = e->reachWorstPoint;
+	j["shape_reach_mean_px"] = e->reach.mean();
+	j["shape_reach_max_point_px"] = rw.error;
+	j["shape_reach_worst_point"] = { { "take", rw.take },
+		                         { "frame", rw.frame },
+		                         { "point", rw.point } };
 	j["reinitialised"] = e->stats.reinitialised;
 	j["ms_per_frame"] = 1000 * e->stats.seconds /
 	                    static_cast<double>(std::max<int64_t>(1, e->stats.frames));
 	if (Status s = writeJson(args.json, j); !s)
 		return fail(s.error());
 	std::fprintf(stderr,
-	             "eval track: mean error %.3f px over %zu frames, worst frame %.3f px\n",
-	             err.mean(), err.errors.size(), err.max());
+	             "eval track: mean error %.3f px over %zu frames, worst frame %.3f px, "
+	             "worst point %.3f px (take %s, frame %lld, point %d)\n",
+	             err.mean(), err.errors.size(), err.max(), w.error, w.take.c_str(),
+	             static_cast<long long>(w.frame), w.point);
+	std::fprintf(stderr,
+	             "eval track: the shape model reaches the landmarks to %.3f px, worst point "
+	             "%.3f px (take %s, frame %lld, point %d)\n",
+	             e->reach.mean(), rw.error, rw.take.c_str(), static_cast<long long>(rw.frame),
+	             rw.point);
 	return kExitOk;
 }
 
@@ -220,7 +256,9 @@ void addEvalCommand(CLI::App &app, int &exitCode)
 	        "the\n"
 	        "annotated frames not trained on. With --corpus: trains on frames of all but the "
 	        "last\n"
-	        "--holdout takes and reports pixel errors on the held-out takes.");
+	        "--holdout takes (or as --train-takes, --train-at and --score-takes say) and\n"
+	        "reports pixel errors on the scored takes: per frame, and the worst single "
+	        "point.");
 	cmd->add_option("--video", args->video, "Annotated video");
 	cmd->add_option("--truth", args->truth, "Folder of .pts ground truth for --video");
 	cmd->add_option("--truth-scale", args->truthScale, "Multiply .pts coordinates")
@@ -248,6 +286,17 @@ void addEvalCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--corpus", args->corpus, "Corpus with landmarks.csv ground truth");
 	cmd->add_option("--holdout", args->holdout, "Takes held out (the corpus's last)")
 	        ->capture_default_str();
+	cmd->add_option("--train-takes", args->trainTakes,
+	                "With --corpus: train on the takes at positions FIRST-LAST (1-based; "
+	                "default: all but the scored ones)");
+	cmd->add_option("--train-at", args->trainAt,
+	                "With --corpus: train on the frames at these fractions of each training "
+	                "take, e.g. 0.25,0.75 (default: --train-count frames picked to cover "
+	                "the shapes)")
+	        ->delimiter(',');
+	cmd->add_option("--score-takes", args->scoreTakes,
+	                "With --corpus: track and score the takes at positions FIRST-LAST "
+	                "(default: the last --holdout)");
 	cmd->add_option("--train-count", args->trainCount, "Training frames")
 	        ->capture_default_str()
 	        ->check(CLI::Range(3, 1000));

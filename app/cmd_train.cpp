@@ -118,6 +118,10 @@ void addModelOptions(CLI::App &cmd, FaceModelOptions &o)
 	cmd.add_option("--levels", o.fitLevels, "Pyramid levels of the fitter")
 	        ->capture_default_str()
 	        ->check(CLI::Range(1, 4));
+	cmd.add_flag("!--no-eye-closure", o.eyeClosureMode,
+	             "Do not add the closing of the eyes to the shape modes (it is added when "
+	             "the markup has iBUG 68 eyes, since the training frames may show no "
+	             "blink)");
 }
 
 void addTrainCommand(CLI::App &app, int &exitCode)

@@ -9,6 +9,7 @@ th_module(tracking
 		async_face_detector.cpp
 		contact_sheet.cpp
 		corpus_tracking.cpp
+		eye_closure.cpp
 		face_detector.cpp
 		framing_check.cpp
 		face_model.cpp

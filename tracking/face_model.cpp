@@ -1,12 +1,14 @@
 #include "tracking/face_model.h"
 
 #include <cmath>
+#include <optional>
 
 #include <Eigen/QR>
 #include <opencv2/imgproc.hpp>
 
 #include "platform/array_file.h"
 #include "platform/log.h"
+#include "tracking/eye_closure.h"
 #include "tracking/image_pyramid.h"
 
 namespace th {
@@ -77,6 +79,19 @@ Result<FaceModel> FaceModel::train(const std::vector<cv::Mat> &images,
 	if (!shape)
 		return shape.error();
 	m.shape_ = std::move(*shape);
+	if (options.eyeClosureMode) {
+		if (std::optional<ShapeVector> closure = eyeClosure(m.shape_.mean())) {
+			if (Status s = m.shape_.addMode(*closure); s)
+				TH_LOG(FaceModel, Info) << "shape mode " << m.shape_.numParams()
+				                        << " closes the eyes";
+			else
+				TH_LOG(FaceModel, Info)
+				        << "no eye-closure mode: " << s.error().message();
+		} else {
+			TH_LOG(FaceModel, Info) << "no eye-closure mode: points 36-47 of the mean "
+			                           "shape are not iBUG 68 eyes";
+		}
+	}
 	m.pointScheme_ = options.pointScheme;
 	m.appearanceScale_ = options.appearanceScale;
 

@@ -30,6 +30,9 @@ struct FaceModelOptions {
 	// mean landmark error. 98% keeps 5 modes: 200 re-initialisations, the
 	// first frames only, none below the threshold, 0.06 px.
 	ShapeModelOptions shape{ .varianceShare = 0.98 };
+	// Add the closing of the eyes to the shape modes when the markup has iBUG
+	// 68 eyes (tracking/eye_closure.h): the training frames may show no blink.
+	bool eyeClosureMode = true;
 	AppearanceModelOptions appearance; // the RGB model used for encoding and synthesis
 	// Size of the synthesis reference frame relative to the mean training face:
 	// 1 samples the face at the resolution it was captured at.

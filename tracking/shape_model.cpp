@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/QR>
+
 #include "platform/log.h"
 #include "tracking/pca.h"
 
@@ -104,6 +106,45 @@ Result<ShapeModel> ShapeModel::fromParts(ShapeVector mean, Eigen::MatrixXd compo
 	m.components_ = std::move(components);
 	m.variances_ = std::move(variances);
 	return m;
+}
+
+Status ShapeModel::addMode(const ShapeVector &direction, double sds)
+{
+	if (direction.size() != mean_.size() || !direction.allFinite() || !(sds > 0))
+		return Error{ ErrorCode::InvalidArgument,
+			      "a shape mode needs a finite direction of the model's size and a "
+			      "positive deviation" };
+	// The pose directions at the mean: scale, rotation, the two translations.
+	const Eigen::Index n = mean_.size() / 2;
+	Eigen::MatrixXd span(mean_.size(), 4 + components_.cols());
+	for (Eigen::Index i = 0; i < n; ++i) {
+		span(2 * i, 0) = mean_[2 * i];
+		span(2 * i + 1, 0) = mean_[2 * i + 1];
+		span(2 * i, 1) = -mean_[2 * i + 1];
+		span(2 * i + 1, 1) = mean_[2 * i];
+		span(2 * i, 2) = 1;
+		span(2 * i + 1, 2) = 0;
+		span(2 * i, 3) = 0;
+		span(2 * i + 1, 3) = 1;
+	}
+	span.rightCols(components_.cols()) = components_;
+	// Twice Gram-Schmidt against an orthonormal basis of that span, for a
+	// remainder orthogonal to working precision.
+	const Eigen::HouseholderQR<Eigen::MatrixXd> qr(span);
+	const Eigen::MatrixXd q =
+	        qr.householderQ() * Eigen::MatrixXd::Identity(span.rows(), span.cols());
+	ShapeVector rest = direction;
+	for (int pass = 0; pass < 2; ++pass)
+		rest -= q * (q.transpose() * rest);
+	const double norm = rest.norm();
+	if (norm < 1e-6 * std::max(1e-300, direction.norm()))
+		return Error{ ErrorCode::InvalidArgument,
+			      "the new shape mode lies within the pose and the modes there are" };
+	components_.conservativeResize(Eigen::NoChange, components_.cols() + 1);
+	components_.col(components_.cols() - 1) = rest / norm;
+	variances_.conservativeResize(variances_.size() + 1);
+	variances_[variances_.size() - 1] = (norm / sds) * (norm / sds);
+	return {};
 }
 
 ShapeVector ShapeModel::instance(const Eigen::VectorXd &bs) const

@@ -54,6 +54,14 @@ public:
 	void project(const ShapeVector &shape, Eigen::VectorXd &bs,
 	             SimilarityTransform &pose) const;
 
+	// Appends a mode along `direction` (2N, model frame) made orthogonal to the
+	// pose and to the modes there are: a way faces are known to move that the
+	// training shapes need not show (tracking/eye_closure.h). Its standard
+	// deviation is such that `sds` of them make the part of `direction` left
+	// after the others. InvalidArgument for a direction of the wrong size, or
+	// one (nearly) within pose and the modes.
+	Status addMode(const ShapeVector &direction, double sds = kShapeLimitSds);
+
 	// b_s brought within ±sds standard deviations, mode by mode: the box the
 	// fitters keep their shapes in (kShapeLimitSds).
 	void clampParams(Eigen::VectorXd &bs, double sds = kShapeLimitSds) const;

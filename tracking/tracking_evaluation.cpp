@@ -158,32 +158,110 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 	return out;
 }
 
+namespace {
+
+// The takes of a range, or an error naming what is wrong with it.
+Result<std::vector<std::string>> takesIn(const std::vector<std::string> &takes,
+                                         const TakeRange &range, const char *what)
+{
+	if (range.first < 1 || range.last < range.first ||
+	    static_cast<size_t>(range.last) > takes.size())
+		return Error{ ErrorCode::InvalidArgument,
+			      std::string(what) + " takes " + std::to_string(range.first) + "-" +
+			              std::to_string(range.last) + " are not within the corpus's " +
+			              std::to_string(takes.size()) + " takes" };
+	return std::vector<std::string>(takes.begin() + (range.first - 1),
+	                                takes.begin() + range.last);
+}
+
+// Keeps in `worst` the point of `a` farthest from `b`, if farther than it holds.
+void updateWorstPoint(const double *a, const double *b, int points, const std::string &take,
+                      int64_t frame, WorstPoint &worst)
+{
+	for (int p = 0; p < points; ++p) {
+		const double d = std::hypot(a[2 * p] - b[2 * p], a[2 * p + 1] - b[2 * p + 1]);
+		if (d > worst.error)
+			worst = { d, take, frame, p };
+	}
+}
+
+} // namespace
+
 Result<CorpusEvaluation> evaluateCorpusTracking(const fs::path &corpusDir,
                                                 const CorpusEvaluationOptions &options)
 {
 	Result<Corpus> corpus = Corpus::open(corpusDir);
 	if (!corpus)
 		return corpus.error();
-	std::vector<std::string> takes = corpus->info().takes;
-	if (options.holdout < 1 || static_cast<size_t>(options.holdout) >= takes.size())
-		return Error{ ErrorCode::InvalidArgument,
-			      "holding out " + std::to_string(options.holdout) + " of " +
-			              std::to_string(takes.size()) +
-			              " takes leaves none to train on (or holds none out)" };
-	const std::vector<std::string> held(takes.end() - options.holdout, takes.end());
-	takes.resize(takes.size() - static_cast<size_t>(options.holdout));
+	const std::vector<std::string> &all = corpus->info().takes;
+	std::vector<std::string> takes, held;
+	if (options.scoreTakes.empty()) {
+		if (options.holdout < 1 || static_cast<size_t>(options.holdout) >= all.size())
+			return Error{
+				ErrorCode::InvalidArgument,
+				"holding out " + std::to_string(options.holdout) + " of " +
+				        std::to_string(all.size()) +
+				        " takes leaves none to train on (or holds none out)"
+			};
+		held.assign(all.end() - options.holdout, all.end());
+	} else {
+		Result<std::vector<std::string>> s = takesIn(all, options.scoreTakes, "scored");
+		if (!s)
+			return s.error();
+		held = std::move(*s);
+	}
+	if (options.trainTakes.empty()) {
+		for (const std::string &id : all)
+			if (std::find(held.begin(), held.end(), id) == held.end())
+				takes.push_back(id);
+		if (takes.empty())
+			return Error{ ErrorCode::InvalidArgument,
+				      "the scored takes leave none to train on" };
+	} else {
+		Result<std::vector<std::string>> t = takesIn(all, options.trainTakes, "training");
+		if (!t)
+			return t.error();
+		takes = std::move(*t);
+		for (const std::string &id : takes)
+			if (std::find(held.begin(), held.end(), id) != held.end())
+				return Error{ ErrorCode::InvalidArgument,
+					      "take " + id + " is both trained on and scored" };
+	}
 
-	Result<std::vector<TakeFrame>> frames =
-	        pickCorpusFrames(corpusDir, takes, options.trainCount);
-	if (!frames)
-		return frames.error();
-	Result<TrainingSet> set = loadCorpusFrames(corpusDir, *frames);
+	std::vector<TakeFrame> frames;
+	if (options.trainAt.empty()) {
+		Result<std::vector<TakeFrame>> picked =
+		        pickCorpusFrames(corpusDir, takes, options.trainCount);
+		if (!picked)
+			return picked.error();
+		frames = std::move(*picked);
+	} else {
+		for (double f : options.trainAt)
+			if (!(f >= 0 && f < 1))
+				return Error{
+					ErrorCode::InvalidArgument,
+					"a training frame's place in its take must be in [0, 1), "
+					"got " + std::to_string(f)
+				};
+		for (const std::string &id : takes) {
+			Result<TakeInfo> info = corpus->readTake(id);
+			if (!info)
+				return info.error();
+			for (double f : options.trainAt)
+				frames.emplace_back(
+				        id, static_cast<int64_t>(std::floor(
+				                    f * static_cast<double>(info->frameCount))));
+		}
+	}
+	Result<TrainingSet> set = loadCorpusFrames(corpusDir, frames);
 	if (!set)
 		return set.error();
 	Result<FaceModel> model = trainFaceModel(*set, options.model, true);
 	if (!model)
 		return model.error();
-	CorpusEvaluation out{ std::move(*model), set->names, {}, {}, {} };
+	CorpusEvaluation out{ std::move(*model), set->names, {}, {}, {}, {}, {}, {} };
+	Eigen::VectorXd bs;
+	SimilarityTransform pose;
 	for (const std::string &id : held) {
 		Result<LandmarkTable> truth =
 		        readLandmarksCsv(corpus->takeDir(id) / corpus_file::kLandmarks);
@@ -199,9 +277,19 @@ Result<CorpusEvaluation> evaluateCorpusTracking(const fs::path &corpusDir,
 			return Error{ ErrorCode::Internal,
 				      id + ": tracked and true landmarks do not line up" };
 		ErrorStats &take = out.perTake[id];
-		for (size_t r = 0; r < marks.rows(); ++r)
-			take.errors.push_back(
-			        meanPointError(marks.row(r), truth->row(r), marks.numPoints));
+		for (size_t r = 0; r < marks.rows(); ++r) {
+			const double *a = marks.row(r), *b = truth->row(r);
+			const int n = marks.numPoints;
+			take.errors.push_back(meanPointError(a, b, n));
+			updateWorstPoint(a, b, n, id, truth->frame[r], out.worstPoint);
+			const ShapeVector g = Eigen::Map<const ShapeVector>(b, 2 * n);
+			out.model.shape().project(g, bs, pose);
+			out.model.shape().clampParams(bs);
+			const ShapeVector reached = out.model.shape().instance(bs, pose);
+			out.reach.errors.push_back(meanPointError(reached.data(), b, n));
+			updateWorstPoint(reached.data(), b, n, id, truth->frame[r],
+			                 out.reachWorstPoint);
+		}
 		out.errors.errors.insert(out.errors.errors.end(), take.errors.begin(),
 		                         take.errors.end());
 	}

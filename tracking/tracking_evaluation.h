@@ -89,10 +89,34 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
                                               const AnnotatedFrames &truth,
                                               const VideoEvaluationOptions &options);
 
+// Takes by their 1-based position in the corpus, first to last inclusive.
+struct TakeRange {
+	int first = 0, last = 0; // 0, 0: not given
+
+	bool empty() const { return first == 0 && last == 0; }
+};
+
 struct CorpusEvaluationOptions {
 	int trainCount = 30;
 	int holdout = 2; // the corpus's last takes, tracked and scored
+	// An explicit split instead (the tracking issue's synthetic protocol: train
+	// on frames n/4 and 3n/4 of takes 1-15, score takes 21-30). trainTakes, when
+	// given, replaces "all but the held-out takes"; trainAt, when not empty,
+	// trains on the frame at each fraction of each training take (frame
+	// floor(f * n) of a take of n frames) instead of trainCount frames picked to
+	// cover the shapes; scoreTakes, when given, replaces the last `holdout`.
+	TakeRange trainTakes, scoreTakes;
+	std::vector<double> trainAt;
 	FaceModelOptions model;
+};
+
+// The single point farthest from the truth: a blink's eyelid can be pixels off
+// while its frame's mean error is small.
+struct WorstPoint {
+	double error = 0; // pixels
+	std::string take;
+	int64_t frame = -1;
+	int point = -1;
 };
 
 struct CorpusEvaluation {
@@ -100,9 +124,16 @@ struct CorpusEvaluation {
 	std::vector<std::string> trainingFrames;   // take:frame names
 	std::map<std::string, ErrorStats> perTake; // pixels
 	ErrorStats errors;                         // every held-out frame, pixels
+	WorstPoint worstPoint;
+	// The shape model's reach (as VideoEvaluation's, in pixels) and its worst point.
+	ErrorStats reach;
+	WorstPoint reachWorstPoint;
 	TrackStats stats;
 };
 
+// Errors: the corpus's; InvalidArgument for a split that trains on nothing,
+// scores nothing, names takes the corpus does not have, overlaps the training
+// and scored takes, or a fraction outside [0, 1).
 Result<CorpusEvaluation> evaluateCorpusTracking(const fs::path &corpusDir,
                                                 const CorpusEvaluationOptions &options);
 

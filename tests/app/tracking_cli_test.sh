@@ -70,6 +70,29 @@ expect_error "a missing --add folder" "/nonexistent/labels" "$th" train --corpus
 	--add /nonexistent/labels --out "$tmp/added.model"
 [ ! -e "$tmp/added.model" ] || fail "train wrote a model after refusing --add"
 
+# eval track with the synthetic protocol's split: the figures, and the
+# splits it refuses.
+"$th" eval track --corpus "$tmp/c" --train-takes 1-10 --train-at 0.25,0.75 --score-takes 11-12 \
+	--json "$tmp/split.json" 2>"$tmp/split.err" || fail "eval track --train-takes failed"
+grep -q "worst point" "$tmp/split.err" || fail "eval track does not name its worst point"
+python3 - "$tmp/split.json" <<'PY' || fail "eval track --train-takes wrote the wrong figures"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert len(j["training_frames"]) == 20, j["training_frames"]
+assert sorted(j["held_out"]) == ["s0011", "s0012"], j["held_out"]
+assert j["max_point_error_px"] >= j["max_frame_error_px"] > 0
+assert j["worst_point"]["take"] in ("s0011", "s0012")
+assert 0 <= j["shape_reach_mean_px"] <= j["shape_reach_max_point_px"]
+PY
+expect_error "overlapping takes" "both trained on and scored" "$th" eval track --corpus "$tmp/c" \
+	--train-takes 1-11 --score-takes 11-12
+expect_error "takes past the end" "not within the corpus's 12 takes" "$th" eval track \
+	--corpus "$tmp/c" --score-takes 11-13
+expect_error "takes counted from 0" "counts takes from 1" "$th" eval track --corpus "$tmp/c" \
+	--score-takes 0-2
+expect_error "a fraction past the take" "[0, 1)" "$th" eval track --corpus "$tmp/c" \
+	--train-takes 1-10 --train-at 0.5,1 --score-takes 11-12
+
 # A video with no face: every frame tracked, all with low confidence.
 mkdir -p "$tmp/blank"
 python3 - "$tmp/blank" <<'PY' || fail "could not write blank frames"

@@ -6,6 +6,7 @@ th_test(tracking_test
 		similarity_transform_test.cpp
 		pca_test.cpp
 		shape_model_test.cpp
+		eye_closure_test.cpp
 		triangulation_test.cpp
 		piecewise_affine_warp_test.cpp
 		appearance_model_test.cpp

@@ -191,6 +191,66 @@ TEST(ShapeModel, ClampsParamsModeByModeInStandardDeviations)
 	EXPECT_NEAR(b[1], -1.5 * sd1, 1e-12);
 }
 
+TEST(ShapeModel, AnAddedModeIsOrthogonalAndReachesItsDirectionAtTheLimit)
+{
+	const Generator g;
+	ShapeModel m = trained(g);
+	ASSERT_EQ(m.numParams(), 2);
+	// A direction the training shapes never took, with some pose and some of
+	// the trained modes mixed in.
+	ShapeVector d = ShapeVector::Zero(2 * kPoints);
+	d[2] = 0.2;
+	d[3] = -0.1;
+	d[9] = 0.15;
+	const ShapeVector mixed = d + 0.05 * m.mean() + 0.3 * m.components().col(0);
+	ASSERT_TRUE(m.addMode(mixed));
+	ASSERT_EQ(m.numParams(), 3);
+	const Eigen::MatrixXd gram = m.components().transpose() * m.components();
+	EXPECT_LT((gram - Eigen::MatrixXd::Identity(3, 3)).norm(), 1e-10);
+	// Orthogonal to pose too: to the mean (scale) and to the translations.
+	const ShapeVector added = m.components().col(2);
+	EXPECT_LT(std::abs(added.dot(m.mean())), 1e-10);
+	double sx = 0, sy = 0;
+	for (int i = 0; i < kPoints; ++i) {
+		sx += added[2 * i];
+		sy += added[2 * i + 1];
+	}
+	EXPECT_LT(std::abs(sx) + std::abs(sy), 1e-10);
+	// kShapeLimitSds deviations of the new mode are the part of the direction
+	// the others did not hold.
+	const double reach = kShapeLimitSds * std::sqrt(m.variances()[2]);
+	EXPECT_NEAR(reach, std::abs(added.dot(mixed)), 1e-10);
+	// The earlier modes are kept as they were.
+	const ShapeModel before = trained(g);
+	EXPECT_LT((m.components().leftCols(2) - before.components()).norm(), 1e-12);
+	EXPECT_DOUBLE_EQ(m.variances()[0], before.variances()[0]);
+	// A shape along it is now reached by project(), within the limit.
+	const ShapeVector target = SimilarityTransform::fromScaleAngle(30, 0.2, 40, 50)
+	                                   .apply(m.mean() + 0.5 * reach * added);
+	Eigen::VectorXd b;
+	SimilarityTransform pose;
+	m.project(target, b, pose);
+	EXPECT_NEAR(b[2], 0.5 * reach, 1e-6);
+	EXPECT_LT((m.instance(b, pose) - target).cwiseAbs().maxCoeff(), 1e-4);
+}
+
+TEST(ShapeModel, RefusesAModeItAlreadyHas)
+{
+	const Generator g;
+	ShapeModel m = trained(g);
+	EXPECT_FALSE(m.addMode(m.components().col(1)));
+	EXPECT_FALSE(m.addMode(2.0 * m.mean())); // a change of scale is pose
+	ShapeVector shift = ShapeVector::Zero(2 * kPoints);
+	for (int i = 0; i < kPoints; ++i)
+		shift[2 * i + 1] = 1; // a translation
+	EXPECT_FALSE(m.addMode(shift));
+	ShapeVector one = ShapeVector::Zero(2 * kPoints);
+	one[2] = 1;
+	EXPECT_FALSE(m.addMode(ShapeVector::Ones(4))); // the wrong size
+	EXPECT_FALSE(m.addMode(one, 0));               // no deviation
+	EXPECT_EQ(m.numParams(), 2);
+}
+
 TEST(ShapeModel, RefusesBadTrainingSets)
 {
 	const Generator g;

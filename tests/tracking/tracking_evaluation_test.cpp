@@ -2,6 +2,7 @@
 // error summary, a corpus with held-out takes, and a take scored as an
 // annotated video.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -52,6 +53,73 @@ TEST(TrackingEvaluationTest, HeldOutTakesOfACorpus)
 	// The synthetic talker, tracked by a model of its own frames: well under a pixel.
 	EXPECT_LT(e->errors.mean(), 1.0);
 	options.holdout = 12;
+	EXPECT_FALSE(evaluateCorpusTracking(kCorpus, options));
+}
+
+// The tracking issue's synthetic protocol on the committed fixture: train on
+// frames n/4 and 3n/4 of takes 1-10, none of which shows a blink; score takes
+// 11 and 12, which each blink (frames 15-17).
+CorpusEvaluationOptions blinkProtocol()
+{
+	CorpusEvaluationOptions options;
+	options.trainTakes = { 1, 10 };
+	options.trainAt = { 0.25, 0.75 };
+	options.scoreTakes = { 11, 12 };
+	return options;
+}
+
+TEST(TrackingEvaluationTest, TrainsOnFramesAtFractionsOfTakesAndScoresOthers)
+{
+	Result<CorpusEvaluation> e = evaluateCorpusTracking(kCorpus, blinkProtocol());
+	ASSERT_TRUE(e) << e.error().message();
+	ASSERT_EQ(e->trainingFrames.size(), 20u);
+	// s0001 has 42 frames: frames 10 and 31.
+	EXPECT_NE(std::find(e->trainingFrames.begin(), e->trainingFrames.end(), "s0001:10"),
+	          e->trainingFrames.end());
+	EXPECT_NE(std::find(e->trainingFrames.begin(), e->trainingFrames.end(), "s0001:31"),
+	          e->trainingFrames.end());
+	ASSERT_EQ(e->perTake.size(), 2u);
+	EXPECT_TRUE(e->perTake.count("s0011") && e->perTake.count("s0012"));
+	EXPECT_EQ(e->reach.errors.size(), e->errors.errors.size());
+	EXPECT_GE(e->worstPoint.error, e->errors.max());
+	EXPECT_TRUE(e->worstPoint.take == "s0011" || e->worstPoint.take == "s0012");
+}
+
+TEST(TrackingEvaluationTest, TheEyeClosureModeTracksABlinkNoTrainingFrameShowed)
+{
+	CorpusEvaluationOptions options = blinkProtocol();
+	options.model.eyeClosureMode = false;
+	Result<CorpusEvaluation> open = evaluateCorpusTracking(kCorpus, options);
+	ASSERT_TRUE(open) << open.error().message();
+	// Without it the lids stay open through the blinks: the model cannot
+	// close them (its reach is as far off), and an eyelid is pixels off.
+	const std::set<int> lids{ 37, 38, 40, 41, 43, 44, 46, 47 };
+	EXPECT_GT(open->worstPoint.error, 3.0);
+	EXPECT_TRUE(lids.count(open->worstPoint.point)) << open->worstPoint.point;
+	EXPECT_GT(open->reachWorstPoint.error, 3.0);
+
+	Result<CorpusEvaluation> closing = evaluateCorpusTracking(kCorpus, blinkProtocol());
+	ASSERT_TRUE(closing) << closing.error().message();
+	EXPECT_EQ(closing->model.shape().numParams(), open->model.shape().numParams() + 1);
+	EXPECT_LT(closing->reachWorstPoint.error, 2.0);
+	EXPECT_LT(closing->worstPoint.error, 2.0)
+	        << closing->worstPoint.take << " frame " << closing->worstPoint.frame << " point "
+	        << closing->worstPoint.point;
+	EXPECT_LT(closing->errors.mean(), open->errors.mean());
+}
+
+TEST(TrackingEvaluationTest, RefusesSplitsThatDoNotHold)
+{
+	CorpusEvaluationOptions options = blinkProtocol();
+	options.scoreTakes = { 10, 12 }; // take 10 is trained on too
+	EXPECT_FALSE(evaluateCorpusTracking(kCorpus, options));
+	options.scoreTakes = { 11, 13 }; // the corpus has 12
+	EXPECT_FALSE(evaluateCorpusTracking(kCorpus, options));
+	options.scoreTakes = { 0, 0 };
+	options.trainTakes = { 1, 12 }; // leaves the default held-out takes trained on
+	EXPECT_FALSE(evaluateCorpusTracking(kCorpus, options));
+	options = blinkProtocol();
+	options.trainAt = { 0.5, 1.0 }; // frame n does not exist
 	EXPECT_FALSE(evaluateCorpusTracking(kCorpus, options));
 }
 
