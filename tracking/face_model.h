@@ -28,8 +28,10 @@ struct FaceModelOptions {
 	// a mouth mode, re-initialised 467 times (200 of them each take's first
 	// frame), with 164 frames below its confidence threshold and 0.24 px
 	// mean landmark error. 98% keeps 5 modes: 200 re-initialisations, the
-	// first frames only, none below the threshold, 0.06 px.
-	ShapeModelOptions shape{ .varianceShare = 0.98 };
+	// first frames only, none below the threshold, 0.06 px. 99% was chosen on
+	// FGNET's development splits inside frames 0-499 (docs/tracking.md):
+	// better than 98% on all three.
+	ShapeModelOptions shape{ .varianceShare = 0.99 };
 	// Add the closing of the eyes to the shape modes when the markup has iBUG
 	// 68 eyes (tracking/eye_closure.h): the training frames may show no blink.
 	bool eyeClosureMode = true;
