@@ -1,6 +1,7 @@
 // talkinghead train: build the person-specific face model (Section 3).
 
 #include <cstdio>
+#include <map>
 
 #include "app/cli.h"
 #include "capture/corpus.h"
@@ -118,6 +119,20 @@ void addModelOptions(CLI::App &cmd, FaceModelOptions &o)
 	cmd.add_option("--levels", o.fitLevels, "Pyramid levels of the fitter")
 	        ->capture_default_str()
 	        ->check(CLI::Range(1, 4));
+	static const std::map<std::string, FitFeatureKind> kFeatures{
+		{ "grey", FitFeatureKind::Grey }, { "igo", FitFeatureKind::GradientOrientations }
+	};
+	cmd.add_option("--fit-features", o.fitFeatures.kind,
+	               "What the fitter fits: grey levels (grey) or image gradient orientations "
+	               "(igo, two channels)")
+	        ->transform(CLI::CheckedTransformer(kFeatures).description(""))
+	        ->type_name("grey|igo")
+	        ->default_str("grey");
+	cmd.add_option("--igo-epsilon", o.fitFeatures.epsilon,
+	               "With --fit-features igo: the gradient (grey levels per pixel) below "
+	               "which an orientation fades to zero")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.01, 1000.0));
 	cmd.add_flag("!--no-eye-closure", o.eyeClosureMode,
 	             "Do not add the closing of the eyes to the shape modes (it is added when "
 	             "the markup has iBUG 68 eyes, since the training frames may show no "

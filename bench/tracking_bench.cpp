@@ -8,6 +8,8 @@
 // frameDescriptor, the .pts coordinates halved (they were made at 720x576), the
 // FGNET markup (not iBUG), errors as mean point distance over the distance of
 // points 31 and 36 (the eye centres), on annotated frames not trained on.
+// Every fitting algorithm runs on both fitting features, grey levels and image
+// gradient orientations (`algorithms` in the JSON; "+igo" for the latter).
 
 #include <algorithm>
 #include <array>
@@ -21,6 +23,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -296,6 +299,11 @@ int run(const Args &args)
 	if (!model)
 		return fail(model.error().message());
 	const double trainOursS = std::chrono::duration<double>(Clock::now() - trainOurs0).count();
+	// The same with the fitter on image gradient orientations.
+	options.fitFeatures.kind = FitFeatureKind::GradientOrientations;
+	Result<FaceModel> igoModel = trainFaceModel(set, options, true);
+	if (!igoModel)
+		return fail(igoModel.error().message());
 
 	// FacemarkAAM on the same frames and landmarks, from memory: addTrainingSample
 	// copies the landmarks but keeps only a header of the image, so the images
@@ -385,16 +393,19 @@ int run(const Args &args)
 		ShapeVector shape; // this frame's
 	};
 	std::vector<Variant> variants;
-	for (const auto &[name, kind] :
-	     { std::pair{ "robust-project-out", FittingAlgorithmKind::RobustProjectOut },
-	       std::pair{ "alternating", FittingAlgorithmKind::Alternating } }) {
+	for (const auto &[name, kind, m] :
+	     { std::tuple{ "robust-project-out", FittingAlgorithmKind::RobustProjectOut, &*model },
+	       std::tuple{ "alternating", FittingAlgorithmKind::Alternating, &*model },
+	       std::tuple{ "project-out+igo", FittingAlgorithmKind::ProjectOut, &*igoModel },
+	       std::tuple{ "robust-project-out+igo", FittingAlgorithmKind::RobustProjectOut,
+	                   &*igoModel },
+	       std::tuple{ "alternating+igo", FittingAlgorithmKind::Alternating, &*igoModel } }) {
 		TrackerOptions o;
 		o.algorithm = kind;
 		variants.push_back(
 		        { name,
 		          std::make_unique<FaceTracker>(
-		                  *model, model->boxPrior() ? DlibFaceDetector::create(0) : nullptr,
-		                  o),
+		                  *m, m->boxPrior() ? DlibFaceDetector::create(0) : nullptr, o),
 		          {},
 		          {},
 		          0,

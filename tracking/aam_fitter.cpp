@@ -64,6 +64,13 @@ void AamFitter::setImage(const cv::Mat &image)
 	}
 	for (size_t l = 1; l < pyramid_.size(); ++l)
 		pyramidDown(pyramid_[l - 1], pyramid_[l], rowsDown_);
+	const FitFeatures &f = model_.fitFeatures();
+	if (f.kind != FitFeatureKind::Grey) {
+		features_.resize(pyramid_.size());
+		extractors_.resize(pyramid_.size());
+		for (size_t l = 0; l < pyramid_.size(); ++l)
+			features_[l] = extractors_[l].compute(f, pyramid_[l]);
+	}
 }
 
 void AamFitter::fit(const ShapeVector &initial, const FitOptions &options, FitResult &result)
@@ -79,8 +86,7 @@ void AamFitter::fit(const ShapeVector &initial, const FitOptions &options, FitRe
 		const double k = std::ldexp(1.0, -l);
 		levelShape_ = result.shape * k;
 		LevelFit f = algorithms_[static_cast<size_t>(l)]->fit(
-		        pyramid_[static_cast<size_t>(l)], levelShape_, options.maxIterations,
-		        options.tolerance);
+		        levelFeatures(l), levelShape_, options.maxIterations, options.tolerance);
 		result.shape = levelShape_ / k;
 		result.iterations += f.iterations;
 		if (l == 0) {
@@ -93,7 +99,7 @@ void AamFitter::fit(const ShapeVector &initial, const FitOptions &options, FitRe
 
 double AamFitter::residual(const ShapeVector &shape)
 {
-	return algorithms_[0]->residual(pyramid_[0], shape);
+	return algorithms_[0]->residual(levelFeatures(0), shape);
 }
 
 } // namespace th

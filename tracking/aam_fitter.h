@@ -58,8 +58,14 @@ public:
 
 	// The frame to fit (CV_8UC3 or CV_8UC1).
 	void setImage(const cv::Mat &image);
-	// That frame in grey (CV_32FC1) at pyramid `level`, as the algorithms see it.
+	// That frame in grey (CV_32FC1) at pyramid `level`.
 	const cv::Mat &levelImage(int level) const { return pyramid_[static_cast<size_t>(level)]; }
+	// What the algorithms see of it: the grey image, or the model's features.
+	const cv::Mat &levelFeatures(int level) const
+	{
+		return features_.empty() ? pyramid_[static_cast<size_t>(level)]
+		                         : features_[static_cast<size_t>(level)];
+	}
 
 	void fit(const ShapeVector &initial, const FitOptions &options, FitResult &result);
 	double residual(const ShapeVector &shape);
@@ -68,6 +74,10 @@ private:
 	const FaceModel &model_;
 	std::vector<std::unique_ptr<FittingAlgorithm>> algorithms_;
 	std::vector<cv::Mat> pyramid_;
+	// What the algorithms see when it is not grey levels: headers to the
+	// extractors' buffers, one per level.
+	std::vector<cv::Mat> features_;
+	std::vector<FitFeatureExtractor> extractors_;
 	cv::Mat grey8_;
 	cv::Mat rowsDown_; // the pyramid's horizontal pass, reused
 	ShapeVector levelShape_;

@@ -85,7 +85,7 @@ Result<AppearanceModel> AppearanceModel::trainFromSamples(const Eigen::MatrixXd 
 Result<AppearanceModel> AppearanceModel::fromParts(Eigen::VectorXf mean, Eigen::MatrixXf components,
                                                    Eigen::VectorXf variances, int channels)
 {
-	if ((channels != 1 && channels != 3) || mean.size() < 1 || mean.size() % channels != 0 ||
+	if ((channels < 1 || channels > 3) || mean.size() < 1 || mean.size() % channels != 0 ||
 	    components.rows() != mean.size() || components.cols() != variances.size())
 		return Error{ ErrorCode::Corrupt,
 			      "appearance model parts have inconsistent sizes" };

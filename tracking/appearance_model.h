@@ -3,7 +3,8 @@
 // The appearance model of Section 3: PCA of the shape-normalised pixels,
 // a ≈ ā + P_a b_a. It lives on a reference frame (a PiecewiseAffineWarp): the
 // pixel vector is that frame's face pixels, channels interleaved (RGB for the
-// paper's synthesis model, grey for the fitter's models).
+// paper's synthesis model, grey or two feature channels for the fitter's models,
+// tracking/fit_features.h).
 
 #include <vector>
 

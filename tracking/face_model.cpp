@@ -94,6 +94,7 @@ Result<FaceModel> FaceModel::train(const std::vector<cv::Mat> &images,
 	}
 	m.pointScheme_ = options.pointScheme;
 	m.appearanceScale_ = options.appearanceScale;
+	m.fitFeatures_ = options.fitFeatures;
 
 	double sumScale = 0;
 	SimilarityTransform meanPose;
@@ -151,19 +152,23 @@ Result<FaceModel> FaceModel::train(const std::vector<cv::Mat> &images,
 		if (!w)
 			return w.error();
 		level.warp = std::move(*w);
-		Eigen::MatrixXd samples(level.warp.numPixels(),
-		                        static_cast<Eigen::Index>(images.size()));
-		std::vector<float> buf(static_cast<size_t>(level.warp.numPixels()));
+		const int channels = options.fitFeatures.channels();
+		const Eigen::Index nval =
+		        static_cast<Eigen::Index>(level.warp.numPixels()) * channels;
+		Eigen::MatrixXd samples(nval, static_cast<Eigen::Index>(images.size()));
+		std::vector<float> buf(static_cast<size_t>(nval));
 		const double k = 1.0 / std::ldexp(1.0, l);
+		FitFeatureExtractor extractor;
 		for (size_t i = 0; i < images.size(); ++i) {
-			level.warp.warpToReference(pyramids[i][static_cast<size_t>(l)],
-			                           shapes[i] * k, buf.data());
+			level.warp.warpToReference(
+			        extractor.compute(options.fitFeatures,
+			                          pyramids[i][static_cast<size_t>(l)]),
+			        shapes[i] * k, buf.data());
 			samples.col(static_cast<Eigen::Index>(i)) =
-			        Eigen::Map<Eigen::VectorXf>(buf.data(), level.warp.numPixels())
-			                .cast<double>();
+			        Eigen::Map<Eigen::VectorXf>(buf.data(), nval).cast<double>();
 		}
 		Result<AppearanceModel> g =
-		        AppearanceModel::trainFromSamples(samples, 1, options.fitAppearance);
+		        AppearanceModel::trainFromSamples(samples, channels, options.fitAppearance);
 		if (!g)
 			return g.error().withContext("fit level " + std::to_string(l));
 		level.grey = std::move(*g);
@@ -207,6 +212,11 @@ ArrayFileWriter FaceModel::writer(bool full) const
 	for (const FitLevel &l : levels_)
 		levels.push_back({ { "scale", l.scale }, { "residual", l.residualScale } });
 	meta["fit_levels"] = levels;
+	// Absent for grey levels, so that the models made before features were a
+	// choice keep their bytes and fingerprints.
+	if (fitFeatures_.kind != FitFeatureKind::Grey)
+		meta["fit_features"] = { { "kind", fitFeatures_.name() },
+			                 { "epsilon", fitFeatures_.epsilon } };
 
 	const Eigen::Index d = shape_.mean().size();
 	w.add("shape.mean", std::span(shape_.mean().data(), static_cast<size_t>(d)), { d });
@@ -350,6 +360,17 @@ Result<FaceModel> FaceModel::load(const fs::path &path)
 			return app.error();
 		m.appearance_ = std::move(*app);
 
+		if (meta.contains("fit_features")) {
+			const nlohmann::json &f = meta["fit_features"];
+			Result<FitFeatureKind> kind =
+			        fitFeatureKind(f.at("kind").get<std::string>());
+			if (!kind)
+				return bad(kind.error().message());
+			const double epsilon = f.at("epsilon").get<double>();
+			if (!(epsilon > 0 && epsilon <= 1000))
+				return bad("fit_features epsilon must be in (0, 1000]");
+			m.fitFeatures_ = { *kind, static_cast<float>(epsilon) };
+		}
 		const nlohmann::json &levels = meta.at("fit_levels");
 		if (!levels.is_array() || levels.empty() || levels.size() > 4)
 			return bad("fit_levels must list 1 to 4 levels");
@@ -364,8 +385,8 @@ Result<FaceModel> FaceModel::load(const fs::path &path)
 			if (!w)
 				return w.error().withContext(path.string());
 			level.warp = std::move(*w);
-			Result<AppearanceModel> g =
-			        loadApp("level" + std::to_string(l), 1, level.warp);
+			Result<AppearanceModel> g = loadApp("level" + std::to_string(l),
+			                                    m.fitFeatures_.channels(), level.warp);
 			if (!g)
 				return g.error();
 			level.grey = std::move(*g);

@@ -15,6 +15,7 @@
 #include "platform/error.h"
 #include "platform/file.h"
 #include "tracking/appearance_model.h"
+#include "tracking/fit_features.h"
 #include "tracking/markup_mapping.h"
 #include "tracking/piecewise_affine_warp.h"
 #include "tracking/shape_model.h"
@@ -42,11 +43,13 @@ struct FaceModelOptions {
 	// The fitter's pyramid: level l works on the image downsampled by 2^l.
 	int fitLevels = 2;
 	AppearanceModelOptions fitAppearance; // grey models of the fitter
+	FitFeatures fitFeatures;              // what the fitter's models see
 	std::string pointScheme = "ibug68";   // informational: the landmark markup
 };
 
 // One level of the fitter's pyramid: a reference frame at that level's scale and
-// the grey appearance model on it.
+// the appearance model of the fitter's features on it (`grey`: grey levels by
+// default, FaceModel::fitFeatures()).
 struct FitLevel {
 	double scale = 1; // reference pixels per model unit (mean face scale / 2^level)
 	PiecewiseAffineWarp warp;
@@ -91,6 +94,8 @@ public:
 	const PiecewiseAffineWarp &warp() const { return warp_; }
 	const AppearanceModel &appearance() const { return appearance_; }
 	const std::vector<FitLevel> &fitLevels() const { return levels_; }
+	// What the fitter's level models were trained on, and what it must compute.
+	const FitFeatures &fitFeatures() const { return fitFeatures_; }
 	const std::string &pointScheme() const { return pointScheme_; }
 	// Mean pose scale of the training shapes: pixels per model unit.
 	double meanScale() const { return meanScale_; }
@@ -130,6 +135,7 @@ private:
 	PiecewiseAffineWarp warp_;
 	AppearanceModel appearance_;
 	std::vector<FitLevel> levels_;
+	FitFeatures fitFeatures_;
 	std::optional<BoxPrior> boxPrior_;
 	std::optional<MarkupMapping> predictorMapping_;
 	std::string pointScheme_;

@@ -176,7 +176,7 @@ void PiecewiseAffineWarp::warpToReference(const cv::Mat &image, const ShapeVecto
                                           float *out) const
 {
 	const int type = image.type();
-	CV_Assert(type == CV_32FC1 || type == CV_8UC1 || type == CV_8UC3);
+	CV_Assert(type == CV_32FC1 || type == CV_32FC2 || type == CV_8UC1 || type == CV_8UC3);
 	CV_Assert(shape.size() == reference_.size());
 
 	// Each triangle's affine map from reference pixels into the image:
@@ -210,6 +210,9 @@ void PiecewiseAffineWarp::warpToReference(const cv::Mat &image, const ShapeVecto
 	if (type == CV_32FC1)
 		inside ? warpPixels<float, 1, true>(image, px_, py_, tri_, a, out)
 		       : warpPixels<float, 1, false>(image, px_, py_, tri_, a, out);
+	else if (type == CV_32FC2)
+		inside ? warpPixels<float, 2, true>(image, px_, py_, tri_, a, out)
+		       : warpPixels<float, 2, false>(image, px_, py_, tri_, a, out);
 	else if (type == CV_8UC1)
 		inside ? warpPixels<uint8_t, 1, true>(image, px_, py_, tri_, a, out)
 		       : warpPixels<uint8_t, 1, false>(image, px_, py_, tri_, a, out);

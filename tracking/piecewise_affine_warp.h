@@ -48,7 +48,7 @@ public:
 	// Mask of the face region (CV_8UC1, 255 inside).
 	const cv::Mat &mask() const { return mask_; }
 
-	// Sample `image` (CV_32FC1, CV_8UC1 or CV_8UC3) at every reference pixel, the
+	// Sample `image` (CV_32FC1, CV_32FC2, CV_8UC1 or CV_8UC3) at every reference pixel, the
 	// face being at `shape` in the image. `out` holds numPixels() * channels floats,
 	// channels interleaved. Allocates nothing after the first call on a thread.
 	// (An unsupported image type is a programming error: cv::Exception.)

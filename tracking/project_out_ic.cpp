@@ -27,7 +27,6 @@ ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel 
 	const int n = numPoints_;
 	const int ts = shape.numParams();
 	const int np = 4 + ts;
-	const int npix = warp.numPixels();
 
 	// The warp's linear basis at the identity: the similarity of the reference
 	// mesh (scale/rotation about its centroid, two translations), then the shape
@@ -55,10 +54,11 @@ ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel 
 	// Project out the appearance subspace, and gain and bias, so that neither
 	// appearance variation nor lighting changes pull the shape.
 	const int ta = level.grey.numParams();
-	Eigen::MatrixXd app(npix, ta + 2);
+	const Eigen::Index nval = a0_.size(); // pixels times channels
+	Eigen::MatrixXd app(nval, ta + 2);
 	app.leftCols(ta) = level.grey.components().cast<double>();
 	app.col(ta) = a0_.cast<double>().normalized();
-	app.col(ta + 1) = Eigen::VectorXd::Ones(npix).normalized();
+	app.col(ta + 1) = Eigen::VectorXd::Ones(nval).normalized();
 	apo_ = orthonormalColumns(app).cast<float>();
 	const Eigen::MatrixXf sdpo = sd - apo_ * (apo_.transpose() * sd);
 	sdpoT_ = sdpo.transpose();
@@ -94,8 +94,8 @@ ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel 
 	}
 
 	update0_ = update_ * a0_;
-	warped_.resize(npix);
-	error_.resize(npix);
+	warped_.resize(nval);
+	error_.resize(nval);
 	coeff_.resize(apo_.cols());
 	dp_.resize(np);
 	dpf_.resize(np);
@@ -113,31 +113,41 @@ ProjectOutInverseCompositional::steepestDescent(const Eigen::VectorXf &appearanc
 	const ShapeVector &s0 = warp.reference();
 	const int np = static_cast<int>(basis_.cols());
 	const int npix = warp.numPixels();
-	// The appearance's gradient in the reference frame, using only neighbours
-	// inside the face region so that the border does not see the background.
-	cv::Mat a0img;
-	warp.toImage(appearance.data(), 1, a0img);
+	// One channel (grey levels) or more (features), interleaved per pixel.
+	const int channels = static_cast<int>(appearance.size() / npix);
 	const cv::Mat &mask = warp.mask();
 	auto inside = [&](int x, int y) {
 		return x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uint8_t>(y, x);
 	};
-	auto grad = [&](int x, int y, int dx, int dy) {
+	// Each channel's gradient in the reference frame, using only neighbours
+	// inside the face region so that the border does not see the background.
+	std::vector<cv::Mat> images(static_cast<size_t>(channels));
+	{
+		std::vector<float> plane(static_cast<size_t>(npix));
+		for (int c = 0; c < channels; ++c) {
+			for (int i = 0; i < npix; ++i)
+				plane[static_cast<size_t>(i)] = appearance[channels * i + c];
+			warp.toImage(plane.data(), 1, images[static_cast<size_t>(c)]);
+		}
+	}
+	auto grad = [&](const cv::Mat &img, int x, int y, int dx, int dy) {
 		const bool f = inside(x + dx, y + dy), b = inside(x - dx, y - dy);
-		const float here = a0img.at<float>(y, x);
+		const float here = img.at<float>(y, x);
 		if (f && b)
 			return 0.5f *
-			       (a0img.at<float>(y + dy, x + dx) - a0img.at<float>(y - dy, x - dx));
+			       (img.at<float>(y + dy, x + dx) - img.at<float>(y - dy, x - dx));
 		if (f)
-			return a0img.at<float>(y + dy, x + dx) - here;
+			return img.at<float>(y + dy, x + dx) - here;
 		if (b)
-			return here - a0img.at<float>(y - dy, x - dx);
+			return here - img.at<float>(y - dy, x - dx);
 		return 0.0f;
 	};
 
 	// Steepest-descent images: ∇A0 · ∂W/∂p, where ∂W/∂p at a pixel is the
 	// barycentric blend of its triangle's vertex columns of the basis.
 	const auto &tris = warp.triangulation().triangles();
-	Eigen::MatrixXf sd(npix, np);
+	Eigen::MatrixXf sd(static_cast<Eigen::Index>(npix) * channels, np);
+	std::vector<double> jx(static_cast<size_t>(np)), jy(static_cast<size_t>(np));
 	for (int i = 0; i < npix; ++i) {
 		const int x = warp.pixelX()[static_cast<size_t>(i)];
 		const int y = warp.pixelY()[static_cast<size_t>(i)];
@@ -153,14 +163,22 @@ ProjectOutInverseCompositional::steepestDescent(const Eigen::VectorXf &appearanc
 			l[1] = ((cy - ay) * (x - cx) + (ax - cx) * (y - cy)) / det;
 			l[2] = 1 - l[0] - l[1];
 		}
-		const double gx = grad(x, y, 1, 0), gy = grad(x, y, 0, 1);
 		for (int k = 0; k < np; ++k) {
-			double jx = 0, jy = 0;
+			double ux = 0, uy = 0;
 			for (int j = 0; j < 3; ++j) {
-				jx += l[j] * basis_(2 * t[static_cast<size_t>(j)], k);
-				jy += l[j] * basis_(2 * t[static_cast<size_t>(j)] + 1, k);
+				ux += l[j] * basis_(2 * t[static_cast<size_t>(j)], k);
+				uy += l[j] * basis_(2 * t[static_cast<size_t>(j)] + 1, k);
 			}
-			sd(i, k) = static_cast<float>(gx * jx + gy * jy);
+			jx[static_cast<size_t>(k)] = ux;
+			jy[static_cast<size_t>(k)] = uy;
+		}
+		for (int c = 0; c < channels; ++c) {
+			const cv::Mat &img = images[static_cast<size_t>(c)];
+			const double gx = grad(img, x, y, 1, 0), gy = grad(img, x, y, 0, 1);
+			for (int k = 0; k < np; ++k)
+				sd(channels * i + c, k) =
+				        static_cast<float>(gx * jx[static_cast<size_t>(k)] +
+				                           gy * jy[static_cast<size_t>(k)]);
 		}
 	}
 

@@ -10,24 +10,29 @@ RobustProjectOutInverseCompositional::RobustProjectOutInverseCompositional(
         : ProjectOutInverseCompositional(shape, level), options_(options), ldlt_(sdpoT_.rows())
 {
 	const PiecewiseAffineWarp &warp = level.warp;
-	const int npix = warp.numPixels();
+	const Eigen::Index nval = sdpoT_.cols(); // pixels times feature channels
+	const Eigen::Index channels = nval / warp.numPixels();
 	const Eigen::Index np = sdpoT_.rows();
 	const size_t triangles = warp.triangulation().triangles().size();
 	// A model that never measured its residual on unseen faces weighs by its
 	// own grey-level spread instead.
 	scale_ = level.residualScale > 0 ? level.residualScale : 10.0;
-	triangleOf_.assign(warp.pixelTriangle().begin(), warp.pixelTriangle().end());
+	// Every value of a pixel (each of its channels) counts in its triangle.
+	triangleOf_.resize(static_cast<size_t>(nval));
+	for (Eigen::Index i = 0; i < nval; ++i)
+		triangleOf_[static_cast<size_t>(i)] =
+		        warp.pixelTriangle()[static_cast<size_t>(i / channels)];
 	trianglePixels_.assign(triangles, 0);
 	triangleHessians_.assign(triangles, Eigen::MatrixXd::Zero(np, np));
 	Eigen::VectorXd column(np);
-	for (int i = 0; i < npix; ++i) {
+	for (Eigen::Index i = 0; i < nval; ++i) {
 		const auto t = static_cast<size_t>(triangleOf_[static_cast<size_t>(i)]);
 		column = sdpoT_.col(i).cast<double>();
 		triangleHessians_[t].noalias() += column * column.transpose();
 		++trianglePixels_[t];
 	}
-	residual_.resize(npix);
-	weighted_.resize(npix);
+	residual_.resize(nval);
+	weighted_.resize(nval);
 	sumSq_.assign(triangles, 0.0);
 	weights_.assign(triangles, 1.0);
 	hessian_.resize(np, np);

@@ -48,8 +48,8 @@ private:
 	RobustFitOptions options_;
 	double scale_ = 1; // grey levels: the residual that weighs fully
 	std::vector<Eigen::MatrixXd> triangleHessians_; // SD_po^T SD_po over each triangle
-	std::vector<int> triangleOf_;                   // per pixel
-	std::vector<int> trianglePixels_;               // per triangle: pixel count
+	std::vector<int> triangleOf_;                   // per value (pixel and channel)
+	std::vector<int> trianglePixels_;               // per triangle: value count
 
 	// Per-iteration buffers.
 	Eigen::VectorXf residual_;    // projected-out, per pixel

@@ -124,7 +124,11 @@ TEST(AppearanceModel, RefusesBadInput)
 	Eigen::MatrixXf comp = Eigen::MatrixXf::Identity(6, 2);
 	Eigen::VectorXf var = Eigen::VectorXf::Ones(2);
 	EXPECT_TRUE(AppearanceModel::fromParts(mean, comp, var, 3));
-	EXPECT_FALSE(AppearanceModel::fromParts(mean, comp, var, 2));
+	// Two channels are the fitter's gradient orientations.
+	EXPECT_TRUE(AppearanceModel::fromParts(mean, comp, var, 2));
+	EXPECT_FALSE(AppearanceModel::fromParts(mean.head(5), comp.topRows(5), var, 2));
+	EXPECT_FALSE(AppearanceModel::fromParts(mean, comp, var, 0));
+	EXPECT_FALSE(AppearanceModel::fromParts(mean, comp, var, 4));
 	EXPECT_FALSE(AppearanceModel::fromParts(mean, comp, Eigen::VectorXf::Ones(3), 1));
 	EXPECT_FALSE(AppearanceModel::fromParts(mean.head(5), comp, var, 1));
 	mean[3] = std::nanf("");

@@ -135,6 +135,38 @@ TEST(FaceModel, SaveAndLoadRoundTrip)
 	EXPECT_EQ(test::readText(dir / "again.model"), test::readText(path));
 }
 
+TEST(FaceModel, KeepsItsFittingFeatures)
+{
+	const test::FaceSet set = test::trainingFaces();
+	FaceModelOptions o = test::syntheticModelOptions();
+	o.fitFeatures = { FitFeatureKind::GradientOrientations, 7.5f };
+	Result<FaceModel> m = FaceModel::train(set.images, set.shapes, o);
+	ASSERT_TRUE(m) << m.error().message();
+	for (const FitLevel &l : m->fitLevels()) {
+		EXPECT_EQ(l.grey.channels(), 2);
+		EXPECT_EQ(l.grey.mean().size(), 2 * l.warp.numPixels());
+		EXPECT_GT(l.residualScale, 0);
+	}
+	// The appearance model of encoding and synthesis stays RGB.
+	EXPECT_EQ(m->appearance().channels(), 3);
+	EXPECT_NE(m->fingerprint(), test::syntheticModel().fingerprint());
+	test::TempDir dir;
+	ASSERT_TRUE(m->save(dir / "igo.model"));
+	Result<FaceModel> loaded = FaceModel::load(dir / "igo.model");
+	ASSERT_TRUE(loaded) << loaded.error().message();
+	EXPECT_EQ(loaded->fitFeatures().kind, FitFeatureKind::GradientOrientations);
+	EXPECT_EQ(loaded->fitFeatures().epsilon, 7.5f);
+	EXPECT_EQ(loaded->fingerprint(), m->fingerprint());
+	ASSERT_EQ(loaded->fitLevels().size(), m->fitLevels().size());
+	EXPECT_EQ(loaded->fitLevels()[0].grey.components(), m->fitLevels()[0].grey.components());
+	ASSERT_TRUE(loaded->save(dir / "again.model"));
+	EXPECT_EQ(test::readText(dir / "again.model"), test::readText(dir / "igo.model"));
+	// A grey-level model says nothing of features, as before they were a choice.
+	ASSERT_TRUE(test::syntheticModel().save(dir / "grey.model"));
+	EXPECT_EQ(test::readText(dir / "grey.model").find("fit_features"), std::string::npos);
+	EXPECT_NE(test::readText(dir / "igo.model").find("fit_features"), std::string::npos);
+}
+
 TEST(FaceModel, KeepsThePredictorMappingItIsGiven)
 {
 	FaceModel m = test::syntheticModel();

@@ -1,6 +1,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -8,6 +10,7 @@
 #include "synthetic_face.h"
 #include "tracking/aam_fitter.h"
 #include "tracking/alternating_ic.h"
+#include "tracking/fit_features.h"
 #include "tracking/project_out_ic.h"
 #include "tracking/robust_project_out_ic.h"
 
@@ -161,6 +164,58 @@ TEST(RobustProjectOutInverseCompositional, AnOccludedPatchWeighsLessAndPullsLess
 	std::printf("occluded face: project-out %.3f px, robust %.3f px from the truth\n",
 	            plainError, robustError);
 	EXPECT_LT(robustError, 0.75 * plainError);
+}
+
+// The synthetic model with the fitter on image gradient orientations.
+const FaceModel &gradientOrientationModel()
+{
+	static const FaceModel model = [] {
+		const test::FaceSet set = test::trainingFaces();
+		FaceModelOptions o = test::syntheticModelOptions();
+		o.fitFeatures.kind = FitFeatureKind::GradientOrientations;
+		Result<FaceModel> m = FaceModel::train(set.images, set.shapes, o);
+		if (!m)
+			throw std::runtime_error("IGO model: " + m.error().message());
+		return std::move(*m);
+	}();
+	return model;
+}
+
+TEST(GradientOrientationFeatures, EveryAlgorithmConvergesOnAnUnseenFace)
+{
+	const FaceModel &m = gradientOrientationModel();
+	const FitLevel &level = m.fitLevels()[0];
+	ASSERT_EQ(level.grey.channels(), 2);
+	ASSERT_EQ(level.grey.mean().size(), 2 * level.warp.numPixels());
+	// The algorithms see the features, not the grey image.
+	const test::FaceParams p = unseenFace();
+	cv::Mat grey;
+	toGreyFloat(test::renderFace(p), grey);
+	FitFeatureExtractor extractor;
+	const cv::Mat &igo = extractor.compute(m.fitFeatures(), grey);
+	ASSERT_EQ(igo.type(), CV_32FC2);
+	const ShapeVector truth = test::faceLandmarks(p);
+	ProjectOutInverseCompositional po(m.shape(), level);
+	RobustProjectOutInverseCompositional robust(m.shape(), level);
+	AlternatingInverseCompositional alternating(m.shape(), level);
+	for (FittingAlgorithm *algo :
+	     std::initializer_list<FittingAlgorithm *>{ &po, &robust, &alternating }) {
+		for (int sign : { 1, -1 }) {
+			ShapeVector shape = perturbed(truth, sign);
+			const LevelFit f = algo->fit(igo, shape, 30, 0.01);
+			EXPECT_TRUE(f.converged) << algo->name() << " " << sign;
+			EXPECT_LT(test::rmsPointError(shape, truth), 0.25)
+			        << algo->name() << " " << sign;
+		}
+	}
+	// The driver computes them itself, level by level.
+	AamFitter fitter(m);
+	fitter.setImage(test::renderFace(p));
+	EXPECT_EQ(fitter.levelFeatures(0).type(), CV_32FC2);
+	EXPECT_EQ(fitter.levelImage(0).type(), CV_32FC1);
+	FitResult r;
+	fitter.fit(perturbed(truth, 1), FitOptions{}, r);
+	EXPECT_LT(test::rmsPointError(r.shape, truth), 0.25);
 }
 
 TEST(AlternatingInverseCompositional, ConvergesOnAnUnseenFace)

@@ -223,6 +223,34 @@ TEST(PiecewiseAffineWarp, ColourChannelsAreInterleaved)
 	EXPECT_LT(cv::mean(diff, drawn)[1], 3.0);
 }
 
+TEST(PiecewiseAffineWarp, TwoFeatureChannelsAreInterleaved)
+{
+	const Fixture f;
+	test::FaceParams p;
+	const cv::Mat bgr = test::renderFace(p);
+	const ShapeVector at = test::faceLandmarks(p);
+	const int n = f.warp.numPixels();
+	std::vector<cv::Mat> planes;
+	cv::split(bgr, planes);
+	cv::Mat a, b, two;
+	planes[0].convertTo(a, CV_32F);
+	planes[2].convertTo(b, CV_32F, 0.5, 3);
+	cv::merge(std::vector<cv::Mat>{ a, b }, two);
+	ASSERT_EQ(two.type(), CV_32FC2);
+	std::vector<float> both(static_cast<size_t>(2 * n)), single(static_cast<size_t>(n));
+	// Inside the image and, moved off its edge, clamped: both paths.
+	for (const ShapeVector &shape : { at, test::perturb(at, 1.0, 0, -70, 0) }) {
+		f.warp.warpToReference(two, shape, both.data());
+		for (int c = 0; c < 2; ++c) {
+			f.warp.warpToReference(c == 0 ? a : b, shape, single.data());
+			for (int i = 0; i < n; ++i)
+				ASSERT_FLOAT_EQ(both[static_cast<size_t>(2 * i + c)],
+				                single[static_cast<size_t>(i)])
+				        << "channel " << c << " pixel " << i;
+		}
+	}
+}
+
 TEST(PiecewiseAffineWarp, ShapesOutsideTheImageAreClampedNotOverrun)
 {
 	const Fixture f;
