@@ -213,6 +213,19 @@ int runLive(LiveArgs &args)
 	Result<FaceModel> model = FaceModel::load(args.model);
 	if (!model)
 		return fail(model.error());
+	if (args.live.tracker.predictorRestart) {
+		if (driven || args.noDetector)
+			return fail(
+			        "--predictor-restart restarts the camera drive's tracker in the "
+			        "face detector's boxes: not with " +
+			                (driven ? "--drive " + args.drive
+			                        : std::string("--no-detector")),
+			        kExitUsage);
+		if (!model->predictorMapping())
+			return fail(args.model + ": the model maps no landmark predictor (train it "
+			                         "with --predictor-mapping)",
+			            kExitUsage);
+	}
 
 	SourceOptions sourceOptions;
 	// A file or take replays at its real rate, unless every frame is wanted.
@@ -711,6 +724,9 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	        ->check(CLI::NonNegativeNumber);
 	cmd->add_flag("--no-detector", args->noDetector,
 	              "Re-initialise from the model's mean pose only (no face detector)");
+	cmd->add_flag("--predictor-restart", args->live.tracker.predictorRestart,
+	              "Restart a lost fit from dlib's landmark predictor too (a model trained "
+	              "with --predictor-mapping; loaded while the first frames are tracked)");
 	cmd->add_option("--record", args->record,
 	                "Record takes into this corpus while the avatar runs (made if missing): "
 	                "each take kept is aligned, its live tracking stored, and (--extend) "

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <future>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -16,6 +17,7 @@
 #include "platform/clock.h"
 #include "platform/log.h"
 #include "tracking/async_face_detector.h"
+#include "tracking/landmark_predictor.h"
 
 namespace th {
 
@@ -734,6 +736,13 @@ void LivePipeline::Impl::trackLoop()
 	std::unique_ptr<FaceDetector> detector;
 	if (makeDetector && model.boxPrior())
 		detector = std::make_unique<AsyncFaceDetector>(makeDetector);
+	// dlib's landmark predictor as a restart, when asked for: loaded on a
+	// thread of its own (about half a second), and used from the first frame
+	// after it is ready, so that starting does not wait for it.
+	std::future<Result<std::shared_ptr<const LandmarkPredictor>>> predictor;
+	if (detector && options.tracker.predictorRestart && model.predictorMapping())
+		predictor =
+		        std::async(std::launch::async, [] { return LandmarkPredictor::shared(); });
 	FaceTracker tracker(model, std::move(detector), options.tracker);
 	// Only for a 68-point model; otherwise the blendshapes stay at zero.
 	Result<BlendshapeEstimator> blend = BlendshapeEstimator::fromShapeModel(model.shape());
@@ -755,6 +764,19 @@ void LivePipeline::Impl::trackLoop()
 		if (q != QueueStatus::Ok)
 			continue;
 		const int64_t t0 = monotonicNs();
+		if (predictor.valid() &&
+		    predictor.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+			Result<std::shared_ptr<const LandmarkPredictor>> p = predictor.get();
+			if (p) {
+				tracker.setPredictor(std::move(*p));
+				TH_LOG(LivePipeline, Info) << "dlib's landmark predictor is ready: "
+				                              "lost fits restart from it too";
+			} else {
+				TH_LOG(LivePipeline, Warning)
+				        << p.error().message()
+				        << ": restarting from the face detector alone";
+			}
+		}
 		const cv::Mat &image = slot->frame.image;
 		TrackedFace &face = slot->face;
 		const TrackResult &r = tracker.track(image);

@@ -50,6 +50,12 @@ public:
 
 	const TrackResult &track(const cv::Mat &frame);
 	void reset() { havePrevious_ = false; }
+	// A predictor given after construction (the live process loads it on a
+	// thread of its own, so that it does not delay the first frames).
+	void setPredictor(std::shared_ptr<const LandmarkPredictor> predictor)
+	{
+		predictor_ = std::move(predictor);
+	}
 
 	// Residual and plausibility as one number in [0, 1]. (The tracker also demands
 	// that the image holds about the model's contrast at the fit: see judge().)

@@ -536,6 +536,37 @@ TEST_F(LiveCli, ASinkWhoseReaderGoesAwayIsReportedAndTheOthersFinish)
 	EXPECT_EQ(m.frames, 63);
 }
 
+TEST_F(LiveCli, RestartsFromTheLandmarkPredictorWhenAskedAndSaysWhatItNeeds)
+{
+	const std::string err = (dir_->path() / "predictor.err").string();
+	// A model without the predictor's mapping, and a drive without boxes to
+	// restart in: usage errors that say what is missing.
+	EXPECT_EQ(shell(live() + " --video " + take("s0001") + " --predictor-restart 2> " + err),
+	          2);
+	EXPECT_EQ(shell("grep -q -- --predictor-mapping " + err), 0);
+	EXPECT_EQ(shell(live() + " --video " + take("s0001") +
+	                " --predictor-restart --no-detector 2> " + err),
+	          2);
+	EXPECT_EQ(shell("grep -q -- --no-detector " + err), 0);
+	if (!fs::exists("/usr/share/dlib/shape_predictor_68_face_landmarks.dat"))
+		GTEST_SKIP() << "dlib's landmark predictor is not installed (libdlib-data)";
+	// With the mapping: every frame tracked, as without it. (Whether a
+	// restart used the predictor depends on when its loading thread finishes;
+	// FaceTracker's own tests check the restart.)
+	const fs::path mapped = dir_->path() / "mapped.model";
+	ASSERT_EQ(shell(kBinary + " train --corpus " + corpus_.string() +
+	                " --count 12 --predictor-mapping --out " + mapped.string() +
+	                " > /dev/null"),
+	          0);
+	const fs::path lines = dir_->path() / "predictor.json";
+	ASSERT_EQ(shell(kBinary + " live --model " + mapped.string() + " --video " + take("s0002") +
+	                " --predictor-restart --every-frame --avatar-width 64 --avatar-height 48 "
+	                "-q --json - > " +
+	                lines.string() + " 2> " + err),
+	          0);
+	EXPECT_EQ(jsonLines(lines).size(), 63u);
+}
+
 TEST_F(LiveCli, BadInputIsAClearErrorNamingIt)
 {
 	const std::string err = (dir_->path() / "bad.err").string();
