@@ -1,7 +1,6 @@
 // talkinghead train: build the person-specific face model (Section 3).
 
 #include <cstdio>
-#include <map>
 
 #include "app/cli.h"
 #include "capture/corpus.h"
@@ -119,13 +118,17 @@ void addModelOptions(CLI::App &cmd, FaceModelOptions &o)
 	cmd.add_option("--levels", o.fitLevels, "Pyramid levels of the fitter")
 	        ->capture_default_str()
 	        ->check(CLI::Range(1, 4));
-	static const std::map<std::string, FitFeatureKind> kFeatures{
-		{ "grey", FitFeatureKind::Grey }, { "igo", FitFeatureKind::GradientOrientations }
-	};
-	cmd.add_option("--fit-features", o.fitFeatures.kind,
-	               "What the fitter fits: grey levels (grey) or image gradient orientations "
-	               "(igo, two channels)")
-	        ->transform(CLI::CheckedTransformer(kFeatures).description(""))
+	cmd.add_option_function<std::string>(
+	           "--fit-features",
+	           [&o](const std::string &name) { o.fitFeatures.kind = *fitFeatureKind(name); },
+	           "What the fitter fits: grey levels (grey) or image gradient orientations "
+	           "(igo, two channels)")
+	        ->check(CLI::Validator(
+	                [](std::string &name) {
+		                Result<FitFeatureKind> k = fitFeatureKind(name);
+		                return k ? std::string() : k.error().message();
+	                },
+	                ""))
 	        ->type_name("grey|igo")
 	        ->default_str("grey");
 	cmd.add_option("--igo-epsilon", o.fitFeatures.epsilon,

@@ -31,19 +31,8 @@ ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel 
 	// The warp's linear basis at the identity: the similarity of the reference
 	// mesh (scale/rotation about its centroid, two translations), then the shape
 	// modes, made orthonormal together.
-	const Eigen::Vector2d c = shapeCentroid(s0);
 	Eigen::MatrixXd raw(2 * n, np);
-	for (int v = 0; v < n; ++v) {
-		const double x = s0[2 * v] - c.x(), y = s0[2 * v + 1] - c.y();
-		raw(2 * v, 0) = x;
-		raw(2 * v + 1, 0) = y;
-		raw(2 * v, 1) = -y;
-		raw(2 * v + 1, 1) = x;
-		raw(2 * v, 2) = 1;
-		raw(2 * v + 1, 2) = 0;
-		raw(2 * v, 3) = 0;
-		raw(2 * v + 1, 3) = 1;
-	}
+	raw.leftCols(4) = similarityDirections(s0);
 	raw.rightCols(ts) = shape.components();
 	basis_ = orthonormalColumns(raw);
 

@@ -114,19 +114,9 @@ Status ShapeModel::addMode(const ShapeVector &direction, double sds)
 		return Error{ ErrorCode::InvalidArgument,
 			      "a shape mode needs a finite direction of the model's size and a "
 			      "positive deviation" };
-	// The pose directions at the mean: scale, rotation, the two translations.
-	const Eigen::Index n = mean_.size() / 2;
+	// The pose directions at the mean, then the modes there are.
 	Eigen::MatrixXd span(mean_.size(), 4 + components_.cols());
-	for (Eigen::Index i = 0; i < n; ++i) {
-		span(2 * i, 0) = mean_[2 * i];
-		span(2 * i + 1, 0) = mean_[2 * i + 1];
-		span(2 * i, 1) = -mean_[2 * i + 1];
-		span(2 * i + 1, 1) = mean_[2 * i];
-		span(2 * i, 2) = 1;
-		span(2 * i + 1, 2) = 0;
-		span(2 * i, 3) = 0;
-		span(2 * i + 1, 3) = 1;
-	}
+	span.leftCols(4) = similarityDirections(mean_);
 	span.rightCols(components_.cols()) = components_;
 	// Twice Gram-Schmidt against an orthonormal basis of that span, for a
 	// remainder orthogonal to working precision.

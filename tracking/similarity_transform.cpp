@@ -66,6 +66,19 @@ SimilarityTransform SimilarityTransform::fromScaleAngle(double scale, double ang
 	return s;
 }
 
+Eigen::MatrixXd similarityDirections(const ShapeVector &shape)
+{
+	const Eigen::Vector2d c = shapeCentroid(shape);
+	const Eigen::Index n = shape.size() / 2;
+	Eigen::MatrixXd d(shape.size(), 4);
+	for (Eigen::Index v = 0; v < n; ++v) {
+		const double x = shape[2 * v] - c.x(), y = shape[2 * v + 1] - c.y();
+		d.row(2 * v) << x, -y, 1, 0;
+		d.row(2 * v + 1) << y, x, 0, 1;
+	}
+	return d;
+}
+
 Eigen::Vector2d shapeCentroid(const ShapeVector &shape)
 {
 	const Eigen::Index n = shape.size() / 2;

@@ -34,6 +34,11 @@ struct SimilarityTransform {
 // Least-squares similarity that maps `from` onto `to` (both 2N, N >= 2).
 SimilarityTransform alignSimilarity(const ShapeVector &from, const ShapeVector &to);
 
+// The directions a similarity moves `shape` in, to first order (2N x 4): scale
+// and rotation about its centroid, then the x and y translations. Not
+// normalised.
+Eigen::MatrixXd similarityDirections(const ShapeVector &shape);
+
 // Centroid and root-mean-square distance from it.
 Eigen::Vector2d shapeCentroid(const ShapeVector &shape);
 double shapeRmsRadius(const ShapeVector &shape);

@@ -83,6 +83,21 @@ ConfidenceCalibration calibrateConfidence(const std::vector<double> &errors,
 	return c;
 }
 
+namespace {
+
+// The nearest shape the model makes to `truth` as the fitters see it: its pose
+// and b_s, then b_s clamped to ±kShapeLimitSds (the reach figures).
+ShapeVector reachedShape(const ShapeModel &model, const ShapeVector &truth)
+{
+	Eigen::VectorXd bs;
+	SimilarityTransform pose;
+	model.project(truth, bs, pose);
+	model.clampParams(bs);
+	return model.instance(bs, pose);
+}
+
+} // namespace
+
 Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
                                               const AnnotatedFrames &truth,
                                               const VideoEvaluationOptions &options)
@@ -130,8 +145,6 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 		std::move(*model), std::move(chosen->frames), *stats, {}, {}, {}, {}, {}
 	};
 	const auto [a, b] = options.iod;
-	Eigen::VectorXd bs;
-	SimilarityTransform pose;
 	for (size_t r = 0; r < marks.rows(); ++r) {
 		const int64_t f = marks.frame[r];
 		auto it = truth.find(f);
@@ -143,9 +156,7 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 		out.errors.errors.push_back(meanPointError(marks.row(r), g.data(), points) / iod);
 		out.scoredFrames.push_back(f);
 		out.confidence.push_back(marks.confidence.empty() ? 1.0 : marks.confidence[r]);
-		out.model.shape().project(g, bs, pose);
-		out.model.shape().clampParams(bs);
-		const ShapeVector reached = out.model.shape().instance(bs, pose);
+		const ShapeVector reached = reachedShape(out.model.shape(), g);
 		out.reach.errors.push_back(meanPointError(reached.data(), g.data(), points) / iod);
 	}
 	if (out.errors.errors.empty())
@@ -260,8 +271,6 @@ Result<CorpusEvaluation> evaluateCorpusTracking(const fs::path &corpusDir,
 	if (!model)
 		return model.error();
 	CorpusEvaluation out{ std::move(*model), set->names, {}, {}, {}, {}, {}, {} };
-	Eigen::VectorXd bs;
-	SimilarityTransform pose;
 	for (const std::string &id : held) {
 		Result<LandmarkTable> truth =
 		        readLandmarksCsv(corpus->takeDir(id) / corpus_file::kLandmarks);
@@ -282,10 +291,8 @@ Result<CorpusEvaluation> evaluateCorpusTracking(const fs::path &corpusDir,
 			const int n = marks.numPoints;
 			take.errors.push_back(meanPointError(a, b, n));
 			updateWorstPoint(a, b, n, id, truth->frame[r], out.worstPoint);
-			const ShapeVector g = Eigen::Map<const ShapeVector>(b, 2 * n);
-			out.model.shape().project(g, bs, pose);
-			out.model.shape().clampParams(bs);
-			const ShapeVector reached = out.model.shape().instance(bs, pose);
+			const ShapeVector reached = reachedShape(
+			        out.model.shape(), Eigen::Map<const ShapeVector>(b, 2 * n));
 			out.reach.errors.push_back(meanPointError(reached.data(), b, n));
 			updateWorstPoint(reached.data(), b, n, id, truth->frame[r],
 			                 out.reachWorstPoint);
