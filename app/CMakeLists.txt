@@ -8,6 +8,7 @@ add_executable(talkinghead
 	cmd_track.cpp
 	cmd_train.cpp
 	cmd_fixture.cpp
+	cmd_adapt_recogniser.cpp
 	cmd_align.cpp
 	cmd_eval_align.cpp
 	cmd_eval_phones.cpp

@@ -89,6 +89,7 @@ void addEvalCommand(CLI::App &app, int &exitCode);
 // `codebook` and `similarity` (app/cmd_codebook.cpp).
 void addCodebookCommand(CLI::App &app, int &exitCode);
 void addAlignCommand(CLI::App &app, int &exitCode);
+void addAdaptRecogniserCommand(CLI::App &app, int &exitCode);
 // `eval align`: added to the eval command by addEvalCommand.
 void addEvalAlignCommand(CLI::App &eval, int &exitCode);
 void addEvalPhonesCommand(CLI::App &eval, int &exitCode);

@@ -75,7 +75,12 @@ int runEvalLiveSpeech(const EvalLiveSpeechArgs &args)
 		    { "boundary_mean_ms", b.meanMs },
 		    { "boundary_median_ms", b.medianMs },
 		    { "real_time_factor",
-		      e->audioSeconds > 0 ? e->recogniserSeconds / e->audioSeconds : 0 } } },
+		      e->audioSeconds > 0 ? e->recogniserSeconds / e->audioSeconds : 0 },
+		    { "adapted", args.options.adaptRecogniser },
+		    { "acoustic_model", args.options.adaptRecogniser
+		                                ? args.options.adaptation.baseModel.string() +
+		                                          ", adapted to the codebook's takes"
+		                                : args.options.recognizer.modelDir.string() } } },
 		{ "synthesis_real_time_factor",
 		  e->audioSeconds > 0 ? e->synthesisSeconds / e->audioSeconds : 0 },
 		{ "audio_seconds", e->audioSeconds },
@@ -83,6 +88,8 @@ int runEvalLiveSpeech(const EvalLiveSpeechArgs &args)
 		{ "offline_recognised", figuresJson(e->offlineRecognised) },
 		{ "phone_mean_recognised", figuresJson(e->phoneMeanRecognised) },
 	};
+	if (args.options.adaptRecogniser)
+		j["recogniser"]["adaptation_takes"] = e->adaptationTakes;
 	nlohmann::json lags = nlohmann::json::array();
 	for (const LiveSpeechFigures &f : e->incremental)
 		lags.push_back(figuresJson(f));
@@ -92,9 +99,11 @@ int runEvalLiveSpeech(const EvalLiveSpeechArgs &args)
 		if (!w)
 			return fail(w.error());
 	}
-	std::printf("eval live-speech: %zu held-out takes, codebook of %zu; recogniser: phone "
+	std::printf("eval live-speech: %zu held-out takes, codebook of %zu; recogniser%s: phone "
 	            "error rate %.3f, boundaries median %.1f ms\n",
-	            e->heldOut.size(), e->codebookTakes, e->phoneErrorRate(), b.medianMs);
+	            e->heldOut.size(), e->codebookTakes,
+	            args.options.adaptRecogniser ? " (adapted to the codebook's takes)" : "",
+	            e->phoneErrorRate(), b.medianMs);
 	std::printf("  %-40s %8s %8s %8s %8s %8s\n", "system (first 3 parameters)", "shape rmse",
 	            "shape r", "r/offline", "app rmse", "app r");
 	const double r0 = e->offline.shapeR;
@@ -149,8 +158,21 @@ void addEvalLiveSpeechCommand(CLI::App &eval, int &exitCode)
 	cmd->add_option("--phone-lm", args->options.recognizer.phoneLm,
 	                "The recogniser's phone language model (ARPA or pocketsphinx binary; "
 	                "default: pocketsphinx's en-us-phone.lm.bin)");
+	cmd->add_option(
+	           "--acoustic-model", args->options.recognizer.modelDir,
+	           "The recogniser's pocketsphinx acoustic model folder (default: Debian's "
+	           "en-us; `talkinghead adapt-recogniser` makes one adapted to the speaker from "
+	           "the codebook's takes)")
+	        ->capture_default_str();
+	cmd->add_flag("--adapt-recogniser", args->options.adaptRecogniser,
+	              "Adapt the recogniser to the codebook's takes first (as adapt-recogniser "
+	              "does), never hearing the held-out ones");
 	cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
-	cmd->callback([args, &exitCode] { exitCode = runEvalLiveSpeech(*args); });
+	cmd->callback([args, &exitCode] {
+		// --acoustic-model is then the model adapted.
+		args->options.adaptation.baseModel = args->options.recognizer.modelDir;
+		exitCode = runEvalLiveSpeech(*args);
+	});
 }
 
 } // namespace th::cli

@@ -45,7 +45,7 @@ struct LiveArgs {
 	std::string layout = "avatar";
 	// --drive speech: the avatar speaks what the microphone hears; --drive
 	// text: what is typed, in espeak-ng's voice.
-	std::string drive = "camera", codebook;
+	std::string drive = "camera", codebook, acousticModel;
 	double lagMs = IncrementalSynthesisOptions{}.lagSeconds * 1000;
 	std::string text = "-", voice = "en-us";
 	AvatarVideoOptions avatar;
@@ -290,6 +290,8 @@ int runLive(LiveArgs &args)
 		codebook.emplace(std::move(*cb));
 		SpeechDriverOptions so;
 		so.synthesis.lagSeconds = args.lagMs / 1000.0;
+		if (!args.acousticModel.empty())
+			so.recognizer.modelDir = args.acousticModel;
 		so.lossless = args.everyFrame;
 		// Unpaced, the sound runs ahead of the avatar by no more than the
 		// ring: within what an MP4 keeps before its first frame.
@@ -677,6 +679,10 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--codebook", args->codebook,
 	                "With --drive speech or text: the speaker's codebook (built with "
 	                "--model)");
+	cmd->add_option("--acoustic-model", args->acousticModel,
+	                "With --drive speech: the recogniser's pocketsphinx acoustic model, "
+	                "adapted to the speaker by adapt-recogniser (default: Debian's en-us, "
+	                "for anyone)");
 	cmd->add_option("--lag", args->lagMs,
 	                "With --drive speech: how far the avatar runs behind the sound, ms (the "
 	                "look-ahead; docs/speech.md). With --drive text: how long before a "
@@ -769,6 +775,8 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 		for (const char *o : { "--text", "--voice" })
 			if (cmd->count(o) > 0 && !text)
 				return usage(std::string(o) + " goes with --drive text");
+		if (cmd->count("--acoustic-model") > 0 && !speech)
+			return usage("--acoustic-model goes with --drive speech");
 		// The text drive's look-ahead is also its lead: a line's phones are
 		// planned that long before it sounds. 300 ms puts the frames within
 		// 3e-5 of the offline synthesis while a line's phones sound

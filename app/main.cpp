@@ -38,6 +38,7 @@ int main(int argc, char **argv)
 	th::cli::addEvalCommand(app, exitCode);
 	th::cli::addCodebookCommand(app, exitCode);
 	th::cli::addAlignCommand(app, exitCode);
+	th::cli::addAdaptRecogniserCommand(app, exitCode);
 	th::cli::addSynthCommand(app, exitCode);
 	th::cli::addAvatarCommand(app, exitCode);
 	th::cli::addRenderCommand(app, exitCode);

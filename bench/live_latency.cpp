@@ -291,7 +291,7 @@ Result<RunResult> runAt(const FaceModel &model, const std::vector<cv::Mat> &fram
 
 // The speech-driven pipeline at one lag: the clip looped for `seconds`.
 Result<RunResult> runSpeech(const FaceModel &model, const Codebook &codebook, const AudioClip &clip,
-                            double lagSeconds, double seconds)
+                            double lagSeconds, double seconds, const std::string &acousticModel)
 {
 	RunResult r;
 	r.fps = codebook.fps() > 0 ? codebook.fps() : 25;
@@ -301,6 +301,8 @@ Result<RunResult> runSpeech(const FaceModel &model, const Codebook &codebook, co
 	o.avatar.render.height = 480;
 	SpeechDriverOptions so;
 	so.synthesis.lagSeconds = lagSeconds;
+	if (!acousticModel.empty())
+		so.recognizer.modelDir = acousticModel;
 	Result<std::unique_ptr<SpeechDriver>> driver = SpeechDriver::create(codebook, model, so);
 	if (!driver)
 		return driver.error();
@@ -324,7 +326,8 @@ Result<RunResult> runSpeech(const FaceModel &model, const Codebook &codebook, co
 }
 
 int runSpeechBench(const FaceModel &model, const std::string &codebookPath, const std::string &take,
-                   const std::vector<double> &lagsMs, double seconds)
+                   const std::vector<double> &lagsMs, double seconds,
+                   const std::string &acousticModel)
 {
 	Result<Codebook> codebook = Codebook::load(codebookPath);
 	if (!codebook) {
@@ -342,16 +345,18 @@ int runSpeechBench(const FaceModel &model, const std::string &codebookPath, cons
 		return 1;
 	}
 	std::printf("speech drive: %s's sound (%.2f s, %d Hz) looped, %zu-take codebook, "
-	            "avatar 640x480, %g s per lag\n",
+	            "avatar 640x480, %g s per lag, acoustic model %s\n",
 	            take.c_str(), static_cast<double>(clip->frames()) / clip->sampleRate,
-	            clip->sampleRate, codebook->takes().size(), seconds);
+	            clip->sampleRate, codebook->takes().size(), seconds,
+	            acousticModel.empty() ? "Debian's en-us" : acousticModel.c_str());
 	std::printf("after a 1 s warm-up (drops in brackets: warm-up included); latency from the "
 	            "capture of a frame's instant of sound to the sink\n");
 	std::printf("%6s %6s %6s %9s | %7s %7s %7s | %13s | %13s | %9s\n", "lag ms", "in", "out",
 	            "drops", "p50 ms", "p95 ms", "p99 ms", "p99 - lag ms", "render p50/99",
 	            "RSS MiB");
 	for (double lag : lagsMs) {
-		Result<RunResult> r = runSpeech(model, *codebook, *clip, lag / 1000.0, seconds);
+		Result<RunResult> r =
+		        runSpeech(model, *codebook, *clip, lag / 1000.0, seconds, acousticModel);
 		if (!r) {
 			std::fprintf(stderr, "live_latency: %s\n", r.error().message().c_str());
 			return 1;
@@ -388,6 +393,9 @@ int run(int argc, char **argv)
 	app.add_option("--codebook", codebook,
 	               "Measure the speech drive instead: the take's sound, this codebook");
 	app.add_option("--lags", lags, "With --codebook: the lags (ms)")->delimiter(',');
+	std::string acousticModel;
+	app.add_option("--acoustic-model", acousticModel,
+	               "With --codebook: the recogniser's acoustic model (adapt-recogniser's)");
 	CLI11_PARSE(app, argc, argv);
 
 	Result<FaceModel> model = FaceModel::load(modelPath);
@@ -396,7 +404,7 @@ int run(int argc, char **argv)
 		return 1;
 	}
 	if (!codebook.empty())
-		return runSpeechBench(*model, codebook, take, lags, seconds);
+		return runSpeechBench(*model, codebook, take, lags, seconds, acousticModel);
 	Result<std::unique_ptr<FrameSource>> src = openFrameSource("take:" + take);
 	if (!src) {
 		std::fprintf(stderr, "live_latency: %s\n", src.error().message().c_str());

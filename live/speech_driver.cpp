@@ -58,7 +58,10 @@ SpeechDriver::~SpeechDriver()
 std::string SpeechDriver::describe() const
 {
 	std::ostringstream o;
-	o << "speech: phone recogniser, " << codebook_.takes().size() << "-take codebook, lag "
+	o << "speech: phone recogniser";
+	if (options_.recognizer.modelDir != fs::path(kPocketsphinxModelDir))
+		o << " (acoustic model " << options_.recognizer.modelDir.string() << ")";
+	o << ", " << codebook_.takes().size() << "-take codebook, lag "
 	  << std::lround(options_.synthesis.lagSeconds * 1000) << " ms";
 	return o.str();
 }

@@ -11,6 +11,7 @@ th_module(platform
 		parallel.cpp
 		text_fields.cpp
 		htk_label.cpp
+		subprocess.cpp
 		landmarks_csv.cpp
 		pts.cpp
 		frames_csv.cpp

@@ -24,6 +24,12 @@ packages=(
 	# speech: espeak-ng for text to phones and audio; pocketsphinx with its en-us
 	# model (and CMU dictionary) for forced alignment and the fixture sentences
 	libespeak-ng-dev espeak-ng-data libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us
+	# the speech drive's recogniser adapted to the speaker (adapt-recogniser):
+	# sphinxtrain's bw and map_adapt, sphinx_fe, pocketsphinx_mdef_convert
+	sphinxtrain sphinxbase-utils pocketsphinx
+	# real speech for scripts/eval-real-speech.sh: Asterisk's English prompts (a
+	# recorded voice, 8 kHz) and their transcripts
+	asterisk-core-sounds-en-wav asterisk-core-sounds-en
 	# the avatar (Section 5.1): glTF meshes, vector maths, offscreen OpenGL ES 3
 	# through EGL on Mesa (surfaceless platform, llvmpipe where there is no GPU)
 	libtinygltf-dev libglm-dev libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri

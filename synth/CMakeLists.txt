@@ -46,6 +46,7 @@ th_module(synth
 		speech/pocketsphinx_decoder.cpp
 		speech/phone_set.cpp
 		speech/speakable_words.cpp
+		speech/speaker_adaptation.cpp
 		synthesis_baselines.cpp
 		synthesised_face.cpp
 		synthesiser.cpp

@@ -1,8 +1,11 @@
 #include "synth/live_speech_evaluation.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 
 #include "capture/corpus_layout.h"
@@ -115,8 +118,36 @@ Result<LiveSpeechEvaluation> evaluateLiveSpeech(const Corpus &corpus, const Face
 			return s.error();
 		incremental.push_back(std::move(*s));
 	}
+	// The adapted model lives in a scratch folder of its own, gone at the end.
+	struct Scratch {
+		fs::path dir;
+		~Scratch()
+		{
+			std::error_code ignored;
+			if (!dir.empty())
+				fs::remove_all(dir, ignored);
+		}
+	} scratch;
+	PhoneRecognizerOptions recognizerOptions = options.recognizer;
+	if (options.adaptRecogniser) {
+		std::error_code ec;
+		std::string pattern = (fs::temp_directory_path(ec) / "th-adapt-XXXXXX").string();
+		if (!::mkdtemp(pattern.data()))
+			return Error(ErrorCode::Io, pattern + ": cannot make a scratch folder: " +
+			                                    std::strerror(errno));
+		scratch.dir = pattern;
+		SpeakerAdaptationOptions adaptation = options.adaptation;
+		adaptation.labelsName = options.codebook.labelsName;
+		Result<SpeakerAdaptation> adapted =
+		        adaptAcousticModel(corpus, training, scratch.dir / "model", adaptation);
+		if (!adapted)
+			return adapted.error();
+		out.adaptationTakes = adapted->takesAligned;
+		out.adaptationSeconds = adapted->seconds;
+		recognizerOptions.modelDir = scratch.dir / "model";
+	}
 	Result<std::unique_ptr<PhoneRecognizer>> recognizer =
-	        PhoneRecognizer::create(options.recognizer);
+	        PhoneRecognizer::create(recognizerOptions);
 	if (!recognizer)
 		return recognizer.error();
 	PhoneRecognizer &r = **recognizer;

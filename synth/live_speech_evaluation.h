@@ -25,6 +25,7 @@
 #include "synth/incremental_synthesiser.h"
 #include "synth/speech/alignment_error.h"
 #include "synth/speech/phone_recognizer.h"
+#include "synth/speech/speaker_adaptation.h"
 #include "synth/synthesiser.h"
 #include "tracking/face_model.h"
 
@@ -37,6 +38,13 @@ struct LiveSpeechEvaluationOptions {
 	CodebookOptions codebook;             // labelsName: the labels the codebook is built from
 	std::string truthName = "phones.lab"; // the true phones, for the recogniser's figures
 	PhoneRecognizerOptions recognizer;
+	// Adapt the recogniser's acoustic model to the codebook's takes first
+	// (speaker_adaptation.h, with the codebook's labels), so that the
+	// held-out takes are never heard by it. `adaptation.baseModel` is the
+	// model adapted (the command line makes it --acoustic-model);
+	// recognizer.modelDir is then ignored.
+	bool adaptRecogniser = false;
+	SpeakerAdaptationOptions adaptation;
 	std::vector<int> lagsMs = { 100, 250, 500 };
 	int blockMs = 10; // audio fed at a time
 	double historySeconds = IncrementalSynthesisOptions{}.historySeconds;
@@ -57,6 +65,8 @@ struct LiveSpeechFigures {
 struct LiveSpeechEvaluation {
 	std::vector<std::string> heldOut;
 	size_t codebookTakes = 0;
+	size_t adaptationTakes = 0; // with adaptRecogniser: the takes bw aligned
+	double adaptationSeconds = 0;
 	double fps = 0;
 	int shapeParamsAveraged = 0;
 	// The recogniser on the held-out takes.

@@ -58,6 +58,13 @@ Status checkAcousticModel(const fs::path &modelDir)
 			                     ": not a pocketsphinx acoustic model (no " + file +
 			                     ")");
 	}
+	// The mixture weights, quantised (Debian's) or as floats (an adapted model).
+	std::error_code ec;
+	if (!fs::is_regular_file(modelDir / "sendump", ec) &&
+	    !fs::is_regular_file(modelDir / "mixture_weights", ec))
+		return Error(ErrorCode::NotFound, modelDir.string() +
+		                                          ": not a pocketsphinx acoustic model (no "
+		                                          "sendump or mixture_weights)");
 	return {};
 }
 

@@ -9,12 +9,15 @@
 // price in delay of a speech-driven avatar.
 
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "capture/corpus.h"
+#include "capture/take_list.h"
 #include "platform/error.h"
 #include "synth/speech/alignment_error.h"
+#include "synth/speech/forced_aligner.h"
 #include "synth/speech/phone_recognizer.h"
 
 namespace th {
@@ -42,6 +45,9 @@ struct RecognitionEvaluation {
 	// hypothesis, that long after the frame was fed, already labels with the
 	// final hypothesis's phone.
 	std::map<int, double> stability;
+	// evaluateRecognitionOfRecordings: the recordings set aside, each with
+	// why (its transcript could not be aligned).
+	std::vector<std::string> skipped;
 };
 
 // Every take of `corpus` with `truthName` labels and audio. Errors: a corpus
@@ -51,5 +57,16 @@ Result<RecognitionEvaluation> evaluateRecognition(const Corpus &corpus,
                                                   const std::string &truthName,
                                                   const RecognitionOptions &options,
                                                   const TakeProgress &progress);
+
+// Recordings that are not takes (`eval phones --list`: a WAV and what is said
+// in it, as `corpus add --list` reads them): real speech, whose true phones
+// are its transcript force-aligned to its audio (as `align` labels a take),
+// for there are no others. A recording that cannot be aligned is set aside,
+// named in `skipped`; an unreadable one is an error naming it, and so is a
+// list of which none could be aligned.
+Result<RecognitionEvaluation>
+evaluateRecognitionOfRecordings(std::span<const TakeListEntry> recordings,
+                                const ForcedAlignerOptions &aligner,
+                                const RecognitionOptions &options, const TakeProgress &progress);
 
 } // namespace th

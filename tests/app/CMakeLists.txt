@@ -15,6 +15,10 @@ add_test(NAME app.align_cli
 	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/align_cli_test.sh $<TARGET_FILE:talkinghead>
 		 ${PROJECT_SOURCE_DIR}/fixtures/corpus)
 set_tests_properties(app.align_cli PROPERTIES TIMEOUT 900)
+add_test(NAME app.speech_cli
+	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/speech_cli_test.sh $<TARGET_FILE:talkinghead>
+		 ${PROJECT_SOURCE_DIR}/fixtures/corpus)
+set_tests_properties(app.speech_cli PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 add_test(NAME app.synth_cli
 	 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/synth_cli_test.sh $<TARGET_FILE:talkinghead>
 		 ${PROJECT_SOURCE_DIR}/fixtures/corpus)

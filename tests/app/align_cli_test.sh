@@ -6,18 +6,6 @@
 th=$1
 corpus=$2
 . "$(dirname "$0")/common.sh"
-# A corpus of the given takes of the fixture corpus.
-subset() { # dir, take ids...
-	local dir=$1; shift
-	mkdir -p "$dir/takes"
-	for t in "$@"; do cp -a "$corpus/takes/$t" "$dir/takes/"; done
-	python3 - "$corpus/corpus.json" "$dir/corpus.json" "$@" <<'PY' || fail "could not write corpus.json"
-import json, sys
-j = json.load(open(sys.argv[1]))
-j["takes"] = sys.argv[3:]
-json.dump(j, open(sys.argv[2], "w"), indent=2)
-PY
-}
 
 subset "$tmp/c" s0001 s0002 s0003 s0004
 sum_before=$(cat "$tmp"/c/takes/*/phones.lab | md5sum)

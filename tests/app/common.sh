@@ -14,6 +14,18 @@ expect_error() { # description, text the message must contain, command...
 	[ $rc -lt 128 ] || fail "$what: crashed (exit $rc): $out"
 	echo "$out" | grep -qF -- "$needle" || fail "$what: message does not mention '$needle': $out"
 }
+# A corpus of the given takes of the fixture corpus $corpus.
+subset() { # dir, take ids...
+	local dir=$1; shift
+	mkdir -p "$dir/takes"
+	for t in "$@"; do cp -a "$corpus/takes/$t" "$dir/takes/"; done
+	python3 - "$corpus/corpus.json" "$dir/corpus.json" "$@" <<'PY' || fail "could not write corpus.json"
+import json, sys
+j = json.load(open(sys.argv[1]))
+j["takes"] = sys.argv[3:]
+json.dump(j, open(sys.argv[2], "w"), indent=2)
+PY
+}
 # The fixture corpus copied to $tmp/c, a model trained on 12 of its frames
 # ($tmp/model) and every take tracked with it; with "codebook", also the
 # codebook of the tracked takes ($tmp/cb).

@@ -8,6 +8,11 @@ th_test(platform_formats_test
 		text_fields_test.cpp
 	LIBS th::platform PkgConfig::SNDFILE)
 
+th_test(platform_subprocess_test
+	SOURCES
+		subprocess_test.cpp
+	LIBS th::platform)
+
 th_test(platform_array_file_test
 	SOURCES
 		array_file_test.cpp

@@ -48,3 +48,9 @@ th_test(forced_aligner_test
 		phone_recognizer_test.cpp
 	LIBS th_test_support th::synth th::capture th::platform)
 target_include_directories(forced_aligner_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
+# The recogniser adapted to the speaker: sphinxtrain's bw and map_adapt on the
+# fixture's takes 1-10, scored on takes 11-12.
+th_test(speaker_adaptation_test
+	SOURCES speaker_adaptation_test.cpp
+	LIBS th_test_support th::synth th::capture th::platform)
+target_include_directories(speaker_adaptation_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../platform)
