@@ -119,6 +119,11 @@ void addAdaptRecogniserCommand(CLI::App &app, int &exitCode)
 			        fail("adapt-recogniser: --holdout goes with --corpus", kExitUsage);
 			return;
 		}
+		if (args->holdoutShift > 0 && args->holdout == 0) {
+			exitCode = fail("adapt-recogniser: --holdout-shift goes with --holdout N",
+			                kExitUsage);
+			return;
+		}
 		exitCode = runAdaptRecogniser(*args);
 	});
 }

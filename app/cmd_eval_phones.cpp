@@ -135,10 +135,17 @@ void addEvalPhonesCommand(CLI::App &eval, int &exitCode)
 	cmd->add_option("--block-ms", args->options.blockMs, "Audio fed at a time")
 	        ->capture_default_str();
 	cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
-	cmd->callback([args, &exitCode] {
+	cmd->callback([args, cmd, &exitCode] {
 		if (args->corpus.empty() == args->list.empty()) {
 			exitCode =
 			        fail("eval phones: give --corpus DIR or --list FILE", kExitUsage);
+			return;
+		}
+		if (!args->list.empty() && cmd->count("--truth") > 0) {
+			exitCode = fail(
+			        "eval phones: --truth goes with --corpus (a list's truth is its "
+			        "transcripts, force-aligned)",
+			        kExitUsage);
 			return;
 		}
 		args->options.recognizer.pbeam = args->options.recognizer.beam;

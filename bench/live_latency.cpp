@@ -398,6 +398,10 @@ int run(int argc, char **argv)
 	               "With --codebook: the recogniser's acoustic model (adapt-recogniser's)");
 	CLI11_PARSE(app, argc, argv);
 
+	if (!acousticModel.empty() && codebook.empty()) {
+		std::fprintf(stderr, "live_latency: --acoustic-model goes with --codebook\n");
+		return 2;
+	}
 	Result<FaceModel> model = FaceModel::load(modelPath);
 	if (!model) {
 		std::fprintf(stderr, "live_latency: %s\n", model.error().message().c_str());

@@ -55,13 +55,23 @@ Status runProgram(std::span<const std::string> argv, const fs::path &log)
 	if (::access(program.c_str(), X_OK) != 0)
 		return Error(ErrorCode::NotFound, program + ": " + std::strerror(errno));
 
-	Fd logFd(::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644));
+	Fd opened(::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644));
+	if (opened.get() < 0)
+		return Error(ErrorCode::Io, log.string() + ": " + std::strerror(errno));
+	// Above the standard descriptors, so that opening /dev/null as the
+	// child's stdin cannot land on it when ours are closed.
+	Fd logFd(::fcntl(opened.get(), F_DUPFD_CLOEXEC, 3));
 	if (logFd.get() < 0)
 		return Error(ErrorCode::Io, log.string() + ": " + std::strerror(errno));
 	SpawnActions actions;
-	posix_spawn_file_actions_addopen(actions.get(), 0, "/dev/null", O_RDONLY, 0);
-	posix_spawn_file_actions_adddup2(actions.get(), logFd.get(), 1);
-	posix_spawn_file_actions_adddup2(actions.get(), logFd.get(), 2);
+	if (int rc = posix_spawn_file_actions_addopen(actions.get(), 0, "/dev/null", O_RDONLY, 0);
+	    rc != 0)
+		return Error(ErrorCode::Io, program + ": cannot prepare: " + std::strerror(rc));
+	for (int fd : { 1, 2 })
+		if (int rc = posix_spawn_file_actions_adddup2(actions.get(), logFd.get(), fd);
+		    rc != 0)
+			return Error(ErrorCode::Io,
+			             program + ": cannot prepare: " + std::strerror(rc));
 
 	std::vector<char *> args;
 	args.reserve(argv.size() + 1);

@@ -9,6 +9,7 @@
 # and the notes of tones ([beep], <beep>, (tone plays)) are left out; so are
 # the one-word ones.
 #   scripts/eval-real-speech.sh [WORKDIR] [eval phones options...]
+# (the options go to both runs; the second brings its own --acoustic-model)
 # (default WORKDIR out/eval-real-speech). Needs a build in build/.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -20,7 +21,8 @@ transcripts=/usr/share/doc/asterisk-core-sounds-en/core-sounds-en.txt.gz
 for f in "$sounds" "$transcripts"; do
 	if [ ! -e "$f" ]; then
 		echo "eval-real-speech: $f is missing: install asterisk-core-sounds-en-wav and" \
-			"asterisk-core-sounds-en (scripts/install-deps.sh)" >&2
+			"asterisk-core-sounds-en (scripts/install-deps.sh); an image that leaves" \
+			"/usr/share/doc out (a dpkg path-exclude) drops the transcripts" >&2
 		exit 2
 	fi
 done

@@ -131,7 +131,11 @@ Result<LiveSpeechEvaluation> evaluateLiveSpeech(const Corpus &corpus, const Face
 	PhoneRecognizerOptions recognizerOptions = options.recognizer;
 	if (options.adaptRecogniser) {
 		std::error_code ec;
-		std::string pattern = (fs::temp_directory_path(ec) / "th-adapt-XXXXXX").string();
+		const fs::path tmp = fs::temp_directory_path(ec);
+		if (ec)
+			return Error(ErrorCode::Io,
+			             "no folder for temporary files: " + ec.message());
+		std::string pattern = (tmp / "th-adapt-XXXXXX").string();
 		if (!::mkdtemp(pattern.data()))
 			return Error(ErrorCode::Io, pattern + ": cannot make a scratch folder: " +
 			                                    std::strerror(errno));
@@ -140,8 +144,11 @@ Result<LiveSpeechEvaluation> evaluateLiveSpeech(const Corpus &corpus, const Face
 		adaptation.labelsName = options.codebook.labelsName;
 		Result<SpeakerAdaptation> adapted =
 		        adaptAcousticModel(corpus, training, scratch.dir / "model", adaptation);
-		if (!adapted)
+		if (!adapted) {
+			// A tool's log is in the scratch folder: it stays for the error to name.
+			scratch.dir.clear();
 			return adapted.error();
+		}
 		out.adaptationTakes = adapted->takesAligned;
 		out.adaptationSeconds = adapted->seconds;
 		recognizerOptions.modelDir = scratch.dir / "model";

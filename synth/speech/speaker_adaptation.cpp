@@ -84,6 +84,16 @@ private:
 	bool swap_ = false;
 };
 
+// A folder this code wrote: its adaptation.json says so.
+bool isAdaptedModel(const fs::path &dir)
+{
+	Result<std::string> text = readFile(dir / kAdaptationFile, 1 << 24);
+	if (!text)
+		return false;
+	nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
+	return j.is_object() && j.value("format", "") == kAdaptationFormat;
+}
+
 // "-feat 1s_c_d_dd" lines of a model's feat.params.
 Result<std::map<std::string, std::string>> readFeatParams(const fs::path &path)
 {
@@ -98,7 +108,10 @@ Result<std::map<std::string, std::string>> readFeatParams(const fs::path &path)
 	return out;
 }
 
-// The number of utterances bw's log says it skipped ("ERROR: ... s0022 ignored").
+// The number of utterances bw's log says it skipped: "s0022 ignored" (no path
+// through the phones) and "utt s0022 too short" (under 9 frames). ("Skipped
+// utterance" names a transcript, not an id; the short-audio check before bw
+// runs keeps those out.)
 size_t countIgnored(const fs::path &log, std::span<const std::string> takes)
 {
 	Result<std::string> text = readFile(log);
@@ -106,7 +119,8 @@ size_t countIgnored(const fs::path &log, std::span<const std::string> takes)
 		return 0;
 	size_t n = 0;
 	for (const std::string &id : takes)
-		if (text->find(" " + id + " ignored") != std::string::npos)
+		if (text->find(" " + id + " ignored") != std::string::npos ||
+		    text->find("utt " + id + " too short") != std::string::npos)
 			++n;
 	return n;
 }
@@ -212,11 +226,17 @@ Status writeMixtureWeights(const fs::path &path, const MixtureWeights &mixw)
 }
 
 Result<SpeakerAdaptation> adaptAcousticModel(std::span<const AdaptationUtterance> utterances,
-                                             const fs::path &outDir, const std::string &source,
+                                             const fs::path &outPath, const std::string &source,
                                              const SpeakerAdaptationOptions &options,
                                              const TakeProgress &progress)
 {
 	const auto t0 = std::chrono::steady_clock::now();
+	// "ear/" names the folder ear: its siblings are beside it, not in it.
+	fs::path outDir = outPath.lexically_normal();
+	if (outDir.filename().empty())
+		outDir = outDir.parent_path();
+	if (outDir.empty())
+		return Error(ErrorCode::InvalidArgument, "no folder to write the adapted model to");
 	if (utterances.empty())
 		return Error(ErrorCode::InvalidArgument, "no takes to adapt the recogniser to");
 	const fs::path bw = options.sphinxtrainDir / "bw";
@@ -254,8 +274,7 @@ Result<SpeakerAdaptation> adaptAcousticModel(std::span<const AdaptationUtterance
 	    !fs::is_directory(fs::symlink_status(outDir, ec)))
 		return Error(ErrorCode::InvalidArgument,
 		             outDir.string() + ": exists and is not a folder; not replaced");
-	if (fs::exists(outDir, ec) && !fs::is_empty(outDir, ec) &&
-	    !fs::is_regular_file(outDir / kAdaptationFile, ec))
+	if (fs::exists(outDir, ec) && !fs::is_empty(outDir, ec) && !isAdaptedModel(outDir))
 		return Error(ErrorCode::InvalidArgument,
 		             outDir.string() +
 		                     ": exists and is not an adapted acoustic model (no " +
@@ -263,22 +282,33 @@ Result<SpeakerAdaptation> adaptAcousticModel(std::span<const AdaptationUtterance
 
 	const fs::path work = temporarySibling(outDir);
 	const fs::path model = work / "model";
-	// The scratch folder goes, unless a tool failed: then its log is kept
-	// (the error names it).
+	// The scratch folder goes, whatever happens.
 	struct Scratch {
 		fs::path dir;
-		bool keep = false;
 		~Scratch()
 		{
 			std::error_code ignored;
-			if (!keep)
-				fs::remove_all(dir, ignored);
+			fs::remove_all(dir, ignored);
 		}
 	} scratch{ work };
 	for (const char *d : { "raw", "mfc", "acc", "model" })
 		if (Status s = createDirectories(work / d); !s)
 			return s.error();
-	const fs::path log = work / "sphinxtrain.log";
+	// The tools' output, beside the model where a user sees it; kept only
+	// when a tool failed (the error names it).
+	const fs::path log = outDir.string() + ".sphinxtrain.log";
+	fs::remove(log, ec);
+	bool keepLog = false;
+	struct LogGuard {
+		const fs::path &path;
+		const bool &keep;
+		~LogGuard()
+		{
+			std::error_code ignored;
+			if (!keep)
+				fs::remove(path, ignored);
+		}
+	} logGuard{ log, keepLog };
 
 	// The audio, as the recogniser hears it, and the phones as transcripts.
 	SpeakerAdaptation out;
@@ -298,6 +328,11 @@ Result<SpeakerAdaptation> adaptAcousticModel(std::span<const AdaptationUtterance
 		if (!mono)
 			return Error(mono.error().code(),
 			             u.audio.string() + ": " + mono.error().message());
+		// bw skips an utterance of under 9 frames (90 ms) without naming it.
+		if (clip->seconds() < 0.1)
+			return Error(ErrorCode::InvalidArgument,
+			             u.audio.string() + ": " + std::to_string(clip->seconds()) +
+			                     " s of sound is too short to adapt to");
 		out.audioSeconds += clip->seconds();
 		std::string raw(reinterpret_cast<const char *>(mono->data()),
 		                mono->size() * sizeof(int16_t));
@@ -400,14 +435,14 @@ Result<SpeakerAdaptation> adaptAcousticModel(std::span<const AdaptationUtterance
 	for (const std::vector<std::string> &step : steps) {
 		TH_LOG(SpeakerAdaptation, Debug) << "running " << step.front();
 		if (Status s = runProgram(step, log); !s) {
-			scratch.keep = true;
+			keepLog = true;
 			return s.error();
 		}
 		if (step.front() == bw.string()) {
 			const size_t ignored = countIgnored(log, ids);
 			out.takesAligned = ids.size() - ignored;
 			if (out.takesAligned == 0) {
-				scratch.keep = true;
+				keepLog = true;
 				return Error(ErrorCode::InvalidArgument,
 				             "bw could align none of the " +
 				                     std::to_string(ids.size()) +
@@ -425,26 +460,41 @@ Result<SpeakerAdaptation> adaptAcousticModel(std::span<const AdaptationUtterance
 		                { "utterances", ids },
 		                { "takes_aligned", out.takesAligned },
 		                { "audio_seconds", out.audioSeconds } };
-	if (Status s = writeFileAtomic(model / kAdaptationFile, meta.dump(1) + "\n"); !s)
+	// A path that is not UTF-8 is written with replacement characters, not thrown on.
+	if (Status s = writeFileAtomic(
+	            model / kAdaptationFile,
+	            meta.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+	    !s)
 		return s.error();
 
 	// Into place: the old adapted model (checked above) is moved aside first,
 	// so that a failed rename leaves it whole.
 	const fs::path old = temporarySibling(outDir);
 	const bool hadOld = fs::exists(outDir, ec);
+	std::error_code moved;
 	if (hadOld)
-		fs::rename(outDir, old, ec);
-	if (!ec)
-		fs::rename(model, outDir, ec);
-	if (ec) {
-		if (hadOld && fs::exists(old))
-			fs::rename(old, outDir, ec);
-		return Error(ErrorCode::Io, outDir.string() +
-		                                    ": cannot move the adapted model into "
-		                                    "place: " +
-		                                    ec.message());
+		fs::rename(outDir, old, moved);
+	if (moved)
+		return Error(ErrorCode::Io,
+		             outDir.string() +
+		                     ": cannot move the old model aside: " + moved.message());
+	fs::rename(model, outDir, moved);
+	if (moved) {
+		std::error_code restored;
+		if (hadOld)
+			fs::rename(old, outDir, restored);
+		return Error(ErrorCode::Io,
+		             outDir.string() +
+		                     ": cannot move the adapted model into "
+		                     "place: " +
+		                     moved.message() +
+		                     (restored ? "; the old model is at " + old.string()
+		                               : std::string()));
 	}
-	fs::remove_all(old, ec);
+	if (hadOld && fs::remove_all(old, ec) == static_cast<std::uintmax_t>(-1))
+		TH_LOG(SpeakerAdaptation, Warning)
+		        << old.string()
+		        << ": the replaced model could not be removed: " << ec.message();
 	if (progress)
 		progress(static_cast<int>(utterances.size() + 1),
 		         static_cast<int>(utterances.size() + 1), "adapted");

@@ -25,6 +25,11 @@ for f in mdef means variances mixture_weights transition_matrices feat.params no
 	[ -s "$tmp/ear/$f" ] || fail "the adapted model has no $f"
 done
 ls -A "$tmp" | grep -q '\.tmp' && fail "a temporary folder was left behind"
+# Again, into "ear/" as a shell completes it: the model is replaced in place.
+"$th" adapt-recogniser --corpus "$tmp/train" --labels phones.lab --out "$tmp/ear/" -q >/dev/null ||
+	fail "adapt-recogniser into ear/ failed"
+[ -s "$tmp/ear/mixture_weights" ] || fail "ear/ holds no model after the second run"
+ls -A "$tmp" "$tmp/ear" | grep -q 'tmp-\|sphinxtrain.log' && fail "the second run left files behind"
 
 "$th" eval phones --corpus "$tmp/test" --json "$tmp/base.json" -q >/dev/null || fail "eval phones failed"
 "$th" eval phones --corpus "$tmp/test" --acoustic-model "$tmp/ear" --json "$tmp/adapted.json" -q \

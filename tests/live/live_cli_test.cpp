@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -153,6 +154,19 @@ protected:
 	// The takes the speech and text drives speak, and the codebook of the
 	// corpus without them, tracked and built as a user would (once).
 	static inline const std::vector<std::string> kHeldOut = { "s0002", "s0009" };
+	struct JawFollows {
+		double own = 0, other = 0;
+	};
+	static JawFollows speechDriveJaw(const fs::path &codebook, const std::string &extra,
+	                                 const std::string &said);
+	// With Debian's model: measured once, by whichever test asks first.
+	static JawFollows defaultSpeechJaw(const fs::path &codebook)
+	{
+		static std::optional<JawFollows> r;
+		if (!r)
+			r = speechDriveJaw(codebook, "", "speech: phone recogniser,");
+		return *r;
+	}
 	static fs::path heldOutCodebook()
 	{
 		const fs::path cbCorpus = dir_->path() / "speech-corpus";
@@ -617,62 +631,62 @@ TEST_F(LiveCli, BadInputIsAClearErrorNamingIt)
 	EXPECT_EQ(shell("grep -q xx-nonesuch " + err), 0);
 }
 
-TEST_F(LiveCli, SpeechAloneDrivesTheAvatarsMouthInStepWithTheSound)
+// The speech drive on each held-out take's sound, with `extra` options: every
+// frame once, the MP4's sound in step; then the avatar's jaw over both takes
+// against each take's own true mouth opening, and against the other take's
+// (a mouth that moves, but not with this sound: both sentences open and
+// close the mouth somewhere, and both start and end closed, so this is not
+// zero).
+LiveCli::JawFollows LiveCli::speechDriveJaw(const fs::path &codebook, const std::string &extra,
+                                            const std::string &said)
 {
-	const fs::path codebook = heldOutCodebook();
-	ASSERT_FALSE(codebook.empty());
-	const std::vector<std::string> spoken = kHeldOut;
-	// The jaw as the avatar opens it, against each take's true mouth opening,
-	// and against the other take's (a mouth that moves, but not with this sound).
 	std::map<std::string, std::vector<double>> jaw, gap;
-	for (const std::string &id : spoken) {
-		const fs::path lines = dir_->path() / ("speech-" + id + ".json");
-		const fs::path mp4File = dir_->path() / ("speech-" + id + ".mp4");
-		const fs::path log = dir_->path() / ("speech-" + id + ".log");
-		ASSERT_EQ(shell(live() + " --drive speech --codebook " + codebook.string() +
-		                " --audio " + take(id) +
+	for (const std::string &id : kHeldOut) {
+		const std::string tag = id + (extra.empty() ? "" : "-x");
+		const fs::path lines = dir_->path() / ("speech-" + tag + ".json");
+		const fs::path mp4File = dir_->path() / ("speech-" + tag + ".mp4");
+		const fs::path log = dir_->path() / ("speech-" + tag + ".log");
+		EXPECT_EQ(shell(live() + " --drive speech --codebook " + codebook.string() + " " +
+		                extra + " --audio " + take(id) +
 		                " --every-frame --avatar-width 160 --avatar-height 120 --out " +
 		                mp4File.string() + " --json - > " + lines.string() + " 2> " +
 		                log.string()),
 		          0)
 		        << fileText(log);
-		const std::string said = fileText(log);
-		EXPECT_NE(said.find("speech: phone recogniser"), std::string::npos) << said;
+		EXPECT_NE(fileText(log).find(said), std::string::npos) << fileText(log);
 
 		Result<AudioClip> wav = readWav(corpus_ / "takes" / id / "audio.wav");
-		ASSERT_TRUE(wav);
+		EXPECT_TRUE(wav);
+		if (!wav)
+			return {};
 		const double seconds = static_cast<double>(wav->frames()) / wav->sampleRate;
 		const int frames = static_cast<int>(std::ceil(seconds * 25 - 1e-9));
 		const std::vector<nlohmann::json> js = jsonLines(lines);
 		// Every frame of the sound, once, in order.
-		ASSERT_EQ(static_cast<int>(js.size()), frames);
+		EXPECT_EQ(static_cast<int>(js.size()), frames);
 		const std::vector<double> truth = mouthOpening(id);
-		ASSERT_FALSE(truth.empty());
-		for (int f = 0; f < frames; ++f) {
-			ASSERT_EQ(js[static_cast<size_t>(f)]["seq"].get<int>(), f);
-			if (static_cast<size_t>(f) >= truth.size())
-				continue;
-			jaw[id].push_back(
-			        js[static_cast<size_t>(f)]["blendshapes"]["jawOpen"].get<double>());
-			gap[id].push_back(truth[static_cast<size_t>(f)]);
+		EXPECT_FALSE(truth.empty());
+		for (size_t f = 0; f < js.size() && f < truth.size(); ++f) {
+			EXPECT_EQ(js[f]["seq"].get<int>(), static_cast<int>(f));
+			jaw[id].push_back(js[f]["blendshapes"]["jawOpen"].get<double>());
+			gap[id].push_back(truth[f]);
 		}
 
 		// The MP4: a frame for every 40 ms of the sound, the sound in step.
 		const test::ReadBack mp4 = test::readBack(mp4File);
-		ASSERT_TRUE(mp4.opened);
+		EXPECT_TRUE(mp4.opened);
+		if (!mp4.opened || mp4.sampleRate <= 0)
+			return {};
 		EXPECT_EQ(mp4.frames, frames);
 		std::vector<float> source(wav->samples.size());
 		for (size_t i = 0; i < source.size(); ++i)
 			source[i] = static_cast<float>(wav->samples[i]) / 32768.0f;
 		const double lag = bestLag(source, mp4.audio, mp4.sampleRate, 0.3);
-		std::printf("speech drive, take %s: %d frames, MP4 sound against the take's: %.1f "
-		            "ms\n",
-		            id.c_str(), frames, lag * 1000);
+		std::printf("speech drive%s, take %s: %d frames, MP4 sound against the take's: "
+		            "%.1f ms\n",
+		            extra.empty() ? "" : " (adapted)", id.c_str(), frames, lag * 1000);
 		EXPECT_LT(std::abs(lag), 0.04);
 	}
-	// Over both takes: each take's jaw against its own sound's true mouth,
-	// and against the other's (both sentences open and close the mouth
-	// somewhere, and both start and end closed, so this is not zero).
 	std::vector<double> jawAll, own, other;
 	const size_t n = std::min(jaw["s0002"].size(), jaw["s0009"].size());
 	for (const auto &[a, b] : { std::pair{ "s0002", "s0009" }, std::pair{ "s0009", "s0002" } })
@@ -681,13 +695,45 @@ TEST_F(LiveCli, SpeechAloneDrivesTheAvatarsMouthInStepWithTheSound)
 			own.push_back(gap[a][f]);
 			other.push_back(gap[b][f]);
 		}
-	const double rOwn = pearsonCorrelation(jawAll, own);
-	const double rOther = pearsonCorrelation(jawAll, other);
+	return { pearsonCorrelation(jawAll, own), pearsonCorrelation(jawAll, other) };
+}
+
+TEST_F(LiveCli, SpeechAloneDrivesTheAvatarsMouthInStepWithTheSound)
+{
+	const fs::path codebook = heldOutCodebook();
+	ASSERT_FALSE(codebook.empty());
+	const JawFollows r = defaultSpeechJaw(codebook);
 	std::printf("speech-driven jawOpen against the true mouth opening: r = %.3f over both "
 	            "takes; against the other take's: %.3f\n",
-	            rOwn, rOther);
-	EXPECT_GT(rOwn, 0.4);
-	EXPECT_GT(rOwn, rOther + 0.2);
+	            r.own, r.other);
+	EXPECT_GT(r.own, 0.4);
+	EXPECT_GT(r.own, r.other + 0.2);
+}
+
+TEST_F(LiveCli, TheRecogniserAdaptedToTheSpeakerMovesTheMouthCloserToTheSound)
+{
+	for (const char *tool : { "/usr/lib/sphinxtrain/bw", "/usr/lib/sphinxtrain/map_adapt",
+	                          "/usr/bin/sphinx_fe", "/usr/bin/pocketsphinx_mdef_convert" })
+		if (!fs::exists(tool))
+			GTEST_SKIP() << tool << " absent (scripts/install-deps.sh installs it)";
+	const fs::path codebook = heldOutCodebook();
+	ASSERT_FALSE(codebook.empty());
+	// Adapted to the codebook's ten takes, never to the two it speaks.
+	const fs::path ear = dir_->path() / "speech-ear";
+	ASSERT_EQ(shell(kBinary + " adapt-recogniser --corpus " +
+	                (dir_->path() / "speech-corpus").string() + " --labels phones.lab --out " +
+	                ear.string() + " -q > /dev/null"),
+	          0);
+	const JawFollows r =
+	        speechDriveJaw(codebook, "--acoustic-model " + ear.string(),
+	                       "speech: phone recogniser (acoustic model " + ear.string() + ")");
+	const JawFollows base = defaultSpeechJaw(codebook);
+	std::printf("speech-driven jawOpen, recogniser adapted: r = %.3f over both takes; "
+	            "against the other take's: %.3f (Debian's model: %.3f and %.3f)\n",
+	            r.own, r.other, base.own, base.other);
+	// Measured: 0.611 and 0.048, against 0.521 and 0.210.
+	EXPECT_GT(r.own, base.own + 0.05);
+	EXPECT_GT(r.own - r.other, base.own - base.other + 0.15);
 }
 
 TEST_F(LiveCli, TextSpokenByTheVoiceDrivesTheAvatarsMouthInStepWithIt)

@@ -105,7 +105,8 @@ TEST(Sendump, RefusesAFileWhoseSizeDisagreesWithItsHeaderBeforeAllocating)
 	EXPECT_EQ(m.error().code(), ErrorCode::Corrupt);
 	EXPECT_NE(m.error().message().find((dir / "short").string()), std::string::npos);
 
-	// A header claiming a billion senones is refused by its size, not tried.
+	// A header claiming a billion senones is refused before anything is
+	// allocated for it.
 	ASSERT_TRUE(writeFileAtomic(dir / "huge", sendump(2, 3, 1u << 30, bytes)));
 	m = readSendump(dir / "huge");
 	ASSERT_FALSE(m);
@@ -274,6 +275,11 @@ TEST(SpeakerAdaptation, RefusesBadInputNamingItAndTouchesNothing)
 	EXPECT_NE(a.error().message().find("not an adapted acoustic model"), std::string::npos)
 	        << a.error().message();
 	EXPECT_TRUE(fs::exists(dir / "mine" / "notes.txt"));
+	// Nor is one whose adaptation.json is someone else's.
+	std::ofstream(dir / "mine" / "adaptation.json") << "{\"format\": \"my-notes\"}\n";
+	a = adaptAcousticModel(*corpus, takes, dir / "mine", o);
+	ASSERT_FALSE(a);
+	EXPECT_TRUE(fs::exists(dir / "mine" / "notes.txt"));
 
 	// Labels that are not there: NotFound, naming the file.
 	o.labelsName = "aligned-nowhere.lab";
@@ -289,7 +295,28 @@ TEST(SpeakerAdaptation, RefusesBadInputNamingItAndTouchesNothing)
 	a = adaptAcousticModel(*corpus, takes, dir / "ear", o);
 	ASSERT_FALSE(a);
 	EXPECT_EQ(a.error().code(), ErrorCode::NotFound);
-	EXPECT_NE(a.error().message().find("sphinxtrain"), std::string::npos);
+	EXPECT_NE(a.error().message().find("package sphinxtrain"), std::string::npos)
+	        << a.error().message();
+
+	// A tool that fails: Io naming its log, which is kept beside the model
+	// (and nothing else is).
+	fs::create_directories(dir / "broken");
+	for (const char *tool : { "bw", "map_adapt" }) {
+		std::ofstream(dir / "broken" / tool) << "#!/bin/sh\necho bw broke here\nexit 3\n";
+		fs::permissions(dir / "broken" / tool, fs::perms::owner_all);
+	}
+	o.sphinxtrainDir = dir / "broken";
+	a = adaptAcousticModel(*corpus, takes, dir / "ear", o);
+	ASSERT_FALSE(a);
+	EXPECT_EQ(a.error().code(), ErrorCode::Io);
+	const fs::path log = dir.path() / "ear.sphinxtrain.log";
+	EXPECT_NE(a.error().message().find(log.string()), std::string::npos) << a.error().message();
+	Result<std::string> said = readFile(log);
+	ASSERT_TRUE(said);
+	EXPECT_NE(said->find("bw broke here"), std::string::npos);
+	EXPECT_FALSE(fs::exists(dir / "ear"));
+	fs::remove_all(dir / "broken");
+	fs::remove(log);
 
 	a = adaptAcousticModel(*corpus, {}, dir / "ear", SpeakerAdaptationOptions{});
 	ASSERT_FALSE(a);
