@@ -17,6 +17,9 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <pthread.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include "app/cli.h"
@@ -61,19 +64,45 @@ struct LiveArgs {
 	bool noDetector = false;
 };
 
-// The lines --drive text speaks: read from stdin or a file (a named pipe
-// too) on a thread of its own, each handed to the voice; the voice is closed
-// at the end of the input. poll() with a timeout, so that stopping never
-// waits on a read.
+// The lines --drive text speaks: read from stdin, a file (a named pipe too)
+// or a listening Unix socket (an assistant's, as --json connects to one) on a
+// thread of its own, each handed to the voice; the voice is closed at the end
+// of the input (the socket's peer closing it). poll() with a timeout, so that
+// stopping never waits on a read.
 class TextInput
 {
 public:
-	// Opens `path` ("-": stdin). NotFound or Io naming the file.
+	// Opens `path` ("-": stdin; a socket is connected to). NotFound or Io
+	// naming the file.
 	static Result<std::unique_ptr<TextInput>> open(const std::string &path,
 	                                               std::shared_ptr<SpokenText> voice)
 	{
 		int fd = STDIN_FILENO;
-		if (path != "-") {
+		struct stat st {
+		};
+		if (path != "-" && ::stat(path.c_str(), &st) == 0 && S_ISSOCK(st.st_mode)) {
+			sockaddr_un address{};
+			address.sun_family = AF_UNIX;
+			if (path.size() >= sizeof(address.sun_path))
+				return Error{ ErrorCode::InvalidArgument,
+					      "--text " + path + ": a socket path of under " +
+					              std::to_string(sizeof(address.sun_path)) +
+					              " bytes" };
+			std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+			fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+			if (fd < 0)
+				return Error{ ErrorCode::Io,
+					      "--text " + path + ": " + std::strerror(errno) };
+			if (::connect(fd, reinterpret_cast<const sockaddr *>(&address),
+			              sizeof(address)) != 0) {
+				const int err = errno;
+				::close(fd);
+				return Error{ ErrorCode::NotFound,
+					      "--text " + path + ": nothing listening there (" +
+					              std::strerror(err) + ")" };
+			}
+			::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK);
+		} else if (path != "-") {
 			fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
 			if (fd < 0)
 				return Error{ errno == ENOENT ? ErrorCode::NotFound : ErrorCode::Io,
@@ -691,8 +720,9 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	        ->capture_default_str()
 	        ->check(CLI::Range(0.0, 5000.0));
 	cmd->add_option("--text", args->text,
-	                "With --drive text: where the lines come from, - (stdin) or a file or "
-	                "named pipe; the run ends when it does")
+	                "With --drive text: where the lines come from, - (stdin), a file, a "
+	                "named pipe or a listening Unix socket (connected to); the run ends "
+	                "when it does")
 	        ->capture_default_str();
 	cmd->add_option("--voice", args->voice,
 	                "With --drive text: espeak-ng's voice (en-us, en-gb, en-us+shelby...)")

@@ -26,6 +26,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -823,6 +825,57 @@ TEST_F(LiveCli, TextSpokenByTheVoiceDrivesTheAvatarsMouthInStepWithIt)
 	            rOwn, rOther);
 	EXPECT_GT(rOwn, 0.6);
 	EXPECT_GT(rOwn, rOther + 0.3);
+}
+
+TEST_F(LiveCli, TextFromAnAssistantsSocketIsSpokenUntilItHangsUp)
+{
+	// The assistant listens on a Unix socket; the avatar connects to it, as
+	// --json does, speaks each line it sends, and ends when it hangs up.
+	const fs::path codebook = heldOutCodebook();
+	ASSERT_FALSE(codebook.empty());
+	const fs::path sock = dir_->path() / "assistant.sock";
+	const int listener = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+	ASSERT_GE(listener, 0);
+	sockaddr_un a{};
+	a.sun_family = AF_UNIX;
+	ASSERT_LT(sock.string().size(), sizeof(a.sun_path));
+	std::memcpy(a.sun_path, sock.c_str(), sock.string().size() + 1);
+	ASSERT_EQ(::bind(listener, reinterpret_cast<const sockaddr *>(&a), sizeof(a)), 0);
+	ASSERT_EQ(::listen(listener, 1), 0);
+	std::thread assistant([listener] {
+		const int peer = ::accept(listener, nullptr, nullptr);
+		if (peer < 0)
+			return;
+		const std::string lines = "Hello there.\nHow are you today?\n";
+		EXPECT_EQ(::write(peer, lines.data(), lines.size()),
+		          static_cast<ssize_t>(lines.size()));
+		::close(peer);
+	});
+	const fs::path out = dir_->path() / "socket-text.json";
+	const fs::path log = dir_->path() / "socket-text.log";
+	const int rc = shell(live() + " --drive text --codebook " + codebook.string() + " --text " +
+	                     sock.string() +
+	                     " --every-frame --avatar-width 160 --avatar-height 120 --json - > " +
+	                     out.string() + " 2> " + log.string());
+	assistant.join();
+	::close(listener);
+	ASSERT_EQ(rc, 0) << fileText(log);
+	const std::string said = fileText(log);
+	EXPECT_NE(said.find("2 lines spoken"), std::string::npos) << said;
+	// Two lines of speech: well over a second of frames, the mouth open in some.
+	const std::vector<nlohmann::json> js = jsonLines(out);
+	EXPECT_GT(js.size(), 40u);
+	double widest = 0;
+	for (const nlohmann::json &j : js)
+		widest = std::max(widest, j["blendshapes"]["jawOpen"].get<double>());
+	EXPECT_GT(widest, 0.2);
+
+	// Nothing listening: refused at once, naming the socket.
+	const fs::path err = dir_->path() / "socket-text.err";
+	EXPECT_EQ(shell(live() + " --drive text --codebook " + codebook.string() + " --text " +
+	                sock.string() + " < /dev/null 2> " + err.string()),
+	          1);
+	EXPECT_NE(fileText(err).find("nothing listening"), std::string::npos) << fileText(err);
 }
 
 TEST_F(LiveCli, ACodebookGrownLiveFromReplayedTakesMatchesTheOneBuiltOffline)
