@@ -134,6 +134,10 @@ int runVideo(const EvalTrackArgs &args)
 	j["confidence"] = calibrationJson(e->calibration);
 	j["shape_reach_mean_iod"] = e->reach.mean();
 	j["shape_reach_max_iod"] = e->reach.max();
+	j["constant_offset"] = { { "mean_iod", e->offset.mean },
+		                 { "error_without_iod", e->offset.errorWithout },
+		                 { "shape_reach_mean_iod", e->reachOffset.mean },
+		                 { "shape_reach_error_without_iod", e->reachOffset.errorWithout } };
 	j["reinitialised"] = stats.reinitialised;
 	j["detected"] = stats.detected;
 	j["low_confidence"] = stats.lowConfidence;
@@ -159,6 +163,12 @@ int runVideo(const EvalTrackArgs &args)
 	        "eval track: the shape model reaches the annotations to %.4f IOD (worst %.4f): "
 	        "about the least error any fitter on this model can have\n",
 	        e->reach.mean(), e->reach.max());
+	std::fprintf(stderr,
+	             "eval track: each point's constant offset over the scored frames averages "
+	             "%.4f IOD (the reach's %.4f); taken away, the error would be %.4f (the "
+	             "reach's %.4f)\n",
+	             e->offset.mean, e->reachOffset.mean, e->offset.errorWithout,
+	             e->reachOffset.errorWithout);
 	return kExitOk;
 }
 

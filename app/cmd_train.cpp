@@ -136,6 +136,12 @@ void addModelOptions(CLI::App &cmd, FaceModelOptions &o)
 	               "which an orientation fades to zero")
 	        ->capture_default_str()
 	        ->check(CLI::Range(0.01, 1000.0));
+	cmd.add_option("--fit-border", o.fitBorder,
+	               "A ring of points outside the face's outline in the fitter's mesh, so that "
+	               "it sees the face's edge: each outline point's distance from the centroid "
+	               "times this, beyond it (0: none)")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.0, 1.0));
 	cmd.add_flag("!--no-eye-closure", o.eyeClosureMode,
 	             "Do not add the closing of the eyes to the shape modes (it is added when "
 	             "the markup has iBUG 68 eyes, since the training frames may show no "

@@ -9,7 +9,9 @@
 // FGNET markup (not iBUG), errors as mean point distance over the distance of
 // points 31 and 36 (the eye centres), on annotated frames not trained on.
 // Every fitting algorithm runs on both fitting features, grey levels and image
-// gradient orientations (`algorithms` in the JSON; "+igo" for the latter).
+// gradient orientations (`algorithms` in the JSON; "+igo" for the latter), and
+// project-out once more without the ring the fitter's mesh adds outside the
+// outline ("project-out-ringless").
 
 #include <algorithm>
 #include <array>
@@ -299,6 +301,13 @@ int run(const Args &args)
 	if (!model)
 		return fail(model.error().message());
 	const double trainOursS = std::chrono::duration<double>(Clock::now() - trainOurs0).count();
+	// The same without the fitter's ring outside the outline (what the
+	// default was before it), to measure what the ring costs.
+	FaceModelOptions ringless = options;
+	ringless.fitBorder = 0;
+	Result<FaceModel> ringlessModel = trainFaceModel(set, ringless, true);
+	if (!ringlessModel)
+		return fail(ringlessModel.error().message());
 	// The same with the fitter on image gradient orientations.
 	options.fitFeatures.kind = FitFeatureKind::GradientOrientations;
 	Result<FaceModel> igoModel = trainFaceModel(set, options, true);
@@ -394,7 +403,9 @@ int run(const Args &args)
 	};
 	std::vector<Variant> variants;
 	for (const auto &[name, kind, m] :
-	     { std::tuple{ "robust-project-out", FittingAlgorithmKind::RobustProjectOut, &*model },
+	     { std::tuple{ "project-out-ringless", FittingAlgorithmKind::ProjectOut,
+	                   &*ringlessModel },
+	       std::tuple{ "robust-project-out", FittingAlgorithmKind::RobustProjectOut, &*model },
 	       std::tuple{ "alternating", FittingAlgorithmKind::Alternating, &*model },
 	       std::tuple{ "project-out+igo", FittingAlgorithmKind::ProjectOut, &*igoModel },
 	       std::tuple{ "robust-project-out+igo", FittingAlgorithmKind::RobustProjectOut,

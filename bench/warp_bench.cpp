@@ -120,12 +120,15 @@ void BM_WarpToReferenceGrey(benchmark::State &state)
 	if (!ready(state))
 		return;
 	const Setup &s = setup();
-	const PiecewiseAffineWarp &warp = s.model.fitLevels().front().warp;
+	const FitLevel &level = s.model.fitLevels().front();
+	const PiecewiseAffineWarp &warp = level.warp;
 	cv::Mat grey;
 	toGreyFloat(s.frames.front(), grey);
 	std::vector<float> out(static_cast<size_t>(warp.numPixels()));
+	// The fitter's mesh: the landmarks and the ring outside them.
+	const ShapeVector mesh = level.border.extended(s.shapes.front());
 	for (auto _ : state) {
-		warp.warpToReference(grey, s.shapes.front(), out.data());
+		warp.warpToReference(grey, mesh, out.data());
 		benchmark::DoNotOptimize(out.data());
 		benchmark::ClobberMemory();
 	}

@@ -15,6 +15,7 @@ th_module(tracking
 		face_model.cpp
 		face_tracker.cpp
 		face_trajectory.cpp
+		fit_border.cpp
 		fit_features.cpp
 		frame_labelling.cpp
 		frame_selection.cpp

@@ -144,11 +144,26 @@ Result<FaceModel> FaceModel::train(const std::vector<cv::Mat> &images,
 			pyramids[i].push_back(down);
 		}
 	}
+	// The fitter's mesh: the landmarks', or theirs with a ring outside them.
+	FitBorder border;
+	Triangulation fitTri = *tri;
+	if (options.fitBorder > 0) {
+		Result<FitBorder> b = FitBorder::around(m.shape_.mean(), options.fitBorder);
+		if (!b)
+			return b.error();
+		border = std::move(*b);
+		Result<Triangulation> t = Triangulation::delaunay(
+		        border.extended(scaled(m.shape_.mean(), m.meanScale_)));
+		if (!t)
+			return t.error().withContext("triangulating the fit border");
+		fitTri = std::move(*t);
+	}
 	for (int l = 0; l < options.fitLevels; ++l) {
 		FitLevel level;
 		level.scale = m.meanScale_ / std::ldexp(1.0, l);
-		Result<PiecewiseAffineWarp> w =
-		        PiecewiseAffineWarp::create(scaled(m.shape_.mean(), level.scale), *tri);
+		level.border = border;
+		Result<PiecewiseAffineWarp> w = PiecewiseAffineWarp::create(
+		        border.extended(scaled(m.shape_.mean(), level.scale)), fitTri);
 		if (!w)
 			return w.error();
 		level.warp = std::move(*w);
@@ -163,7 +178,7 @@ Result<FaceModel> FaceModel::train(const std::vector<cv::Mat> &images,
 			level.warp.warpToReference(
 			        extractor.compute(options.fitFeatures,
 			                          pyramids[i][static_cast<size_t>(l)]),
-			        shapes[i] * k, buf.data());
+			        border.extended(shapes[i] * k), buf.data());
 			samples.col(static_cast<Eigen::Index>(i)) =
 			        Eigen::Map<Eigen::VectorXf>(buf.data(), nval).cast<double>();
 		}
@@ -212,6 +227,11 @@ ArrayFileWriter FaceModel::writer(bool full) const
 	for (const FitLevel &l : levels_)
 		levels.push_back({ { "scale", l.scale }, { "residual", l.residualScale } });
 	meta["fit_levels"] = levels;
+	// Absent without a ring, as for grey levels below.
+	const FitBorder &border = levels_.front().border;
+	if (!border.empty())
+		meta["fit_border"] = { { "width", border.width() },
+			               { "outline", border.outline() } };
 	// Absent for grey levels, so that the models made before features were a
 	// choice keep their bytes and fingerprints.
 	if (fitFeatures_.kind != FitFeatureKind::Grey)
@@ -233,6 +253,14 @@ ArrayFileWriter FaceModel::writer(bool full) const
 		tris.insert(tris.end(), t.begin(), t.end());
 	w.add("triangles", std::span<const int32_t>(tris),
 	      { static_cast<int64_t>(tris.size() / 3), 3 });
+	if (!border.empty()) {
+		std::vector<int32_t> fitTris;
+		for (const Triangulation::Triangle &t :
+		     levels_.front().warp.triangulation().triangles())
+			fitTris.insert(fitTris.end(), t.begin(), t.end());
+		w.add("fit_triangles", std::span<const int32_t>(fitTris),
+		      { static_cast<int64_t>(fitTris.size() / 3), 3 });
+	}
 	auto addApp = [&](const std::string &p, const AppearanceModel &a) {
 		w.add(p + ".mean", std::span(a.mean().data(), static_cast<size_t>(a.mean().size())),
 		      { a.mean().size() });
@@ -312,17 +340,24 @@ Result<FaceModel> FaceModel::load(const fs::path &path)
 			return shape.error().withContext(path.string());
 		m.shape_ = std::move(*shape);
 
-		sh = { -1, 3 };
-		Result<std::vector<int32_t>> tris = r->i32("triangles", sh);
-		if (!tris)
-			return tris.error();
-		std::vector<Triangulation::Triangle> tv;
-		for (size_t i = 0; i + 2 < tris->size(); i += 3)
-			tv.push_back({ (*tris)[i], (*tris)[i + 1], (*tris)[i + 2] });
-		Result<Triangulation> tri =
-		        Triangulation::fromTriangles(std::move(tv), static_cast<int>(n));
+		// A mesh of `points` points from the array `name`.
+		auto readMesh = [&](const std::string &name, int points) -> Result<Triangulation> {
+			std::vector<int64_t> dims3{ -1, 3 };
+			Result<std::vector<int32_t>> tris = r->i32(name, dims3);
+			if (!tris)
+				return tris.error();
+			std::vector<Triangulation::Triangle> tv;
+			for (size_t i = 0; i + 2 < tris->size(); i += 3)
+				tv.push_back({ (*tris)[i], (*tris)[i + 1], (*tris)[i + 2] });
+			Result<Triangulation> t =
+			        Triangulation::fromTriangles(std::move(tv), points);
+			if (!t)
+				return t.error().withContext(path.string());
+			return t;
+		};
+		Result<Triangulation> tri = readMesh("triangles", static_cast<int>(n));
 		if (!tri)
-			return tri.error().withContext(path.string());
+			return tri.error();
 
 		auto loadApp = [&](const std::string &p, int channels,
 		                   const PiecewiseAffineWarp &warp) -> Result<AppearanceModel> {
@@ -371,6 +406,22 @@ Result<FaceModel> FaceModel::load(const fs::path &path)
 				return bad("fit_features epsilon must be in (0, 1000]");
 			m.fitFeatures_ = { *kind, static_cast<float>(epsilon) };
 		}
+		FitBorder border;
+		Triangulation fitTri = *tri;
+		if (meta.contains("fit_border")) {
+			const nlohmann::json &b = meta["fit_border"];
+			Result<FitBorder> fb = FitBorder::fromParts(
+			        b.at("outline").get<std::vector<int>>(),
+			        b.at("width").get<double>(), static_cast<int>(n));
+			if (!fb)
+				return bad(fb.error().message());
+			border = std::move(*fb);
+			Result<Triangulation> t =
+			        readMesh("fit_triangles", border.meshPoints(static_cast<int>(n)));
+			if (!t)
+				return t.error();
+			fitTri = std::move(*t);
+		}
 		const nlohmann::json &levels = meta.at("fit_levels");
 		if (!levels.is_array() || levels.empty() || levels.size() > 4)
 			return bad("fit_levels must list 1 to 4 levels");
@@ -380,8 +431,9 @@ Result<FaceModel> FaceModel::load(const fs::path &path)
 			level.residualScale = levels[l].at("residual").get<double>();
 			if (!(level.scale > 0 && level.scale < 1e5))
 				return bad("implausible level scale");
-			Result<PiecewiseAffineWarp> w =
-			        PiecewiseAffineWarp::create(m.shape_.mean() * level.scale, *tri);
+			level.border = border;
+			Result<PiecewiseAffineWarp> w = PiecewiseAffineWarp::create(
+			        border.extended(m.shape_.mean() * level.scale), fitTri);
 			if (!w)
 				return w.error().withContext(path.string());
 			level.warp = std::move(*w);

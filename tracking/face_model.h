@@ -15,6 +15,7 @@
 #include "platform/error.h"
 #include "platform/file.h"
 #include "tracking/appearance_model.h"
+#include "tracking/fit_border.h"
 #include "tracking/fit_features.h"
 #include "tracking/markup_mapping.h"
 #include "tracking/piecewise_affine_warp.h"
@@ -44,7 +45,13 @@ struct FaceModelOptions {
 	int fitLevels = 2;
 	AppearanceModelOptions fitAppearance; // grey models of the fitter
 	FitFeatures fitFeatures;              // what the fitter's models see
-	std::string pointScheme = "ibug68";   // informational: the landmark markup
+	// The ring around the fitter's mesh (tracking/fit_border.h), as a share of
+	// each outline point's distance from the centroid; 0 for none. 0.15 was
+	// chosen on FGNET's development splits inside frames 0-499
+	// (docs/tracking.md): the best of none and 0.05 to 0.2 on two of them,
+	// tied on the third.
+	double fitBorder = 0.15;
+	std::string pointScheme = "ibug68"; // informational: the landmark markup
 };
 
 // One level of the fitter's pyramid: a reference frame at that level's scale and
@@ -52,6 +59,9 @@ struct FaceModelOptions {
 // default, FaceModel::fitFeatures()).
 struct FitLevel {
 	double scale = 1; // reference pixels per model unit (mean face scale / 2^level)
+	// The ring of points the fitter's mesh adds outside the landmarks (the same
+	// on every level; empty for none). `warp`'s mesh is the landmarks, then it.
+	FitBorder border;
 	PiecewiseAffineWarp warp;
 	AppearanceModel grey;
 	// RMS residual (grey levels) the model leaves on a face it was not trained on,

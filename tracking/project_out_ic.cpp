@@ -20,21 +20,24 @@ Eigen::MatrixXd orthonormalColumns(const Eigen::MatrixXd &m)
 
 ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel &shape,
                                                                const FitLevel &level)
-        : shapeModel_(shape), level_(level), numPoints_(shape.numPoints())
+        : shapeModel_(shape), level_(level), numPoints_(shape.numPoints()),
+          meshPoints_(level.border.meshPoints(shape.numPoints()))
 {
 	const PiecewiseAffineWarp &warp = level.warp;
 	const ShapeVector &s0 = warp.reference();
 	const int n = numPoints_;
+	const int mesh = meshPoints_;
 	const int ts = shape.numParams();
 	const int np = 4 + ts;
 
 	// The warp's linear basis at the identity: the similarity of the reference
 	// mesh (scale/rotation about its centroid, two translations), then the shape
-	// modes, made orthonormal together.
+	// modes, made orthonormal together. The border's ring moves with the
+	// landmarks it is made of.
 	Eigen::MatrixXd raw(2 * n, np);
-	raw.leftCols(4) = similarityDirections(s0);
+	raw.leftCols(4) = similarityDirections(s0.head(2 * n));
 	raw.rightCols(ts) = shape.components();
-	basis_ = orthonormalColumns(raw);
+	basis_ = orthonormalColumns(level.border.extendedColumns(raw));
 
 	// Steepest-descent images of the mean appearance.
 	a0_ = level.grey.mean();
@@ -66,7 +69,7 @@ ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel 
 	// For composition: each triangle's map from reference coordinates to
 	// barycentric weights, and the triangles around each vertex.
 	const auto &tris = warp.triangulation().triangles();
-	vertexTriangles_.assign(static_cast<size_t>(n), {});
+	vertexTriangles_.assign(static_cast<size_t>(mesh), {});
 	for (size_t ti = 0; ti < tris.size(); ++ti) {
 		const auto &t = tris[ti];
 		const double ax = s0[2 * t[0]], ay = s0[2 * t[0] + 1];
@@ -88,11 +91,12 @@ ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel 
 	coeff_.resize(apo_.cols());
 	dp_.resize(np);
 	dpf_.resize(np);
-	delta_.resize(2 * n);
+	delta_.resize(2 * mesh);
 	local_.resize(2 * n);
 	bs_.resize(ts);
 	next_.resize(2 * n);
 	instance_.resize(2 * n);
+	meshShape_.resize(2 * mesh);
 }
 
 Eigen::MatrixXf
@@ -235,9 +239,15 @@ void ProjectOutInverseCompositional::measure(LevelFit &result)
 	result.contrast = std::sqrt(std::max(0.0, m2 - mean * mean));
 }
 
+void ProjectOutInverseCompositional::warp(const cv::Mat &grey, const ShapeVector &shape)
+{
+	level_.border.extend(shape, meshShape_);
+	level_.warp.warpToReference(grey, meshShape_, warped_.data());
+}
+
 double ProjectOutInverseCompositional::residual(const cv::Mat &grey, const ShapeVector &shape)
 {
-	level_.warp.warpToReference(grey, shape, warped_.data());
+	warp(grey, shape);
 	LevelFit f;
 	measure(f);
 	return f.residual;
@@ -246,7 +256,7 @@ double ProjectOutInverseCompositional::residual(const cv::Mat &grey, const Shape
 bool ProjectOutInverseCompositional::advance(const Eigen::VectorXd &dp, ShapeVector &shape,
                                              double tolerance, int iteration, LevelFit &result)
 {
-	compose(shape, dp, next_);
+	compose(meshShape_, dp, next_);
 	constrain(next_);
 	double moved = 0;
 	for (int v = 0; v < numPoints_; ++v)
@@ -268,7 +278,7 @@ bool ProjectOutInverseCompositional::advance(const Eigen::VectorXd &dp, ShapeVec
 void ProjectOutInverseCompositional::finish(const cv::Mat &grey, const ShapeVector &shape,
                                             LevelFit &result)
 {
-	level_.warp.warpToReference(grey, shape, warped_.data());
+	warp(grey, shape);
 	measure(result);
 }
 
@@ -297,7 +307,7 @@ LevelFit ProjectOutInverseCompositional::fit(const cv::Mat &grey, ShapeVector &s
 {
 	LevelFit result;
 	for (int it = 0; it < maxIterations; ++it) {
-		level_.warp.warpToReference(grey, shape, warped_.data());
+		warp(grey, shape);
 		if (!step(dp_))
 			break; // a non-finite image or shape: leave the shape where it was
 		if (advance(dp_, shape, tolerance, it, result))

@@ -36,7 +36,10 @@ protected:
 	// W(x; p) <- W(x; p) ∘ W(x; Δp)^-1, by moving the reference mesh by -Δp and
 	// mapping it through the current piecewise affine warp, averaged over the
 	// triangles around each vertex (Matthews and Baker, Section 4.1.2).
+	// `current` is the whole mesh (landmarks and border); `out` the landmarks.
 	void compose(const ShapeVector &current, const Eigen::VectorXd &dp, ShapeVector &out);
+	// The image under `shape` (the landmarks; the border follows) into warped_.
+	void warp(const cv::Mat &grey, const ShapeVector &shape);
 	// Bring a shape back into the span of the shape model (pose + b_s within ±3 sd).
 	void constrain(ShapeVector &shape);
 	// Steepest-descent images of an appearance in the reference frame (pixels x
@@ -62,9 +65,10 @@ protected:
 
 	const ShapeModel &shapeModel_;
 	const FitLevel &level_;
-	int numPoints_ = 0;
+	int numPoints_ = 0;  // landmarks
+	int meshPoints_ = 0; // landmarks and the border's ring
 
-	Eigen::MatrixXd basis_;   // 2N x (4 + t_s): similarity then shape, orthonormal
+	Eigen::MatrixXd basis_;   // 2 mesh x (4 + t_s): similarity then shape, orthonormal
 	Eigen::VectorXf a0_;      // mean grey appearance
 	Eigen::MatrixXf apo_;     // pixels x m: appearance subspace + gain + bias, orthonormal
 	Eigen::MatrixXf sdpoT_;   // (4 + t_s) x pixels: SD_po^T, the projected-out SD images
@@ -78,6 +82,7 @@ protected:
 	Eigen::VectorXf warped_, error_, coeff_, dpf_;
 	Eigen::VectorXd dp_, delta_, local_, bs_;
 	ShapeVector next_, instance_;
+	ShapeVector meshShape_; // the landmarks and the border at the current shape
 };
 
 } // namespace th

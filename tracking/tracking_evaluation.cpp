@@ -83,6 +83,31 @@ ConfidenceCalibration calibrateConfidence(const std::vector<double> &errors,
 	return c;
 }
 
+ConstantOffset constantOffset(const std::vector<ShapeVector> &offsets)
+{
+	ConstantOffset c;
+	if (offsets.empty())
+		return c;
+	ShapeVector mean = ShapeVector::Zero(offsets.front().size());
+	for (const ShapeVector &o : offsets)
+		mean += o;
+	mean /= static_cast<double>(offsets.size());
+	const Eigen::Index n = mean.size() / 2;
+	if (n == 0)
+		return c;
+	for (Eigen::Index i = 0; i < n; ++i)
+		c.mean += std::hypot(mean[2 * i], mean[2 * i + 1]);
+	c.mean /= static_cast<double>(n);
+	for (const ShapeVector &o : offsets) {
+		double sum = 0;
+		for (Eigen::Index i = 0; i < n; ++i)
+			sum += std::hypot(o[2 * i] - mean[2 * i], o[2 * i + 1] - mean[2 * i + 1]);
+		c.errorWithout += sum / static_cast<double>(n);
+	}
+	c.errorWithout /= static_cast<double>(offsets.size());
+	return c;
+}
+
 namespace {
 
 // The nearest shape the model makes to `truth` as the fitters see it: its pose
@@ -142,9 +167,10 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 	if (!stats)
 		return stats.error();
 	VideoEvaluation out{
-		std::move(*model), std::move(chosen->frames), *stats, {}, {}, {}, {}, {}
+		std::move(*model), std::move(chosen->frames), *stats, {}, {}, {}, {}, {}, {}, {}
 	};
 	const auto [a, b] = options.iod;
+	std::vector<ShapeVector> offsets, reachOffsets;
 	for (size_t r = 0; r < marks.rows(); ++r) {
 		const int64_t f = marks.frame[r];
 		auto it = truth.find(f);
@@ -158,7 +184,12 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 		out.confidence.push_back(marks.confidence.empty() ? 1.0 : marks.confidence[r]);
 		const ShapeVector reached = reachedShape(out.model.shape(), g);
 		out.reach.errors.push_back(meanPointError(reached.data(), g.data(), points) / iod);
+		offsets.push_back((Eigen::Map<const ShapeVector>(marks.row(r), 2 * points) - g) /
+		                  iod);
+		reachOffsets.push_back((reached - g) / iod);
 	}
+	out.offset = constantOffset(offsets);
+	out.reachOffset = constantOffset(reachOffsets);
 	if (out.errors.errors.empty())
 		return Error{ ErrorCode::InvalidArgument,
 			      videoUri + ": no annotated frame to score in " +

@@ -50,6 +50,24 @@ ConfidenceCalibration calibrateConfidence(const std::vector<double> &errors,
 // The mean distance between corresponding points of two shapes of `points` points.
 double meanPointError(const double *a, const double *b, int points);
 
+// How much of an error, frame by frame, is one constant offset per point.
+// A fitter (or a shape model) that places a point a fixed way off the
+// annotation on every frame scored, as when the annotator placed it otherwise
+// on those frames than on the training frames, shows a large offset; errors
+// that come and go show a small one.
+struct ConstantOffset {
+	// The mean over points of the length of each point's mean offset.
+	double mean = 0;
+	// The mean error left, frame by frame, once each point's mean offset over
+	// the frames is taken away (an oracle: it uses the annotations of the
+	// frames scored).
+	double errorWithout = 0;
+};
+
+// `offsets`: per frame, each point's (x, y) offset from the truth (2N, any
+// unit, e.g. inter-ocular distances). Zeros for no frames.
+ConstantOffset constantOffset(const std::vector<ShapeVector> &offsets);
+
 struct VideoEvaluationOptions {
 	int trainCount = 30;
 	// The frames to train on; empty: trainCount annotated frames chosen to cover
@@ -81,6 +99,10 @@ struct VideoEvaluation {
 	// this model (the nearest shape the model can make may be a little nearer):
 	// the tracker's error well above it is the fitter's.
 	ErrorStats reach;
+	// The part of the tracker's and of the reach's errors that is a constant
+	// offset per point over the scored frames (in inter-ocular distances).
+	ConstantOffset offset;
+	ConstantOffset reachOffset;
 };
 
 // Errors: the annotation's and the video's, and InvalidArgument for --iod

@@ -7,6 +7,7 @@ th_test(tracking_test
 		pca_test.cpp
 		shape_model_test.cpp
 		eye_closure_test.cpp
+		fit_border_test.cpp
 		fit_features_test.cpp
 		triangulation_test.cpp
 		piecewise_affine_warp_test.cpp

@@ -167,6 +167,56 @@ TEST(FaceModel, KeepsItsFittingFeatures)
 	EXPECT_NE(test::readText(dir / "igo.model").find("fit_features"), std::string::npos);
 }
 
+TEST(FaceModel, KeepsItsFitBorder)
+{
+	const test::FaceSet set = test::trainingFaces();
+	FaceModelOptions o = test::syntheticModelOptions();
+	o.fitBorder = 0.12;
+	Result<FaceModel> m = FaceModel::train(set.images, set.shapes, o);
+	ASSERT_TRUE(m) << m.error().message();
+	o.fitBorder = 0;
+	Result<FaceModel> none = FaceModel::train(set.images, set.shapes, o);
+	ASSERT_TRUE(none) << none.error().message();
+	const FaceModel &plain = *none;
+	const int n = m->shape().numPoints();
+	for (size_t l = 0; l < m->fitLevels().size(); ++l) {
+		const FitLevel &level = m->fitLevels()[l];
+		ASSERT_FALSE(level.border.empty());
+		EXPECT_EQ(level.border.width(), 0.12);
+		// The fitter's mesh is the landmarks and the ring, and sees more pixels.
+		EXPECT_EQ(level.warp.numPoints(), level.border.meshPoints(n));
+		EXPECT_GT(level.warp.numPixels(), plain.fitLevels()[l].warp.numPixels());
+		EXPECT_EQ(level.grey.mean().size(), level.warp.numPixels());
+		EXPECT_GT(level.residualScale, 0);
+	}
+	// Encoding and synthesis keep the landmarks' mesh and models.
+	EXPECT_EQ(m->warp().numPoints(), n);
+	EXPECT_EQ(m->warp().numPixels(), plain.warp().numPixels());
+	EXPECT_EQ(m->appearance().mean(), plain.appearance().mean());
+	EXPECT_NE(m->fingerprint(), plain.fingerprint());
+	// The default has it.
+	EXPECT_FALSE(test::syntheticModel().fitLevels()[0].border.empty());
+
+	test::TempDir dir;
+	ASSERT_TRUE(m->save(dir / "border.model"));
+	Result<FaceModel> loaded = FaceModel::load(dir / "border.model");
+	ASSERT_TRUE(loaded) << loaded.error().message();
+	EXPECT_EQ(loaded->fingerprint(), m->fingerprint());
+	ASSERT_EQ(loaded->fitLevels().size(), m->fitLevels().size());
+	EXPECT_EQ(loaded->fitLevels()[1].border.outline(), m->fitLevels()[1].border.outline());
+	EXPECT_EQ(loaded->fitLevels()[1].warp.reference(), m->fitLevels()[1].warp.reference());
+	EXPECT_EQ(loaded->fitLevels()[0].grey.mean(), m->fitLevels()[0].grey.mean());
+	ASSERT_TRUE(loaded->save(dir / "again.model"));
+	EXPECT_EQ(test::readText(dir / "again.model"), test::readText(dir / "border.model"));
+	// A model without a ring says nothing of one, as before it was a choice.
+	ASSERT_TRUE(plain.save(dir / "plain.model"));
+	EXPECT_EQ(test::readText(dir / "plain.model").find("fit_border"), std::string::npos);
+	EXPECT_TRUE(plain.fitLevels()[0].border.empty());
+
+	o.fitBorder = 1.5;
+	EXPECT_FALSE(FaceModel::train(set.images, set.shapes, o));
+}
+
 TEST(FaceModel, KeepsThePredictorMappingItIsGiven)
 {
 	FaceModel m = test::syntheticModel();
@@ -288,10 +338,12 @@ TEST(FaceModel, RefusesAFileWhoseContentsContradictItsFingerprint)
 		ASSERT_TRUE(v) << name;
 		w.add(name, std::span<const double>(*v), shape);
 	}
-	std::vector<int64_t> shape;
-	Result<std::vector<int32_t>> tris = r->i32("triangles", shape);
-	ASSERT_TRUE(tris);
-	w.add("triangles", std::span<const int32_t>(*tris), shape);
+	for (const std::string name : { "triangles", "fit_triangles" }) {
+		std::vector<int64_t> shape;
+		Result<std::vector<int32_t>> tris = r->i32(name, shape);
+		ASSERT_TRUE(tris) << name;
+		w.add(name, std::span<const int32_t>(*tris), shape);
+	}
 	for (const std::string p : { "appearance", "level0", "level1" })
 		for (const std::string part : { ".mean", ".components", ".variances" }) {
 			std::vector<int64_t> s;

@@ -134,8 +134,14 @@ TEST(FaceTracker, RestartsFromTheLandmarkPredictorWhereTheBoxPriorMisleads)
 	Result<std::shared_ptr<const LandmarkPredictor>> predictor = LandmarkPredictor::shared();
 	if (!predictor)
 		GTEST_SKIP() << predictor.error().message();
-	FaceModel m = test::syntheticModel();
+	// Without the fitter's ring outside the outline, which widens the fit's
+	// reach enough that the box prior below does not mislead it.
 	const test::FaceSet set = test::trainingFaces();
+	FaceModelOptions o = test::syntheticModelOptions();
+	o.fitBorder = 0;
+	Result<FaceModel> trained = FaceModel::train(set.images, set.shapes, o);
+	ASSERT_TRUE(trained) << trained.error().message();
+	FaceModel m = std::move(*trained);
 	// A detector that boxes each face around its landmarks, for training the
 	// mapping as for the restart.
 	struct AroundShape : FaceDetector {

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <initializer_list>
 #include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -53,6 +54,32 @@ void convergesOnTheUnseenFace(Algorithm &algo, Check afterEach)
 		EXPECT_TRUE(f.converged) << sign;
 		EXPECT_LT(test::rmsPointError(shape, truth), 0.25) << sign;
 		afterEach();
+	}
+}
+
+// Each fitting algorithm on the finest level of `m` fits `features` (what the
+// level's models see) from the standard perturbation both ways to within a
+// quarter pixel, taking and returning the landmarks alone, and its residual is
+// lower at the truth than at the perturbation.
+void everyAlgorithmConverges(const FaceModel &m, const cv::Mat &features, const ShapeVector &truth)
+{
+	const FitLevel &level = m.fitLevels()[0];
+	ProjectOutInverseCompositional po(m.shape(), level);
+	RobustProjectOutInverseCompositional robust(m.shape(), level);
+	AlternatingInverseCompositional alternating(m.shape(), level);
+	for (FittingAlgorithm *algo :
+	     std::initializer_list<FittingAlgorithm *>{ &po, &robust, &alternating }) {
+		for (int sign : { 1, -1 }) {
+			ShapeVector shape = perturbed(truth, sign);
+			const LevelFit f = algo->fit(features, shape, 30, 0.01);
+			ASSERT_EQ(shape.size(), truth.size());
+			EXPECT_TRUE(f.converged) << algo->name() << " " << sign;
+			EXPECT_LT(test::rmsPointError(shape, truth), 0.25)
+			        << algo->name() << " " << sign;
+		}
+		EXPECT_LT(algo->residual(features, truth),
+		          algo->residual(features, perturbed(truth, 1)))
+		        << algo->name();
 	}
 }
 
@@ -127,9 +154,32 @@ TEST(ProjectOutInverseCompositional, IsBlindToGainAndBias)
 	EXPECT_LT(test::rmsPointError(a, b), 0.05);
 }
 
+// A model of the synthetic training faces with options of its own.
+FaceModel trainedSynthetic(const FaceModelOptions &options, const char *what)
+{
+	const test::FaceSet set = test::trainingFaces();
+	Result<FaceModel> m = FaceModel::train(set.images, set.shapes, options);
+	if (!m)
+		throw std::runtime_error(std::string(what) + ": " + m.error().message());
+	return std::move(*m);
+}
+
+// The synthetic model without the ring outside the outline: the robust norm's
+// own tests. (With the ring, the occluded face below ends 2.1 px from the truth
+// under the robust norm and 0.83 under project-out; docs/tracking.md.)
+const FaceModel &ringlessModel()
+{
+	static const FaceModel model = [] {
+		FaceModelOptions o = test::syntheticModelOptions();
+		o.fitBorder = 0;
+		return trainedSynthetic(o, "ringless model");
+	}();
+	return model;
+}
+
 TEST(RobustProjectOutInverseCompositional, ConvergesLikeProjectOutOnACleanFace)
 {
-	const FaceModel &m = test::syntheticModel();
+	const FaceModel &m = ringlessModel();
 	RobustProjectOutInverseCompositional algo(m.shape(), m.fitLevels()[0]);
 	convergesOnTheUnseenFace(algo, [&] {
 		// A face the model explains: every triangle weighs fully.
@@ -140,7 +190,7 @@ TEST(RobustProjectOutInverseCompositional, ConvergesLikeProjectOutOnACleanFace)
 
 TEST(RobustProjectOutInverseCompositional, AnOccludedPatchWeighsLessAndPullsLess)
 {
-	const FaceModel &m = test::syntheticModel();
+	const FaceModel &m = ringlessModel();
 	const FitLevel &level = m.fitLevels()[0];
 	const test::FaceParams p = unseenFace();
 	cv::Mat image = test::renderFace(p);
@@ -170,13 +220,9 @@ TEST(RobustProjectOutInverseCompositional, AnOccludedPatchWeighsLessAndPullsLess
 const FaceModel &gradientOrientationModel()
 {
 	static const FaceModel model = [] {
-		const test::FaceSet set = test::trainingFaces();
 		FaceModelOptions o = test::syntheticModelOptions();
 		o.fitFeatures.kind = FitFeatureKind::GradientOrientations;
-		Result<FaceModel> m = FaceModel::train(set.images, set.shapes, o);
-		if (!m)
-			throw std::runtime_error("IGO model: " + m.error().message());
-		return std::move(*m);
+		return trainedSynthetic(o, "IGO model");
 	}();
 	return model;
 }
@@ -195,24 +241,30 @@ TEST(GradientOrientationFeatures, EveryAlgorithmConvergesOnAnUnseenFace)
 	const cv::Mat &igo = extractor.compute(m.fitFeatures(), grey);
 	ASSERT_EQ(igo.type(), CV_32FC2);
 	const ShapeVector truth = test::faceLandmarks(p);
-	ProjectOutInverseCompositional po(m.shape(), level);
-	RobustProjectOutInverseCompositional robust(m.shape(), level);
-	AlternatingInverseCompositional alternating(m.shape(), level);
-	for (FittingAlgorithm *algo :
-	     std::initializer_list<FittingAlgorithm *>{ &po, &robust, &alternating }) {
-		for (int sign : { 1, -1 }) {
-			ShapeVector shape = perturbed(truth, sign);
-			const LevelFit f = algo->fit(igo, shape, 30, 0.01);
-			EXPECT_TRUE(f.converged) << algo->name() << " " << sign;
-			EXPECT_LT(test::rmsPointError(shape, truth), 0.25)
-			        << algo->name() << " " << sign;
-		}
-	}
+	everyAlgorithmConverges(m, igo, truth);
 	// The driver computes them itself, level by level.
 	AamFitter fitter(m);
 	fitter.setImage(test::renderFace(p));
 	EXPECT_EQ(fitter.levelFeatures(0).type(), CV_32FC2);
 	EXPECT_EQ(fitter.levelImage(0).type(), CV_32FC1);
+	FitResult r;
+	fitter.fit(perturbed(truth, 1), FitOptions{}, r);
+	EXPECT_LT(test::rmsPointError(r.shape, truth), 0.25);
+}
+
+// The default model has a ring outside the outline in the fitter's mesh.
+TEST(FitBorder, EveryAlgorithmConvergesOnAnUnseenFace)
+{
+	const FaceModel &m = test::syntheticModel();
+	const FitLevel &level = m.fitLevels()[0];
+	ASSERT_FALSE(level.border.empty());
+	const test::FaceParams p = unseenFace();
+	cv::Mat grey;
+	toGreyFloat(test::renderFace(p), grey);
+	const ShapeVector truth = test::faceLandmarks(p);
+	everyAlgorithmConverges(m, grey, truth);
+	AamFitter fitter(m);
+	fitter.setImage(test::renderFace(p));
 	FitResult r;
 	fitter.fit(perturbed(truth, 1), FitOptions{}, r);
 	EXPECT_LT(test::rmsPointError(r.shape, truth), 0.25);

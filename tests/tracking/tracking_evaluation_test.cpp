@@ -181,6 +181,11 @@ TEST(TrackingEvaluationTest, TrainsOnFixedFramesAndScoresARangeLikeTheProtocol)
 	EXPECT_EQ(e->confidence.size(), e->scoredFrames.size());
 	EXPECT_EQ(e->calibration.accepted + e->calibration.rejected, e->scoredFrames.size());
 	EXPECT_LT(e->errors.mean(), 0.05);
+	// No point's mean offset is longer than its mean error, and so for the
+	// reach.
+	EXPECT_GT(e->offset.mean, 0);
+	EXPECT_LE(e->offset.mean, e->errors.mean() + 1e-12);
+	EXPECT_LE(e->reachOffset.mean, e->reach.mean() + 1e-12);
 	// A frame to train on that is not annotated is refused, naming it.
 	options.trainFrames.insert(last + 100);
 	Result<VideoEvaluation> bad =
@@ -225,6 +230,23 @@ TEST(TrackingEvaluationTest, ConfidenceCalibration)
 	EXPECT_TRUE(std::isnan(few.pearson));
 	EXPECT_TRUE(std::isnan(few.rejectedMean));
 	EXPECT_EQ(few.accepted, 2u);
+}
+
+TEST(TrackingEvaluationTest, ConstantOffsetPerPoint)
+{
+	// Two points over three frames: the first always (3, 4) off, the second
+	// off by (±1, 0) in turn, so that only the first has a constant offset.
+	const std::vector<ShapeVector> offsets = {
+		(ShapeVector(4) << 3, 4, 1, 0).finished(),
+		(ShapeVector(4) << 3, 4, -1, 0).finished(),
+		(ShapeVector(4) << 3, 4, 1, 0).finished(),
+	};
+	const ConstantOffset c = constantOffset(offsets);
+	// Point 1's mean offset is (1/3, 0).
+	EXPECT_NEAR(c.mean, (5.0 + 1.0 / 3.0) / 2, 1e-12);
+	// Left: point 0 nothing, point 1 |±1 - 1/3| = 2/3, 4/3, 2/3.
+	EXPECT_NEAR(c.errorWithout, (2.0 / 3.0 + 4.0 / 3.0 + 2.0 / 3.0) / 3 / 2, 1e-12);
+	EXPECT_EQ(constantOffset({}).mean, 0);
 }
 
 } // namespace
