@@ -73,6 +73,8 @@ Result<FaceModel> FaceModel::train(const std::vector<cv::Mat> &images,
 		return Error{ ErrorCode::InvalidArgument, "fit levels must be 1 to 4" };
 	if (!(options.appearanceScale > 0.1 && options.appearanceScale <= 8))
 		return Error{ ErrorCode::InvalidArgument, "appearance scale must be in (0.1, 8]" };
+	if (!(options.fitBorder >= 0 && options.fitBorder <= 1))
+		return Error{ ErrorCode::InvalidArgument, "the fit border must be in [0, 1]" };
 
 	FaceModel m;
 	Result<ShapeModel> shape = ShapeModel::train(shapes, options.shape);
@@ -150,7 +152,7 @@ Result<FaceModel> FaceModel::train(const std::vector<cv::Mat> &images,
 	if (options.fitBorder > 0) {
 		Result<FitBorder> b = FitBorder::around(m.shape_.mean(), options.fitBorder);
 		if (!b)
-			return b.error();
+			return b.error().withContext("the fit border");
 		border = std::move(*b);
 		Result<Triangulation> t = Triangulation::delaunay(
 		        border.extended(scaled(m.shape_.mean(), m.meanScale_)));
@@ -228,7 +230,7 @@ ArrayFileWriter FaceModel::writer(bool full) const
 		levels.push_back({ { "scale", l.scale }, { "residual", l.residualScale } });
 	meta["fit_levels"] = levels;
 	// Absent without a ring, as for grey levels below.
-	const FitBorder &border = levels_.front().border;
+	const FitBorder border = levels_.empty() ? FitBorder() : levels_.front().border;
 	if (!border.empty())
 		meta["fit_border"] = { { "width", border.width() },
 			               { "outline", border.outline() } };
@@ -421,6 +423,8 @@ Result<FaceModel> FaceModel::load(const fs::path &path)
 			if (!t)
 				return t.error();
 			fitTri = std::move(*t);
+		} else if (std::vector<int64_t> any{ -1, 3 }; r->i32("fit_triangles", any)) {
+			return bad("fit_triangles without fit_border");
 		}
 		const nlohmann::json &levels = meta.at("fit_levels");
 		if (!levels.is_array() || levels.empty() || levels.size() > 4)

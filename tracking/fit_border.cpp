@@ -1,7 +1,7 @@
 #include "tracking/fit_border.h"
 
 #include <algorithm>
-#include <cmath>
+#include <cassert>
 
 #include <opencv2/imgproc.hpp>
 
@@ -13,8 +13,11 @@ Result<FitBorder> FitBorder::around(const ShapeVector &mean, double width)
 	if (!(width > 0 && width <= 1))
 		return Error{ ErrorCode::InvalidArgument,
 			      "the fit border's width must be in (0, 1]" };
-	if (n < 3 || !mean.allFinite())
+	if (n < 3)
 		return Error{ ErrorCode::InvalidArgument, "no outline around fewer than 3 points" };
+	if (!mean.allFinite())
+		return Error{ ErrorCode::InvalidArgument,
+			      "no outline around a shape that is not finite" };
 	std::vector<cv::Point2f> points;
 	for (int i = 0; i < n; ++i)
 		points.emplace_back(static_cast<float>(mean[2 * i]),
@@ -41,12 +44,15 @@ Result<FitBorder> FitBorder::fromParts(std::vector<int> outline, double width, i
 	FitBorder b;
 	b.outline_ = std::move(outline);
 	b.width_ = width;
+	b.numPoints_ = numPoints;
 	return b;
 }
 
 void FitBorder::extend(const ShapeVector &shape, ShapeVector &out) const
 {
 	const Eigen::Index n = shape.size() / 2;
+	// The outline indexes the shapes it was made for.
+	assert(outline_.empty() || n == numPoints_);
 	const Eigen::Index total = 2 * (n + static_cast<Eigen::Index>(outline_.size()));
 	if (out.size() != total)
 		out.resize(total);

@@ -49,9 +49,10 @@ public:
 		return numPoints + static_cast<int>(outline_.size());
 	}
 
-	// `shape` (2N) and its ring into `out` (resized to 2 * meshPoints(N) if it
-	// is not; no allocation once sized). The combination is affine, so a
-	// displacement (a shape mode, a similarity direction) extends by the same call.
+	// `shape` (2N, N the points the ring was made for) and its ring into `out`
+	// (resized to 2 * meshPoints(N) if it is not; no allocation once sized).
+	// The combination is affine, so a displacement (a shape mode, a similarity
+	// direction) extends by the same call.
 	void extend(const ShapeVector &shape, ShapeVector &out) const;
 	ShapeVector extended(const ShapeVector &shape) const;
 	// Each column of `directions` (2N x k) extended.
@@ -60,6 +61,7 @@ public:
 private:
 	std::vector<int> outline_;
 	double width_ = 0;
+	int numPoints_ = 0; // of the shapes it rings
 };
 
 } // namespace th

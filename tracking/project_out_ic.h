@@ -57,7 +57,9 @@ protected:
 	                      const Eigen::VectorXd &gradient, Eigen::VectorXd &dp);
 	// Takes the step `dp` of iteration `iteration`: composes and constrains it
 	// into `shape`. True when no landmark moved `tolerance` or more: `result` is
-	// then measured (at the last warp) and marked converged.
+	// then measured (at the last warp) and marked converged. The step is composed
+	// on the mesh of the last warp(), which must have been taken at `shape` (as
+	// fit() does: warp, step, advance).
 	bool advance(const Eigen::VectorXd &dp, ShapeVector &shape, double tolerance, int iteration,
 	             LevelFit &result);
 	// After the last iteration: `result` measured at `shape`.

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <functional>
 
 #include <gtest/gtest.h>
 
@@ -320,18 +321,18 @@ TEST(FaceModel, RefusesDamagedAndForeignFiles)
 	expectMentions(missing.error(), dir / "missing.model");
 }
 
-TEST(FaceModel, RefusesAFileWhoseContentsContradictItsFingerprint)
+// The synthetic model saved again as `to` with its meta edited by `edit` and
+// without the array `drop` (none when empty), with a valid checksum.
+void rewriteModel(const fs::path &to, const std::function<void(nlohmann::json &)> &edit,
+                  const std::string &drop = {})
 {
-	// Rewrite a valid model's header with another recorded fingerprint (and a valid
-	// checksum): the reader must notice that the contents are not the named model.
-	const FaceModel &m = test::syntheticModel();
-	test::TempDir dir;
-	ASSERT_TRUE(m.save(dir / "face.model"));
-	Result<ArrayFileReader> r = ArrayFileReader::open(dir / "face.model", "THFACEMD", 1);
+	const fs::path from = to.string() + ".orig";
+	ASSERT_TRUE(test::syntheticModel().save(from));
+	Result<ArrayFileReader> r = ArrayFileReader::open(from, "THFACEMD", 1);
 	ASSERT_TRUE(r);
 	ArrayFileWriter w("THFACEMD", 1);
 	w.meta() = r->meta();
-	w.meta()["fingerprint"] = m.fingerprint() ^ 1u;
+	edit(w.meta());
 	for (const std::string name : { "shape.mean", "shape.components", "shape.variances" }) {
 		std::vector<int64_t> shape;
 		Result<std::vector<double>> v = r->f64(name, shape);
@@ -342,7 +343,8 @@ TEST(FaceModel, RefusesAFileWhoseContentsContradictItsFingerprint)
 		std::vector<int64_t> shape;
 		Result<std::vector<int32_t>> tris = r->i32(name, shape);
 		ASSERT_TRUE(tris) << name;
-		w.add(name, std::span<const int32_t>(*tris), shape);
+		if (name != drop)
+			w.add(name, std::span<const int32_t>(*tris), shape);
 	}
 	for (const std::string p : { "appearance", "level0", "level1" })
 		for (const std::string part : { ".mean", ".components", ".variances" }) {
@@ -351,12 +353,59 @@ TEST(FaceModel, RefusesAFileWhoseContentsContradictItsFingerprint)
 			ASSERT_TRUE(v) << p + part;
 			w.add(p + part, std::span<const float>(*v), s);
 		}
-	ASSERT_TRUE(w.write(dir / "relabelled.model"));
+	ASSERT_TRUE(w.write(to));
+}
+
+TEST(FaceModel, RefusesAFileWhoseContentsContradictItsFingerprint)
+{
+	// Rewrite a valid model's header with another recorded fingerprint (and a valid
+	// checksum): the reader must notice that the contents are not the named model.
+	const FaceModel &m = test::syntheticModel();
+	test::TempDir dir;
+	rewriteModel(dir / "relabelled.model",
+	             [&](nlohmann::json &meta) { meta["fingerprint"] = m.fingerprint() ^ 1u; });
 	Result<FaceModel> loaded = FaceModel::load(dir / "relabelled.model");
 	ASSERT_FALSE(loaded);
 	EXPECT_NE(loaded.error().message().find("fingerprint"), std::string::npos)
 	        << loaded.error().message();
 	expectMentions(loaded.error(), dir / "relabelled.model");
+}
+
+TEST(FaceModel, RefusesADamagedFitBorder)
+{
+	test::TempDir dir;
+	const int n = test::syntheticModel().shape().numPoints();
+	struct Case {
+		const char *name;
+		std::function<void(nlohmann::json &)> edit;
+		std::string drop;
+	};
+	const std::vector<Case> cases = {
+		{ "outside", [&](nlohmann::json &m) { m["fit_border"]["outline"][0] = n; }, {} },
+		{ "repeated",
+		  [](nlohmann::json &m) {
+		          m["fit_border"]["outline"][1] = m["fit_border"]["outline"][0];
+		  },
+		  {} },
+		{ "wide", [](nlohmann::json &m) { m["fit_border"]["width"] = 2.0; }, {} },
+		{ "short",
+		  [](nlohmann::json &m) {
+		          m["fit_border"]["outline"] = { 0, 1 };
+		  },
+		  {} },
+		{ "no-mesh", [](nlohmann::json &) {}, "fit_triangles" },
+		{ "no-ring", [](nlohmann::json &m) { m.erase("fit_border"); }, {} },
+	};
+	for (const Case &c : cases) {
+		const fs::path p = dir / (std::string(c.name) + ".model");
+		rewriteModel(p, c.edit, c.drop);
+		Result<FaceModel> r = FaceModel::load(p);
+		ASSERT_FALSE(r) << c.name;
+		expectMentions(r.error(), p);
+	}
+	// Untouched, the same rewrite loads.
+	rewriteModel(dir / "same.model", [](nlohmann::json &) {});
+	EXPECT_TRUE(FaceModel::load(dir / "same.model"));
 }
 
 TEST(FaceModel, SaveSurvivesWriteFaults)
