@@ -230,7 +230,8 @@ ArrayFileWriter FaceModel::writer(bool full) const
 		levels.push_back({ { "scale", l.scale }, { "residual", l.residualScale } });
 	meta["fit_levels"] = levels;
 	// Absent without a ring, as for grey levels below.
-	const FitBorder border = levels_.empty() ? FitBorder() : levels_.front().border;
+	const FitBorder none;
+	const FitBorder &border = levels_.empty() ? none : levels_.front().border;
 	if (!border.empty())
 		meta["fit_border"] = { { "width", border.width() },
 			               { "outline", border.outline() } };

@@ -92,18 +92,12 @@ ConstantOffset constantOffset(const std::vector<ShapeVector> &offsets)
 	for (const ShapeVector &o : offsets)
 		mean += o;
 	mean /= static_cast<double>(offsets.size());
-	const Eigen::Index n = mean.size() / 2;
+	const int n = static_cast<int>(mean.size() / 2);
 	if (n == 0)
 		return c;
-	for (Eigen::Index i = 0; i < n; ++i)
-		c.mean += std::hypot(mean[2 * i], mean[2 * i + 1]);
-	c.mean /= static_cast<double>(n);
-	for (const ShapeVector &o : offsets) {
-		double sum = 0;
-		for (Eigen::Index i = 0; i < n; ++i)
-			sum += std::hypot(o[2 * i] - mean[2 * i], o[2 * i + 1] - mean[2 * i + 1]);
-		c.errorWithout += sum / static_cast<double>(n);
-	}
+	c.mean = meanPointError(mean.data(), ShapeVector::Zero(mean.size()).eval().data(), n);
+	for (const ShapeVector &o : offsets)
+		c.errorWithout += meanPointError(o.data(), mean.data(), n);
 	c.errorWithout /= static_cast<double>(offsets.size());
 	return c;
 }
