@@ -100,6 +100,11 @@ void addModelOptions(CLI::App &cmd, FaceModelOptions &o)
 	               "Share of shape variance the shape model keeps")
 	        ->capture_default_str()
 	        ->check(CLI::Range(0.5, 1.0));
+	cmd.add_option("--shape-limit", o.shape.limitSds,
+	               "How far the fitter lets each shape parameter go, in standard deviations "
+	               "of its mode over the training frames")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.5, kMaxShapeLimitSds));
 	cmd.add_option("--appearance-variance", o.appearance.varianceShare,
 	               "Share of appearance variance the appearance model keeps")
 	        ->capture_default_str()

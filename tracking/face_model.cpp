@@ -235,6 +235,10 @@ ArrayFileWriter FaceModel::writer(bool full) const
 	if (!border.empty())
 		meta["fit_border"] = { { "width", border.width() },
 			               { "outline", border.outline() } };
+	// Absent while every limit is the paper's ±3, as for grey levels below.
+	if ((shape_.limits().array() != kShapeLimitSds).any())
+		meta["shape_limits_sds"] = std::vector<double>(
+		        shape_.limits().data(), shape_.limits().data() + shape_.limits().size());
 	// Absent for grey levels, so that the models made before features were a
 	// choice keep their bytes and fingerprints.
 	if (fitFeatures_.kind != FitFeatureKind::Grey)
@@ -342,6 +346,13 @@ Result<FaceModel> FaceModel::load(const fs::path &path)
 		if (!shape)
 			return shape.error().withContext(path.string());
 		m.shape_ = std::move(*shape);
+		if (meta.contains("shape_limits_sds")) {
+			const auto limits = meta["shape_limits_sds"].get<std::vector<double>>();
+			if (Status s = m.shape_.setLimits(Eigen::Map<const Eigen::VectorXd>(
+			            limits.data(), static_cast<Eigen::Index>(limits.size())));
+			    !s)
+				return bad(s.error().message());
+		}
 
 		// A mesh of `points` points from the array `name`.
 		auto readMesh = [&](const std::string &name, int points) -> Result<Triangulation> {

@@ -32,8 +32,12 @@ struct FaceModelOptions {
 	// mean landmark error. 98% keeps 5 modes: 200 re-initialisations, the
 	// first frames only, none below the threshold, 0.06 px. 99% was chosen on
 	// FGNET's development splits inside frames 0-499 (docs/tracking.md):
-	// better than 98% on all three.
-	ShapeModelOptions shape{ .varianceShare = 0.99 };
+	// better than 98% on all three. The fitters let each shape parameter go
+	// to ±5 standard deviations instead of the paper's ±3: 30 frames see a
+	// rare movement too seldom to size its mode. 5 was chosen on the same
+	// splits, the best mean of ±3 to ±8 and none, and better than ±3 on all
+	// three.
+	ShapeModelOptions shape{ .varianceShare = 0.99, .limitSds = 5.0 };
 	// Add the closing of the eyes to the shape modes when the markup has iBUG
 	// 68 eyes (tracking/eye_closure.h): the training frames may show no blink.
 	bool eyeClosureMode = true;

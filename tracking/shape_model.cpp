@@ -32,6 +32,11 @@ ShapeVector normalise(const ShapeVector &s)
 Result<ShapeModel> ShapeModel::train(const std::vector<ShapeVector> &shapes,
                                      const ShapeModelOptions &options)
 {
+	if (!(options.limitSds > 0 && options.limitSds <= kMaxShapeLimitSds))
+		return Error{ ErrorCode::InvalidArgument,
+			      "the shape parameters' limit must be in (0, " +
+			              std::to_string(static_cast<int>(kMaxShapeLimitSds)) +
+			              "] standard deviations" };
 	if (shapes.size() < 3)
 		return Error{ ErrorCode::InvalidArgument,
 			      "a shape model needs at least 3 training shapes, got " +
@@ -86,6 +91,7 @@ Result<ShapeModel> ShapeModel::train(const std::vector<ShapeVector> &shapes,
 	m.mean_ = mean;
 	m.components_ = pca->components;
 	m.variances_ = pca->variances;
+	m.limits_ = Eigen::VectorXd::Constant(m.variances_.size(), options.limitSds);
 	TH_LOG(ShapeModel, Info) << "trained on " << shapes.size() << " shapes of " << dims / 2
 	                         << " points: " << m.numParams() << " modes for "
 	                         << 100 * pca->variances.sum() / pca->totalVariance
@@ -105,7 +111,24 @@ Result<ShapeModel> ShapeModel::fromParts(ShapeVector mean, Eigen::MatrixXd compo
 	m.mean_ = std::move(mean);
 	m.components_ = std::move(components);
 	m.variances_ = std::move(variances);
+	m.limits_ = Eigen::VectorXd::Constant(m.variances_.size(), kShapeLimitSds);
 	return m;
+}
+
+Status ShapeModel::setLimits(const Eigen::VectorXd &limits)
+{
+	if (limits.size() != variances_.size())
+		return Error{ ErrorCode::Corrupt,
+			      std::to_string(limits.size()) + " shape limits for " +
+			              std::to_string(variances_.size()) + " modes" };
+	for (Eigen::Index k = 0; k < limits.size(); ++k)
+		if (!(limits[k] > 0 && limits[k] <= kMaxShapeLimitSds))
+			return Error{ ErrorCode::Corrupt,
+				      "shape limit " + std::to_string(k) + " must be in (0, " +
+				              std::to_string(static_cast<int>(kMaxShapeLimitSds)) +
+				              "] standard deviations" };
+	limits_ = limits;
+	return {};
 }
 
 Status ShapeModel::addMode(const ShapeVector &direction, double sds)
@@ -134,6 +157,8 @@ Status ShapeModel::addMode(const ShapeVector &direction, double sds)
 	components_.col(components_.cols() - 1) = rest / norm;
 	variances_.conservativeResize(variances_.size() + 1);
 	variances_[variances_.size() - 1] = (norm / sds) * (norm / sds);
+	limits_.conservativeResize(limits_.size() + 1);
+	limits_[limits_.size() - 1] = sds;
 	return {};
 }
 
@@ -172,6 +197,14 @@ void ShapeModel::project(const ShapeVector &shape, Eigen::VectorXd &bs,
 		                     static_cast<int>(shape.size() / 2));
 		local -= mean_;
 		bs.noalias() = components_.transpose() * local;
+	}
+}
+
+void ShapeModel::clampParams(Eigen::VectorXd &bs) const
+{
+	for (Eigen::Index k = 0; k < bs.size() && k < variances_.size(); ++k) {
+		const double limit = limits_[k] * std::sqrt(variances_[k]);
+		bs[k] = std::clamp(bs[k], -limit, limit);
 	}
 }
 

@@ -14,14 +14,19 @@
 
 namespace th {
 
+// How far the fitters let a shape parameter go, in standard deviations of
+// its mode over the training shapes, unless the model says otherwise (Cootes
+// et al.'s ±3).
+inline constexpr double kShapeLimitSds = 3.0;
+// The widest limit a model may hold: beyond it the box no longer bounds a fit.
+inline constexpr double kMaxShapeLimitSds = 100.0;
+
 struct ShapeModelOptions {
 	double varianceShare = 0.95; // the paper's "typically 95%"
 	int maxComponents = 0;       // 0: as many as the share needs
+	// The limit of every trained mode (limits()), in (0, kMaxShapeLimitSds].
+	double limitSds = kShapeLimitSds;
 };
-
-// How far the fitters let a shape parameter go, in standard deviations of
-// its mode over the training shapes (Cootes et al.'s ±3).
-inline constexpr double kShapeLimitSds = 3.0;
 
 class ShapeModel
 {
@@ -44,6 +49,12 @@ public:
 	const Eigen::MatrixXd &components() const { return components_; }
 	// Variance of each b_s component over the training shapes.
 	const Eigen::VectorXd &variances() const { return variances_; }
+	// How far the fitters let each b_s component go, in its standard
+	// deviations: the box clampParams() keeps shapes in.
+	const Eigen::VectorXd &limits() const { return limits_; }
+	// One limit a mode, each in (0, kMaxShapeLimitSds] (model files);
+	// Corrupt otherwise.
+	Status setLimits(const Eigen::VectorXd &limits);
 
 	// x̄ + P_s b_s, in the model frame.
 	ShapeVector instance(const Eigen::VectorXd &bs) const;
@@ -58,13 +69,16 @@ public:
 	// pose and to the modes there are: a way faces are known to move that the
 	// training shapes need not show (tracking/eye_closure.h). Its standard
 	// deviation is such that `sds` of them make the part of `direction` left
-	// after the others. InvalidArgument for a direction of the wrong size, or
-	// one (nearly) within pose and the modes.
+	// after the others, and the fitters let it go that far and no further.
+	// InvalidArgument for a direction of the wrong size, or one (nearly)
+	// within pose and the modes.
 	Status addMode(const ShapeVector &direction, double sds = kShapeLimitSds);
 
-	// b_s brought within ±sds standard deviations, mode by mode: the box the
-	// fitters keep their shapes in (kShapeLimitSds).
-	void clampParams(Eigen::VectorXd &bs, double sds = kShapeLimitSds) const;
+	// b_s brought within each mode's limit: the box the fitters keep their
+	// shapes in.
+	void clampParams(Eigen::VectorXd &bs) const;
+	// The same within ±sds standard deviations of every mode.
+	void clampParams(Eigen::VectorXd &bs, double sds) const;
 	// Mahalanobis distance of b_s, squared: how plausible a shape is.
 	double mahalanobis2(const Eigen::VectorXd &bs) const;
 
@@ -72,6 +86,7 @@ private:
 	ShapeVector mean_;
 	Eigen::MatrixXd components_;
 	Eigen::VectorXd variances_;
+	Eigen::VectorXd limits_;
 };
 
 } // namespace th

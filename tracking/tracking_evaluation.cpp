@@ -105,7 +105,7 @@ ConstantOffset constantOffset(const std::vector<ShapeVector> &offsets)
 namespace {
 
 // The nearest shape the model makes to `truth` as the fitters see it: its pose
-// and b_s, then b_s clamped to ±kShapeLimitSds (the reach figures).
+// and b_s, then b_s clamped to the model's limit (the reach figures).
 ShapeVector reachedShape(const ShapeModel &model, const ShapeVector &truth)
 {
 	Eigen::VectorXd bs;

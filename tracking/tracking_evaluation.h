@@ -94,7 +94,7 @@ struct VideoEvaluation {
 	std::vector<double> confidence;    // the tracker's, per scored frame
 	ConfidenceCalibration calibration; // at the tracker's lost-fit threshold
 	// The shape model's reach: each scored frame's annotation projected onto
-	// the model (pose and b_s, then b_s clamped to the fitters' ±kShapeLimitSds),
+	// the model (pose and b_s, then b_s clamped to the limit the fitters keep),
 	// in inter-ocular distances. An estimate of the floor under any fitter on
 	// this model (the nearest shape the model can make may be a little nearer):
 	// the tracker's error well above it is the fitter's.

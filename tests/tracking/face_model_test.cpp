@@ -408,6 +408,58 @@ TEST(FaceModel, RefusesADamagedFitBorder)
 	EXPECT_TRUE(FaceModel::load(dir / "same.model"));
 }
 
+TEST(FaceModel, KeepsItsShapeLimits)
+{
+	// The default lets the fitters take each shape parameter to ±5 deviations;
+	// the file keeps that, and a model at the paper's ±3 is written as before
+	// the limit was a choice.
+	const FaceModel &m = test::syntheticModel();
+	ASSERT_GT(m.shape().numParams(), 0);
+	EXPECT_TRUE((m.shape().limits().array() == 5.0).all());
+	test::TempDir dir;
+	ASSERT_TRUE(m.save(dir / "five.model"));
+	Result<FaceModel> loaded = FaceModel::load(dir / "five.model");
+	ASSERT_TRUE(loaded) << loaded.error().message();
+	EXPECT_EQ(loaded->shape().limits(), m.shape().limits());
+
+	const test::FaceSet set = test::trainingFaces();
+	FaceModelOptions o = test::syntheticModelOptions();
+	o.shape.limitSds = kShapeLimitSds;
+	Result<FaceModel> three = FaceModel::train(set.images, set.shapes, o);
+	ASSERT_TRUE(three) << three.error().message();
+	ASSERT_TRUE(three->save(dir / "three.model"));
+	Result<ArrayFileReader> r = ArrayFileReader::open(dir / "three.model", "THFACEMD", 1);
+	ASSERT_TRUE(r);
+	EXPECT_FALSE(r->meta().contains("shape_limits_sds"));
+	Result<FaceModel> again = FaceModel::load(dir / "three.model");
+	ASSERT_TRUE(again) << again.error().message();
+	EXPECT_TRUE((again->shape().limits().array() == kShapeLimitSds).all());
+	// Encoding and synthesis are the same; the fingerprint, like the ring's,
+	// tells the two models apart.
+	EXPECT_EQ(three->appearance().mean(), m.appearance().mean());
+	EXPECT_EQ(three->shape().components(), m.shape().components());
+	EXPECT_NE(three->fingerprint(), m.fingerprint());
+}
+
+TEST(FaceModel, RefusesDamagedShapeLimits)
+{
+	test::TempDir dir;
+	const int t = test::syntheticModel().shape().numParams();
+	const std::vector<std::pair<const char *, nlohmann::json>> cases = {
+		{ "short", std::vector<double>(static_cast<size_t>(t - 1), 5.0) },
+		{ "zero", std::vector<double>(static_cast<size_t>(t), 0.0) },
+		{ "huge", std::vector<double>(static_cast<size_t>(t), 1e9) },
+		{ "text", "five" },
+	};
+	for (const auto &[name, value] : cases) {
+		const fs::path p = dir / (std::string(name) + ".model");
+		rewriteModel(p, [&](nlohmann::json &m) { m["shape_limits_sds"] = value; });
+		Result<FaceModel> r = FaceModel::load(p);
+		ASSERT_FALSE(r) << name;
+		expectMentions(r.error(), p);
+	}
+}
+
 TEST(FaceModel, SaveSurvivesWriteFaults)
 {
 	const FaceModel &m = test::syntheticModel();

@@ -191,6 +191,62 @@ TEST(ShapeModel, ClampsParamsModeByModeInStandardDeviations)
 	EXPECT_NEAR(b[1], -1.5 * sd1, 1e-12);
 }
 
+TEST(ShapeModel, TrainedModesKeepTheLimitTheyWereTrainedWith)
+{
+	const Generator g;
+	ShapeModelOptions o;
+	o.varianceShare = 0.999;
+	o.maxComponents = 2;
+	o.limitSds = 5;
+	Result<ShapeModel> m = ShapeModel::train(g.shapes, o);
+	ASSERT_TRUE(m) << m.error().message();
+	ASSERT_EQ(m->limits().size(), 2);
+	EXPECT_EQ(m->limits()[0], 5);
+	EXPECT_EQ(m->limits()[1], 5);
+	// The fitters' box is now ±5 deviations: 4 stays, 7 is brought back to 5.
+	const double sd0 = std::sqrt(m->variances()[0]), sd1 = std::sqrt(m->variances()[1]);
+	Eigen::VectorXd b(2);
+	b << 4 * sd0, -7 * sd1;
+	m->clampParams(b);
+	EXPECT_NEAR(b[0], 4 * sd0, 1e-12);
+	EXPECT_NEAR(b[1], -5 * sd1, 1e-12);
+	// A mode added afterwards goes as far as its direction and no further,
+	// whatever the trained modes' limit.
+	ShapeVector d = ShapeVector::Zero(2 * kPoints);
+	d[2] = 0.2;
+	d[9] = -0.1;
+	ASSERT_TRUE(m->addMode(d, 3));
+	ASSERT_EQ(m->limits().size(), 3);
+	EXPECT_EQ(m->limits()[2], 3);
+	Eigen::VectorXd c = Eigen::VectorXd::Zero(3);
+	c[2] = 10 * std::sqrt(m->variances()[2]);
+	m->clampParams(c);
+	EXPECT_NEAR(c[2], 3 * std::sqrt(m->variances()[2]), 1e-12);
+	// The paper's box by default.
+	EXPECT_EQ(trained(g).limits()[0], kShapeLimitSds);
+}
+
+TEST(ShapeModel, RefusesLimitsOutOfRange)
+{
+	const Generator g;
+	for (const double bad : { 0.0, -1.0, kMaxShapeLimitSds * 2, std::nan("") }) {
+		ShapeModelOptions o;
+		o.limitSds = bad;
+		Result<ShapeModel> m = ShapeModel::train(g.shapes, o);
+		ASSERT_FALSE(m) << bad;
+		EXPECT_NE(m.error().message().find("limit"), std::string::npos)
+		        << m.error().message();
+	}
+	ShapeModel m = trained(g);
+	const Eigen::VectorXd before = m.limits();
+	EXPECT_FALSE(m.setLimits(Eigen::VectorXd::Constant(m.numParams() + 1, 4)));
+	EXPECT_FALSE(m.setLimits(Eigen::VectorXd::Constant(m.numParams(), 0)));
+	EXPECT_FALSE(m.setLimits(Eigen::VectorXd::Constant(m.numParams(), 1000)));
+	EXPECT_EQ(m.limits(), before); // nothing changed by a refusal
+	EXPECT_TRUE(m.setLimits(Eigen::VectorXd::Constant(m.numParams(), 4)));
+	EXPECT_EQ(m.limits()[1], 4);
+}
+
 TEST(ShapeModel, AnAddedModeIsOrthogonalAndReachesItsDirectionAtTheLimit)
 {
 	const Generator g;
