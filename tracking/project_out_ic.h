@@ -40,7 +40,8 @@ protected:
 	void compose(const ShapeVector &current, const Eigen::VectorXd &dp, ShapeVector &out);
 	// The image under `shape` (the landmarks; the border follows) into warped_.
 	void warp(const cv::Mat &grey, const ShapeVector &shape);
-	// Bring a shape back into the span of the shape model (pose + b_s within ±3 sd).
+	// Bring a shape back into the span of the shape model (pose + b_s within the
+	// model's limits()).
 	void constrain(ShapeVector &shape);
 	// Steepest-descent images of an appearance in the reference frame (pixels x
 	// (4 + t_s)): its gradient times ∂W/∂p, the warp's Jacobian at the identity.

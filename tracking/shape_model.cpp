@@ -133,10 +133,12 @@ Status ShapeModel::setLimits(const Eigen::VectorXd &limits)
 
 Status ShapeModel::addMode(const ShapeVector &direction, double sds)
 {
-	if (direction.size() != mean_.size() || !direction.allFinite() || !(sds > 0))
+	if (direction.size() != mean_.size() || !direction.allFinite() || !(sds > 0) ||
+	    !(sds <= kMaxShapeLimitSds))
 		return Error{ ErrorCode::InvalidArgument,
 			      "a shape mode needs a finite direction of the model's size and a "
-			      "positive deviation" };
+			      "deviation in (0, " +
+			              std::to_string(static_cast<int>(kMaxShapeLimitSds)) + "]" };
 	// The pose directions at the mean, then the modes there are.
 	Eigen::MatrixXd span(mean_.size(), 4 + components_.cols());
 	span.leftCols(4) = similarityDirections(mean_);

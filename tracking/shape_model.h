@@ -70,8 +70,8 @@ public:
 	// training shapes need not show (tracking/eye_closure.h). Its standard
 	// deviation is such that `sds` of them make the part of `direction` left
 	// after the others, and the fitters let it go that far and no further.
-	// InvalidArgument for a direction of the wrong size, or one (nearly)
-	// within pose and the modes.
+	// InvalidArgument for a direction of the wrong size, one (nearly) within
+	// pose and the modes, or `sds` outside (0, kMaxShapeLimitSds].
 	Status addMode(const ShapeVector &direction, double sds = kShapeLimitSds);
 
 	// b_s brought within each mode's limit: the box the fitters keep their

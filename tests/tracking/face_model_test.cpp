@@ -332,6 +332,9 @@ void rewriteModel(const fs::path &to, const std::function<void(nlohmann::json &)
 	ASSERT_TRUE(r);
 	ArrayFileWriter w("THFACEMD", 1);
 	w.meta() = r->meta();
+	// Without the recorded fingerprint, which any edit would contradict: the
+	// loader's own checks must find each fault (an edit may set one again).
+	w.meta().erase("fingerprint");
 	edit(w.meta());
 	for (const std::string name : { "shape.mean", "shape.components", "shape.variances" }) {
 		std::vector<int64_t> shape;
@@ -445,19 +448,45 @@ TEST(FaceModel, RefusesDamagedShapeLimits)
 {
 	test::TempDir dir;
 	const int t = test::syntheticModel().shape().numParams();
-	const std::vector<std::pair<const char *, nlohmann::json>> cases = {
-		{ "short", std::vector<double>(static_cast<size_t>(t - 1), 5.0) },
-		{ "zero", std::vector<double>(static_cast<size_t>(t), 0.0) },
-		{ "huge", std::vector<double>(static_cast<size_t>(t), 1e9) },
-		{ "text", "five" },
+	std::vector<double> oneBad(static_cast<size_t>(t), 5.0);
+	oneBad.back() = 0;
+	struct Case {
+		const char *name;
+		nlohmann::json value;
+		const char *says;
 	};
-	for (const auto &[name, value] : cases) {
-		const fs::path p = dir / (std::string(name) + ".model");
-		rewriteModel(p, [&](nlohmann::json &m) { m["shape_limits_sds"] = value; });
+	const std::vector<Case> cases = {
+		{ "short", std::vector<double>(static_cast<size_t>(t - 1), 5.0),
+		  "shape limits for" },
+		{ "empty", nlohmann::json::array(), "shape limits for" },
+		{ "zero", std::vector<double>(static_cast<size_t>(t), 0.0), "must be in" },
+		{ "one-bad", oneBad, "must be in" },
+		{ "huge", std::vector<double>(static_cast<size_t>(t), 1e9), "must be in" },
+		{ "text", "five", "malformed" },
+	};
+	for (const Case &c : cases) {
+		const fs::path p = dir / (std::string(c.name) + ".model");
+		rewriteModel(p, [&](nlohmann::json &m) { m["shape_limits_sds"] = c.value; });
 		Result<FaceModel> r = FaceModel::load(p);
-		ASSERT_FALSE(r) << name;
+		ASSERT_FALSE(r) << c.name;
 		expectMentions(r.error(), p);
+		EXPECT_NE(r.error().message().find(c.says), std::string::npos)
+		        << c.name << ": " << r.error().message();
 	}
+	// Limits that differ by mode (trained modes and an added one) are read as
+	// they are, and written again.
+	std::vector<double> mixed(static_cast<size_t>(t), 5.0);
+	mixed.back() = 2.5;
+	rewriteModel(dir / "mixed.model",
+	             [&](nlohmann::json &m) { m["shape_limits_sds"] = mixed; });
+	Result<FaceModel> r = FaceModel::load(dir / "mixed.model");
+	ASSERT_TRUE(r) << r.error().message();
+	const Eigen::VectorXd &limits = r->shape().limits();
+	EXPECT_EQ(std::vector<double>(limits.data(), limits.data() + limits.size()), mixed);
+	ASSERT_TRUE(r->save(dir / "again.model"));
+	Result<FaceModel> again = FaceModel::load(dir / "again.model");
+	ASSERT_TRUE(again) << again.error().message();
+	EXPECT_EQ(again->shape().limits(), limits);
 }
 
 TEST(FaceModel, SaveSurvivesWriteFaults)

@@ -215,13 +215,20 @@ TEST(ShapeModel, TrainedModesKeepTheLimitTheyWereTrainedWith)
 	ShapeVector d = ShapeVector::Zero(2 * kPoints);
 	d[2] = 0.2;
 	d[9] = -0.1;
-	ASSERT_TRUE(m->addMode(d, 3));
+	ASSERT_TRUE(m->addMode(d, 2));
 	ASSERT_EQ(m->limits().size(), 3);
-	EXPECT_EQ(m->limits()[2], 3);
+	EXPECT_EQ(m->limits()[2], 2);
 	Eigen::VectorXd c = Eigen::VectorXd::Zero(3);
 	c[2] = 10 * std::sqrt(m->variances()[2]);
 	m->clampParams(c);
-	EXPECT_NEAR(c[2], 3 * std::sqrt(m->variances()[2]), 1e-12);
+	EXPECT_NEAR(c[2], 2 * std::sqrt(m->variances()[2]), 1e-12);
+	// A limit wider than a model may hold is refused; the same mode within it
+	// is not.
+	const ShapeVector e = d * 0.5 + ShapeVector::Unit(2 * kPoints, 5);
+	EXPECT_FALSE(m->addMode(e, kMaxShapeLimitSds * 2));
+	EXPECT_EQ(m->numParams(), 3);
+	EXPECT_TRUE(m->addMode(e, 4));
+	EXPECT_EQ(m->limits()[3], 4);
 	// The paper's box by default.
 	EXPECT_EQ(trained(g).limits()[0], kShapeLimitSds);
 }
@@ -242,6 +249,9 @@ TEST(ShapeModel, RefusesLimitsOutOfRange)
 	EXPECT_FALSE(m.setLimits(Eigen::VectorXd::Constant(m.numParams() + 1, 4)));
 	EXPECT_FALSE(m.setLimits(Eigen::VectorXd::Constant(m.numParams(), 0)));
 	EXPECT_FALSE(m.setLimits(Eigen::VectorXd::Constant(m.numParams(), 1000)));
+	Eigen::VectorXd lastBad = Eigen::VectorXd::Constant(m.numParams(), 4);
+	lastBad[lastBad.size() - 1] = -1;
+	EXPECT_FALSE(m.setLimits(lastBad));
 	EXPECT_EQ(m.limits(), before); // nothing changed by a refusal
 	EXPECT_TRUE(m.setLimits(Eigen::VectorXd::Constant(m.numParams(), 4)));
 	EXPECT_EQ(m.limits()[1], 4);
