@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <Eigen/QR>
 
@@ -27,16 +28,27 @@ ShapeVector normalise(const ShapeVector &s)
 	return out;
 }
 
+// A limit a model may hold, and the words for it: train(), setLimits() and
+// addMode() take the same range.
+bool isLimit(double sds)
+{
+	return sds > 0 && sds <= kMaxShapeLimitSds;
+}
+
+std::string limitRange()
+{
+	return "(0, " + std::to_string(static_cast<int>(kMaxShapeLimitSds)) +
+	       "] standard deviations";
+}
+
 } // namespace
 
 Result<ShapeModel> ShapeModel::train(const std::vector<ShapeVector> &shapes,
                                      const ShapeModelOptions &options)
 {
-	if (!(options.limitSds > 0 && options.limitSds <= kMaxShapeLimitSds))
+	if (!isLimit(options.limitSds))
 		return Error{ ErrorCode::InvalidArgument,
-			      "the shape parameters' limit must be in (0, " +
-			              std::to_string(static_cast<int>(kMaxShapeLimitSds)) +
-			              "] standard deviations" };
+			      "the shape parameters' limit must be in " + limitRange() };
 	if (shapes.size() < 3)
 		return Error{ ErrorCode::InvalidArgument,
 			      "a shape model needs at least 3 training shapes, got " +
@@ -122,23 +134,20 @@ Status ShapeModel::setLimits(const Eigen::VectorXd &limits)
 			      std::to_string(limits.size()) + " shape limits for " +
 			              std::to_string(variances_.size()) + " modes" };
 	for (Eigen::Index k = 0; k < limits.size(); ++k)
-		if (!(limits[k] > 0 && limits[k] <= kMaxShapeLimitSds))
-			return Error{ ErrorCode::Corrupt,
-				      "shape limit " + std::to_string(k) + " must be in (0, " +
-				              std::to_string(static_cast<int>(kMaxShapeLimitSds)) +
-				              "] standard deviations" };
+		if (!isLimit(limits[k]))
+			return Error{ ErrorCode::Corrupt, "shape limit " + std::to_string(k) +
+				                                  " must be in " + limitRange() };
 	limits_ = limits;
 	return {};
 }
 
 Status ShapeModel::addMode(const ShapeVector &direction, double sds)
 {
-	if (direction.size() != mean_.size() || !direction.allFinite() || !(sds > 0) ||
-	    !(sds <= kMaxShapeLimitSds))
+	if (direction.size() != mean_.size() || !direction.allFinite() || !isLimit(sds))
 		return Error{ ErrorCode::InvalidArgument,
 			      "a shape mode needs a finite direction of the model's size and a "
-			      "deviation in (0, " +
-			              std::to_string(static_cast<int>(kMaxShapeLimitSds)) + "]" };
+			      "range in " +
+			              limitRange() };
 	// The pose directions at the mean, then the modes there are.
 	Eigen::MatrixXd span(mean_.size(), 4 + components_.cols());
 	span.leftCols(4) = similarityDirections(mean_);
