@@ -75,6 +75,9 @@ CLI::App *addCommand(CLI::App &parent, const std::string &name, const std::strin
 // stores the command's exit code in `exitCode`.
 // The face-model options shared by train and eval.
 void addModelOptions(CLI::App &cmd, FaceModelOptions &options);
+// The fitting algorithm and map-project-out's prior weight, shared by track and
+// eval track (app/cmd_track.cpp).
+void addFitterOptions(CLI::App &cmd, std::string &algorithm, double &shapePrior);
 
 void addFixtureCommand(CLI::App &app, int &exitCode);
 // `devices` (app/cmd_devices.cpp): what can be captured from.

@@ -31,7 +31,8 @@ struct EvalTrackArgs {
 	std::string trainTakes, scoreTakes;
 	std::vector<double> trainAt;
 	std::vector<std::string> add;
-	std::string algorithm = "project-out";
+	std::string algorithm = "map-project-out";
+	double shapePrior = kShapePriorWeight;
 	bool predictorRestart = false;
 	double truthScale = 1;
 	std::vector<int> iod{ 36, 45 };
@@ -95,6 +96,7 @@ int runVideo(const EvalTrackArgs &args)
 	if (!algorithm)
 		return fail(algorithm.error().message(), kExitUsage);
 	options.tracker.algorithm = *algorithm;
+	options.tracker.shapePrior = args.shapePrior;
 	options.tracker.predictorRestart = args.predictorRestart;
 	if (!args.trainRange.empty()) {
 		Result<std::array<int64_t, 2>> r = frameRange("--train-range", args.trainRange);
@@ -158,11 +160,11 @@ int runVideo(const EvalTrackArgs &args)
 	             "above %.2f, mean error %.4f, worst %.4f; %zu below, mean %.4f\n",
 	             c.pearson, c.spearman, c.accepted, c.threshold, c.acceptedMean, c.acceptedMax,
 	             c.rejected, c.rejectedMean);
-	std::fprintf(
-	        stderr,
-	        "eval track: the shape model reaches the annotations to %.4f IOD (worst %.4f): "
-	        "about the least error any fitter on this model can have\n",
-	        e->reach.mean(), e->reach.max());
+	std::fprintf(stderr,
+	             "eval track: the fitter's shape model reaches the annotations to %.4f IOD "
+	             "(worst %.4f): "
+	             "about the least error any fitter on this model can have\n",
+	             e->reach.mean(), e->reach.max());
 	std::fprintf(stderr,
 	             "eval track: each point's constant offset over the scored frames averages "
 	             "%.4f IOD (the reach's %.4f); taken away, the error would be %.4f (the "
@@ -181,6 +183,11 @@ int runCorpus(const EvalTrackArgs &args)
 		return fail(corpus.error());
 	if (args.holdout < 1 || static_cast<size_t>(args.holdout) >= corpus->info().takes.size())
 		return fail("--holdout must leave at least one take for training", kExitUsage);
+	if (args.algorithm != "map-project-out" || args.shapePrior != kShapePriorWeight ||
+	    args.predictorRestart)
+		return fail("--algorithm, --shape-prior and --predictor-restart go with --video; "
+		            "--corpus tracks with the defaults",
+		            kExitUsage);
 	CorpusEvaluationOptions options;
 	options.trainCount = args.trainCount;
 	options.holdout = args.holdout;
@@ -239,7 +246,8 @@ int runCorpus(const EvalTrackArgs &args)
 	             err.mean(), err.errors.size(), err.max(), w.error, w.take.c_str(),
 	             static_cast<long long>(w.frame), w.point);
 	std::fprintf(stderr,
-	             "eval track: the shape model reaches the landmarks to %.3f px, worst point "
+	             "eval track: the fitter's shape model reaches the landmarks to %.3f px, worst "
+	             "point "
 	             "%.3f px (take %s, frame %lld, point %d)\n",
 	             e->reach.mean(), rw.error, rw.take.c_str(), static_cast<long long>(rw.frame),
 	             rw.point);
@@ -286,10 +294,7 @@ void addEvalCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--add", args->add,
 	                "With --video: also train on a labelling folder's frames (label's "
 	                "output, .pts scaled by --truth-scale), not scored; repeatable");
-	cmd->add_option("--algorithm", args->algorithm,
-	                "With --video: the fitting algorithm (project-out, robust-project-out, "
-	                "alternating)")
-	        ->capture_default_str();
+	addFitterOptions(*cmd, args->algorithm, args->shapePrior);
 	cmd->add_flag("--predictor-restart", args->predictorRestart,
 	              "With --video: restart a lost fit from dlib's landmark predictor too (its "
 	              "points mapped to the model's markup on the training frames)");

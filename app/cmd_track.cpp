@@ -17,7 +17,8 @@ struct TrackArgs {
 	int sheetFrames = 24;
 	int threads = 0;
 	bool quiet = false;
-	std::string algorithm = "project-out";
+	std::string algorithm = "map-project-out";
+	double shapePrior = kShapePriorWeight;
 	bool predictorRestart = false;
 };
 
@@ -41,8 +42,10 @@ int runTrack(const TrackArgs &args)
 	if (!model)
 		return fail(model.error());
 	if (!args.corpus.empty()) {
-		if (args.algorithm != "project-out" || args.predictorRestart)
-			return fail("--algorithm and --predictor-restart go with --video; --corpus "
+		if (args.algorithm != "map-project-out" || args.shapePrior != kShapePriorWeight ||
+		    args.predictorRestart)
+			return fail("--algorithm, --shape-prior and --predictor-restart go with "
+			            "--video; --corpus "
 			            "tracks with the defaults",
 			            kExitUsage);
 		Result<TrackStats> s = trackCorpus(*model, args.corpus, args.threads,
@@ -59,6 +62,7 @@ int runTrack(const TrackArgs &args)
 	if (!algorithm)
 		return fail(algorithm.error().message(), kExitUsage);
 	tracker.algorithm = *algorithm;
+	tracker.shapePrior = args.shapePrior;
 	tracker.predictorRestart = args.predictorRestart;
 	if (args.predictorRestart && !model->predictorMapping())
 		return fail(args.model + ": the model maps no landmark predictor (train it with "
@@ -100,6 +104,20 @@ int runTrack(const TrackArgs &args)
 
 } // namespace
 
+void addFitterOptions(CLI::App &cmd, std::string &algorithm, double &shapePrior)
+{
+	cmd.add_option("--algorithm", algorithm,
+	               "With --video: the fitting algorithm (map-project-out, project-out, "
+	               "robust-project-out, alternating)")
+	        ->capture_default_str();
+	cmd.add_option("--shape-prior", shapePrior,
+	               "With map-project-out: the weight of the Gaussian prior on the shape "
+	               "parameters, in units of the residual variance on an unseen face (0: "
+	               "none)")
+	        ->capture_default_str()
+	        ->check(CLI::Range(0.0, 1e6));
+}
+
 void addTrackCommand(CLI::App &app, int &exitCode)
 {
 	auto args = std::make_shared<TrackArgs>();
@@ -127,10 +145,7 @@ void addTrackCommand(CLI::App &app, int &exitCode)
 	        ->capture_default_str()
 	        ->check(CLI::NonNegativeNumber);
 	cmd->add_flag("-q,--quiet", args->quiet, "No progress on stderr");
-	cmd->add_option("--algorithm", args->algorithm,
-	                "With --video: the fitting algorithm (project-out, robust-project-out, "
-	                "alternating)")
-	        ->capture_default_str();
+	addFitterOptions(*cmd, args->algorithm, args->shapePrior);
 	cmd->add_flag("--predictor-restart", args->predictorRestart,
 	              "With --video: restart a lost fit from dlib's landmark predictor too (a "
 	              "model trained with --predictor-mapping)");

@@ -82,12 +82,13 @@ int runTrain(TrainArgs &args)
 	Status s = model->save(args.out);
 	if (!s)
 		return fail(s.error());
-	std::printf("face model %s: %zu training frames, %d points, %d shape modes, %d appearance "
-	            "modes (%d RGB pixels), %zu fitting levels, detector prior %s%s\n",
+	std::printf("face model %s: %zu training frames, %d points, %d shape modes (%d for the "
+	            "fitter's prior), %d appearance modes (%d RGB pixels), %zu fitting levels, "
+	            "detector prior %s%s\n",
 	            args.out.c_str(), set->images.size(), model->shape().numPoints(),
-	            model->shape().numParams(), model->appearance().numParams(),
-	            model->warp().numPixels(), model->fitLevels().size(),
-	            model->boxPrior() ? "learned" : "absent (mean pose)",
+	            model->shape().numParams(), model->priorShape().numParams(),
+	            model->appearance().numParams(), model->warp().numPixels(),
+	            model->fitLevels().size(), model->boxPrior() ? "learned" : "absent (mean pose)",
 	            model->predictorMapping() ? ", predictor mapping learned" : "");
 	return kExitOk;
 }
@@ -105,6 +106,25 @@ void addModelOptions(CLI::App &cmd, FaceModelOptions &o)
 	               "of its mode over the training frames")
 	        ->capture_default_str()
 	        ->check(CLI::Range(0.5, kMaxShapeLimitSds));
+	char priorDefault[32];
+	std::snprintf(priorDefault, sizeof priorDefault, "%g",
+	              o.priorShape ? o.priorShape->varianceShare : 0.0);
+	CLI::Option *priorVariance =
+	        cmd.add_option_function<double>(
+	                   "--prior-shape-variance",
+	                   [&o](double share) {
+		                   if (o.priorShape)
+			                   o.priorShape->varianceShare = share;
+	                   },
+	                   "Share of shape variance the maximum a posteriori fitter's shape "
+	                   "model keeps (map-project-out)")
+	                ->default_str(priorDefault)
+	                ->check(CLI::Range(0.5, 1.0));
+	cmd.add_flag_callback(
+	           "--no-prior-shape", [&o] { o.priorShape.reset(); },
+	           "No shape model of its own for map-project-out (it then fits with the "
+	           "shape model's modes)")
+	        ->excludes(priorVariance);
 	cmd.add_option("--appearance-variance", o.appearance.varianceShare,
 	               "Share of appearance variance the appearance model keeps")
 	        ->capture_default_str()

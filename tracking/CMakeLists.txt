@@ -22,6 +22,7 @@ th_module(tracking
 		image_pyramid.cpp
 		labelling_folder.cpp
 		landmark_predictor.cpp
+		map_project_out_ic.cpp
 		markup_mapping.cpp
 		parameter_track.cpp
 		pca.cpp

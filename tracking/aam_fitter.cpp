@@ -13,6 +13,8 @@ namespace th {
 
 Result<FittingAlgorithmKind> fittingAlgorithmKind(const std::string &name)
 {
+	if (name == "map-project-out")
+		return FittingAlgorithmKind::MapProjectOut;
 	if (name == "project-out")
 		return FittingAlgorithmKind::ProjectOut;
 	if (name == "robust-project-out")
@@ -21,20 +23,34 @@ Result<FittingAlgorithmKind> fittingAlgorithmKind(const std::string &name)
 		return FittingAlgorithmKind::Alternating;
 	return Error{ ErrorCode::InvalidArgument,
 		      "no fitting algorithm \"" + name +
-		              "\" (there are project-out, robust-project-out and alternating)" };
+		              "\" (there are map-project-out, project-out, robust-project-out and "
+		              "alternating)" };
 }
 
-AamFitter::AlgorithmFactory AamFitter::factoryFor(FittingAlgorithmKind kind)
+const ShapeModel &fittingShapeModel(const FaceModel &model, FittingAlgorithmKind kind)
 {
-	if (kind == FittingAlgorithmKind::RobustProjectOut)
-		return [](const ShapeModel &shape, const FitLevel &level) {
+	return kind == FittingAlgorithmKind::MapProjectOut ? model.priorShape() : model.shape();
+}
+
+AamFitter::AlgorithmFactory AamFitter::factoryFor(FittingAlgorithmKind kind, double shapePrior)
+{
+	if (kind == FittingAlgorithmKind::MapProjectOut)
+		return [shapePrior](const FaceModel &model, const FitLevel &level) {
 			return std::unique_ptr<FittingAlgorithm>(
-			        new RobustProjectOutInverseCompositional(shape, level));
+			        new MapProjectOutInverseCompositional(
+			                fittingShapeModel(model,
+			                                  FittingAlgorithmKind::MapProjectOut),
+			                level, shapePrior));
+		};
+	if (kind == FittingAlgorithmKind::RobustProjectOut)
+		return [](const FaceModel &model, const FitLevel &level) {
+			return std::unique_ptr<FittingAlgorithm>(
+			        new RobustProjectOutInverseCompositional(model.shape(), level));
 		};
 	if (kind == FittingAlgorithmKind::Alternating)
-		return [](const ShapeModel &shape, const FitLevel &level) {
+		return [](const FaceModel &model, const FitLevel &level) {
 			return std::unique_ptr<FittingAlgorithm>(
-			        new AlternatingInverseCompositional(shape, level));
+			        new AlternatingInverseCompositional(model.shape(), level));
 		};
 	return {};
 }
@@ -43,7 +59,7 @@ AamFitter::AamFitter(const FaceModel &model, const AlgorithmFactory &factory) : 
 {
 	for (const FitLevel &level : model.fitLevels()) {
 		if (factory)
-			algorithms_.push_back(factory(model.shape(), level));
+			algorithms_.push_back(factory(model, level));
 		else
 			algorithms_.push_back(std::make_unique<ProjectOutInverseCompositional>(
 			        model.shape(), level));

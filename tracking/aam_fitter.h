@@ -13,6 +13,7 @@
 #include "platform/error.h"
 #include "tracking/face_model.h"
 #include "tracking/fitting_algorithm.h"
+#include "tracking/map_project_out_ic.h"
 
 namespace th {
 
@@ -30,24 +31,34 @@ struct FitResult {
 	double contrast = 0; // at the finest level: see LevelFit
 };
 
-// The fitting algorithms by name: "project-out" (ProjectOutInverseCompositional)
-// "robust-project-out" (RobustProjectOutInverseCompositional) and "alternating"
+// The fitting algorithms by name: "map-project-out"
+// (MapProjectOutInverseCompositional, on the model's prior shape model),
+// "project-out" (ProjectOutInverseCompositional), "robust-project-out"
+// (RobustProjectOutInverseCompositional) and "alternating"
 // (AlternatingInverseCompositional).
-enum class FittingAlgorithmKind { ProjectOut, RobustProjectOut, Alternating };
+enum class FittingAlgorithmKind { MapProjectOut, ProjectOut, RobustProjectOut, Alternating };
 
 // The kind a name stands for; InvalidArgument (naming the choices) otherwise.
 Result<FittingAlgorithmKind> fittingAlgorithmKind(const std::string &name);
 
+// The shape model an algorithm of that kind fits `model` with: the prior shape
+// model for map-project-out, the shape model for the others.
+const ShapeModel &fittingShapeModel(const FaceModel &model, FittingAlgorithmKind kind);
+
 class AamFitter
 {
 public:
-	using AlgorithmFactory = std::function<std::unique_ptr<FittingAlgorithm>(const ShapeModel &,
+	// An algorithm for one level of the model (which shape model it fits with
+	// is the algorithm's choice).
+	using AlgorithmFactory = std::function<std::unique_ptr<FittingAlgorithm>(const FaceModel &,
 	                                                                         const FitLevel &)>;
 
 	// Borrows `model`. Without a factory: project-out inverse compositional.
 	explicit AamFitter(const FaceModel &model, const AlgorithmFactory &factory = {});
-	// The algorithm of that kind on every level.
-	static AlgorithmFactory factoryFor(FittingAlgorithmKind kind);
+	// The algorithm of that kind on every level; `shapePrior` is the weight of
+	// map-project-out's prior (MapProjectOutInverseCompositional).
+	static AlgorithmFactory factoryFor(FittingAlgorithmKind kind,
+	                                   double shapePrior = kShapePriorWeight);
 
 	const FaceModel &model() const { return model_; }
 	const FittingAlgorithm &algorithm(int level) const

@@ -77,22 +77,35 @@ Result<FaceModel> FaceModel::train(const std::vector<cv::Mat> &images,
 		return Error{ ErrorCode::InvalidArgument, "the fit border must be in [0, 1]" };
 
 	FaceModel m;
-	Result<ShapeModel> shape = ShapeModel::train(shapes, options.shape);
-	if (!shape)
-		return shape.error();
-	m.shape_ = std::move(*shape);
-	if (options.eyeClosureMode) {
-		if (std::optional<ShapeVector> closure = eyeClosure(m.shape_.mean())) {
-			if (Status s = m.shape_.addMode(*closure); s)
-				TH_LOG(FaceModel, Info) << "shape mode " << m.shape_.numParams()
+	// A shape model of the training shapes, with the closing of the eyes.
+	auto trainShape = [&](const ShapeModelOptions &o, const char *what) -> Result<ShapeModel> {
+		Result<ShapeModel> shape = ShapeModel::train(shapes, o);
+		if (!shape || !options.eyeClosureMode)
+			return shape;
+		if (std::optional<ShapeVector> closure = eyeClosure(shape->mean())) {
+			if (Status s = shape->addMode(*closure); s)
+				TH_LOG(FaceModel, Info) << what << " mode " << shape->numParams()
 				                        << " closes the eyes";
 			else
 				TH_LOG(FaceModel, Info)
-				        << "no eye-closure mode: " << s.error().message();
+				        << what << ": no eye-closure mode: " << s.error().message();
 		} else {
-			TH_LOG(FaceModel, Info) << "no eye-closure mode: points 36-47 of the mean "
-			                           "shape are not iBUG 68 eyes";
+			TH_LOG(FaceModel, Info)
+			        << what
+			        << ": no eye-closure mode: points 36-47 of the mean "
+			           "shape are not iBUG 68 eyes";
 		}
+		return shape;
+	};
+	Result<ShapeModel> shape = trainShape(options.shape, "shape");
+	if (!shape)
+		return shape.error();
+	m.shape_ = std::move(*shape);
+	if (options.priorShape) {
+		Result<ShapeModel> prior = trainShape(*options.priorShape, "prior shape");
+		if (!prior)
+			return prior.error().withContext("the prior shape model");
+		m.priorShape_ = std::move(*prior);
 	}
 	m.pointScheme_ = options.pointScheme;
 	m.appearanceScale_ = options.appearanceScale;
@@ -255,6 +268,20 @@ ArrayFileWriter FaceModel::writer(bool full) const
 	w.add("shape.variances",
 	      std::span(shape_.variances().data(), static_cast<size_t>(shape_.variances().size())),
 	      { shape_.variances().size() });
+	// Absent without a prior shape model, so that older models keep their bytes.
+	if (priorShape_) {
+		const ShapeModel &p = *priorShape_;
+		meta["prior_shape_limits_sds"] = std::vector<double>(
+		        p.limits().data(), p.limits().data() + p.limits().size());
+		w.add("prior_shape.mean", std::span(p.mean().data(), static_cast<size_t>(d)),
+		      { d });
+		w.add("prior_shape.components",
+		      std::span(p.components().data(), static_cast<size_t>(p.components().size())),
+		      dims(p.components().cols(), d));
+		w.add("prior_shape.variances",
+		      std::span(p.variances().data(), static_cast<size_t>(p.variances().size())),
+		      { p.variances().size() });
+	}
 	std::vector<int32_t> tris;
 	for (const Triangulation::Triangle &t : warp_.triangulation().triangles())
 		tris.insert(tris.end(), t.begin(), t.end());
@@ -326,32 +353,63 @@ Result<FaceModel> FaceModel::load(const fs::path &path)
 		      m.appearanceScale_ <= 8))
 			return bad("implausible scales");
 
-		std::vector<int64_t> sh{ 2 * n };
-		Result<std::vector<double>> mean = r->f64("shape.mean", sh);
-		if (!mean)
-			return mean.error();
-		sh = { -1, 2 * n };
-		Result<std::vector<double>> comp = r->f64("shape.components", sh);
-		if (!comp)
-			return comp.error();
-		const int64_t ts = sh[0];
-		sh = { ts };
-		Result<std::vector<double>> var = r->f64("shape.variances", sh);
-		if (!var)
-			return var.error();
-		Result<ShapeModel> shape =
-		        ShapeModel::fromParts(Eigen::Map<Eigen::VectorXd>(mean->data(), 2 * n),
-		                              Eigen::Map<Eigen::MatrixXd>(comp->data(), 2 * n, ts),
-		                              Eigen::Map<Eigen::VectorXd>(var->data(), ts));
+		// The shape model of the arrays `prefix`.*, with the limits of meta
+		// `limitsKey` when it is there.
+		auto readShape = [&](const std::string &prefix,
+		                     const std::string &limitsKey) -> Result<ShapeModel> {
+			std::vector<int64_t> sh{ 2 * n };
+			Result<std::vector<double>> mean = r->f64(prefix + ".mean", sh);
+			if (!mean)
+				return mean.error();
+			sh = { -1, 2 * n };
+			Result<std::vector<double>> comp = r->f64(prefix + ".components", sh);
+			if (!comp)
+				return comp.error();
+			const int64_t ts = sh[0];
+			sh = { ts };
+			Result<std::vector<double>> var = r->f64(prefix + ".variances", sh);
+			if (!var)
+				return var.error();
+			Result<ShapeModel> shape = ShapeModel::fromParts(
+			        Eigen::Map<Eigen::VectorXd>(mean->data(), 2 * n),
+			        Eigen::Map<Eigen::MatrixXd>(comp->data(), 2 * n, ts),
+			        Eigen::Map<Eigen::VectorXd>(var->data(), ts));
+			if (!shape)
+				return shape.error().withContext(path.string());
+			if (meta.contains(limitsKey)) {
+				const auto limits = meta[limitsKey].get<std::vector<double>>();
+				if (Status s = shape->setLimits(Eigen::Map<const Eigen::VectorXd>(
+				            limits.data(),
+				            static_cast<Eigen::Index>(limits.size())));
+				    !s)
+					return bad(limitsKey + ": " + s.error().message());
+			}
+			return shape;
+		};
+		Result<ShapeModel> shape = readShape("shape", "shape_limits_sds");
 		if (!shape)
-			return shape.error().withContext(path.string());
+			return shape.error();
 		m.shape_ = std::move(*shape);
-		if (meta.contains("shape_limits_sds")) {
-			const auto limits = meta["shape_limits_sds"].get<std::vector<double>>();
-			if (Status s = m.shape_.setLimits(Eigen::Map<const Eigen::VectorXd>(
-			            limits.data(), static_cast<Eigen::Index>(limits.size())));
-			    !s)
-				return bad(s.error().message());
+		if (meta.contains("prior_shape_limits_sds")) {
+			Result<ShapeModel> prior =
+			        readShape("prior_shape", "prior_shape_limits_sds");
+			if (!prior)
+				return prior.error();
+			// The fitter's mesh is the shape model's mean: a prior shape model
+			// about another mean would fit about the wrong shape.
+			if ((prior->mean() - m.shape_.mean()).norm() >
+			    1e-9 * std::max(1.0, m.shape_.mean().norm()))
+				return bad("prior_shape.mean is not shape.mean");
+			m.priorShape_ = std::move(*prior);
+		} else {
+			for (auto [name, dims] : { std::pair{ "prior_shape.mean", 1 },
+			                           { "prior_shape.components", 2 },
+			                           { "prior_shape.variances", 1 } }) {
+				std::vector<int64_t> any(static_cast<size_t>(dims), -1);
+				if (r->f64(name, any))
+					return bad(std::string(name) +
+					           " without prior_shape_limits_sds");
+			}
 		}
 
 		// A mesh of `points` points from the array `name`.

@@ -38,6 +38,15 @@ struct FaceModelOptions {
 	// splits, the best mean of ±3 to ±8 and none, and better than ±3 on all
 	// three.
 	ShapeModelOptions shape{ .varianceShare = 0.99, .limitSds = 5.0 };
+	// The shape model of the maximum a posteriori fitter (map-project-out,
+	// tracking/map_project_out_ic.h), whose Gaussian prior lets it keep modes a
+	// box would have to drop: 99.9% of the variance, the learned modes without
+	// a box of their own. 99.9% was chosen on FGNET's development splits inside
+	// frames 0-499 (docs/tracking.md), tied with all modes there; on the
+	// fixture's development corpus (seed 8) all modes let a blink's eyelid go
+	// 2.2 px off, 99.9% 1.4. None: that fitter uses `shape`.
+	std::optional<ShapeModelOptions> priorShape =
+	        ShapeModelOptions{ .varianceShare = 0.999, .limitSds = kMaxShapeLimitSds };
 	// Add the closing of the eyes to the shape modes when the markup has iBUG
 	// 68 eyes (tracking/eye_closure.h): the training frames may show no blink.
 	bool eyeClosureMode = true;
@@ -105,6 +114,10 @@ public:
 	Status save(const fs::path &path) const;
 
 	const ShapeModel &shape() const { return shape_; }
+	// The maximum a posteriori fitter's shape model (FaceModelOptions::priorShape),
+	// or shape() for a model trained without one. Same points and mean.
+	const ShapeModel &priorShape() const { return priorShape_ ? *priorShape_ : shape_; }
+	bool hasPriorShape() const { return priorShape_.has_value(); }
 	const PiecewiseAffineWarp &warp() const { return warp_; }
 	const AppearanceModel &appearance() const { return appearance_; }
 	const std::vector<FitLevel> &fitLevels() const { return levels_; }
@@ -146,6 +159,7 @@ private:
 	ArrayFileWriter writer(bool full) const;
 
 	ShapeModel shape_;
+	std::optional<ShapeModel> priorShape_;
 	PiecewiseAffineWarp warp_;
 	AppearanceModel appearance_;
 	std::vector<FitLevel> levels_;

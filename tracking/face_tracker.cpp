@@ -13,7 +13,8 @@ TH_LOG_DEFINE_CATEGORY(FaceTracker)
 FaceTracker::FaceTracker(const FaceModel &model, std::unique_ptr<FaceDetector> detector,
                          const TrackerOptions &options,
                          std::shared_ptr<const LandmarkPredictor> predictor)
-        : model_(model), fitter_(model, AamFitter::factoryFor(options.algorithm)),
+        : model_(model),
+          fitter_(model, AamFitter::factoryFor(options.algorithm, options.shapePrior)),
           detector_(std::move(detector)), predictor_(std::move(predictor)), options_(options)
 {
 	const Eigen::VectorXf &a0 = model_.fitLevels().front().grey.mean();

@@ -20,7 +20,10 @@ struct TrackerOptions {
 	// From a detection or the prior: the whole pyramid, and more iterations.
 	FitOptions init{ .maxIterations = 40, .tolerance = 0.02, .coarsestLevel = -1 };
 	double minConfidence = 0.3; // below this the fit counts as lost
-	FittingAlgorithmKind algorithm = FittingAlgorithmKind::ProjectOut;
+	// The maximum a posteriori fit on the model's prior shape model, chosen on
+	// FGNET's development splits inside frames 0-499 (docs/tracking.md).
+	FittingAlgorithmKind algorithm = FittingAlgorithmKind::MapProjectOut;
+	double shapePrior = kShapePriorWeight; // map-project-out's prior weight
 	// Restart a lost fit from dlib's landmark predictor too (in each detected
 	// box, its points mapped to the model's markup), beside the detector's box
 	// prior: when this is set, the tracker has a predictor and the model maps

@@ -205,7 +205,7 @@ void ProjectOutInverseCompositional::compose(const ShapeVector &current, const E
 	}
 }
 
-void ProjectOutInverseCompositional::constrain(ShapeVector &shape)
+SimilarityTransform ProjectOutInverseCompositional::shapeParams(const ShapeVector &shape)
 {
 	const ShapeVector &mean = shapeModel_.mean();
 	const Eigen::MatrixXd &p = shapeModel_.components();
@@ -219,6 +219,14 @@ void ProjectOutInverseCompositional::constrain(ShapeVector &shape)
 		local_ -= mean;
 		bs_.noalias() = p.transpose() * local_;
 	}
+	return pose;
+}
+
+void ProjectOutInverseCompositional::constrain(ShapeVector &shape)
+{
+	const ShapeVector &mean = shapeModel_.mean();
+	const Eigen::MatrixXd &p = shapeModel_.components();
+	const SimilarityTransform pose = shapeParams(shape);
 	shapeModel_.clampParams(bs_);
 	instance_.noalias() = p * bs_;
 	instance_ += mean;

@@ -41,8 +41,10 @@ protected:
 	// The image under `shape` (the landmarks; the border follows) into warped_.
 	void warp(const cv::Mat &grey, const ShapeVector &shape);
 	// Bring a shape back into the span of the shape model (pose + b_s within the
-	// model's limits()).
+	// model's limits()); bs_ holds its b_s after.
 	void constrain(ShapeVector &shape);
+	// The pose and b_s that best explain `shape` (b_s into bs_, unclamped).
+	SimilarityTransform shapeParams(const ShapeVector &shape);
 	// Steepest-descent images of an appearance in the reference frame (pixels x
 	// (4 + t_s)): its gradient times ∂W/∂p, the warp's Jacobian at the identity.
 	Eigen::MatrixXf steepestDescent(const Eigen::VectorXf &appearance) const;

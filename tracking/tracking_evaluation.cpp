@@ -105,7 +105,8 @@ ConstantOffset constantOffset(const std::vector<ShapeVector> &offsets)
 namespace {
 
 // The nearest shape the model makes to `truth` as the fitters see it: its pose
-// and b_s, then b_s clamped to the model's limit (the reach figures).
+// and b_s, then b_s clamped to the model's limit (the reach figures). `model`
+// is the shape model the tracker fits with (fittingShapeModel).
 ShapeVector reachedShape(const ShapeModel &model, const ShapeVector &truth)
 {
 	Eigen::VectorXd bs;
@@ -176,7 +177,8 @@ Result<VideoEvaluation> evaluateVideoTracking(const std::string &videoUri,
 		out.errors.errors.push_back(meanPointError(marks.row(r), g.data(), points) / iod);
 		out.scoredFrames.push_back(f);
 		out.confidence.push_back(marks.confidence.empty() ? 1.0 : marks.confidence[r]);
-		const ShapeVector reached = reachedShape(out.model.shape(), g);
+		const ShapeVector reached =
+		        reachedShape(fittingShapeModel(out.model, options.tracker.algorithm), g);
 		out.reach.errors.push_back(meanPointError(reached.data(), g.data(), points) / iod);
 		offsets.push_back((Eigen::Map<const ShapeVector>(marks.row(r), 2 * points) - g) /
 		                  iod);
@@ -317,7 +319,8 @@ Result<CorpusEvaluation> evaluateCorpusTracking(const fs::path &corpusDir,
 			take.errors.push_back(meanPointError(a, b, n));
 			updateWorstPoint(a, b, n, id, truth->frame[r], out.worstPoint);
 			const ShapeVector reached = reachedShape(
-			        out.model.shape(), Eigen::Map<const ShapeVector>(b, 2 * n));
+			        fittingShapeModel(out.model, TrackerOptions{}.algorithm),
+			        Eigen::Map<const ShapeVector>(b, 2 * n));
 			out.reach.errors.push_back(meanPointError(reached.data(), b, n));
 			updateWorstPoint(reached.data(), b, n, id, truth->frame[r],
 			                 out.reachWorstPoint);

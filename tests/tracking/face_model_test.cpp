@@ -18,6 +18,16 @@ void expectMentions(const Error &e, const fs::path &path)
 	EXPECT_NE(e.message().find(path.string()), std::string::npos) << e.message();
 }
 
+// The model at `path` is refused, with the file and `fault` named.
+void expectRefused(const fs::path &path, const std::string &fault)
+{
+	Result<FaceModel> r = FaceModel::load(path);
+	ASSERT_FALSE(r) << path;
+	expectMentions(r.error(), path);
+	EXPECT_NE(r.error().message().find(fault), std::string::npos)
+	        << path << ": " << r.error().message();
+}
+
 TEST(FaceModel, TrainsOnTheSyntheticFaces)
 {
 	const FaceModel &m = test::syntheticModel();
@@ -323,8 +333,10 @@ TEST(FaceModel, RefusesDamagedAndForeignFiles)
 
 // The synthetic model saved again as `to` with its meta edited by `edit` and
 // without the array `drop` (none when empty), with a valid checksum.
-void rewriteModel(const fs::path &to, const std::function<void(nlohmann::json &)> &edit,
-                  const std::string &drop = {})
+void rewriteModel(
+        const fs::path &to, const std::function<void(nlohmann::json &)> &edit,
+        const std::string &drop = {},
+        const std::function<void(const std::string &, std::vector<double> &)> &editArray = {})
 {
 	const fs::path from = to.string() + ".orig";
 	ASSERT_TRUE(test::syntheticModel().save(from));
@@ -336,11 +348,16 @@ void rewriteModel(const fs::path &to, const std::function<void(nlohmann::json &)
 	// loader's own checks must find each fault (an edit may set one again).
 	w.meta().erase("fingerprint");
 	edit(w.meta());
-	for (const std::string name : { "shape.mean", "shape.components", "shape.variances" }) {
+	for (const std::string name :
+	     { "shape.mean", "shape.components", "shape.variances", "prior_shape.mean",
+	       "prior_shape.components", "prior_shape.variances" }) {
 		std::vector<int64_t> shape;
 		Result<std::vector<double>> v = r->f64(name, shape);
 		ASSERT_TRUE(v) << name;
-		w.add(name, std::span<const double>(*v), shape);
+		if (editArray)
+			editArray(name, *v);
+		if (name != drop)
+			w.add(name, std::span<const double>(*v), shape);
 	}
 	for (const std::string name : { "triangles", "fit_triangles" }) {
 		std::vector<int64_t> shape;
@@ -467,11 +484,7 @@ TEST(FaceModel, RefusesDamagedShapeLimits)
 	for (const Case &c : cases) {
 		const fs::path p = dir / (std::string(c.name) + ".model");
 		rewriteModel(p, [&](nlohmann::json &m) { m["shape_limits_sds"] = c.value; });
-		Result<FaceModel> r = FaceModel::load(p);
-		ASSERT_FALSE(r) << c.name;
-		expectMentions(r.error(), p);
-		EXPECT_NE(r.error().message().find(c.says), std::string::npos)
-		        << c.name << ": " << r.error().message();
+		expectRefused(p, c.says);
 	}
 	// Limits that differ by mode (trained modes and an added one) are read as
 	// they are, and written again.
@@ -487,6 +500,99 @@ TEST(FaceModel, RefusesDamagedShapeLimits)
 	Result<FaceModel> again = FaceModel::load(dir / "again.model");
 	ASSERT_TRUE(again) << again.error().message();
 	EXPECT_EQ(again->shape().limits(), limits);
+}
+
+TEST(FaceModel, KeepsThePriorShapeModel)
+{
+	// The maximum a posteriori fitter's shape model keeps more of the variance
+	// than the shape model, without a box on the learned modes; the file keeps
+	// it, and a model trained without one is written as before it existed.
+	const FaceModel &m = test::syntheticModel();
+	ASSERT_TRUE(m.hasPriorShape());
+	const ShapeModel &prior = m.priorShape();
+	// (The synthetic faces move in three ways: both models have three modes.)
+	EXPECT_GE(prior.numParams(), m.shape().numParams());
+	EXPECT_EQ(prior.mean(), m.shape().mean());
+	EXPECT_TRUE((prior.limits().array() == kMaxShapeLimitSds).all());
+	test::TempDir dir;
+	ASSERT_TRUE(m.save(dir / "prior.model"));
+	Result<FaceModel> loaded = FaceModel::load(dir / "prior.model");
+	ASSERT_TRUE(loaded) << loaded.error().message();
+	ASSERT_TRUE(loaded->hasPriorShape());
+	EXPECT_EQ(loaded->priorShape().components(), prior.components());
+	EXPECT_EQ(loaded->priorShape().variances(), prior.variances());
+	EXPECT_EQ(loaded->priorShape().limits(), prior.limits());
+	EXPECT_EQ(loaded->fingerprint(), m.fingerprint());
+
+	const test::FaceSet set = test::trainingFaces();
+	FaceModelOptions o = test::syntheticModelOptions();
+	o.priorShape.reset();
+	Result<FaceModel> none = FaceModel::train(set.images, set.shapes, o);
+	ASSERT_TRUE(none) << none.error().message();
+	EXPECT_FALSE(none->hasPriorShape());
+	EXPECT_EQ(&none->priorShape(), &none->shape());
+	ASSERT_TRUE(none->save(dir / "none.model"));
+	Result<ArrayFileReader> r = ArrayFileReader::open(dir / "none.model", "THFACEMD", 1);
+	ASSERT_TRUE(r);
+	EXPECT_FALSE(r->meta().contains("prior_shape_limits_sds"));
+	std::vector<int64_t> any{ -1 };
+	EXPECT_FALSE(r->f64("prior_shape.mean", any));
+	Result<FaceModel> again = FaceModel::load(dir / "none.model");
+	ASSERT_TRUE(again) << again.error().message();
+	EXPECT_FALSE(again->hasPriorShape());
+	// Encoding and synthesis are the same; the fingerprint tells them apart.
+	EXPECT_EQ(none->shape().components(), m.shape().components());
+	EXPECT_EQ(none->appearance().mean(), m.appearance().mean());
+	EXPECT_NE(none->fingerprint(), m.fingerprint());
+}
+
+TEST(FaceModel, RefusesADamagedPriorShapeModel)
+{
+	test::TempDir dir;
+	const int t = test::syntheticModel().priorShape().numParams();
+	struct Case {
+		const char *name;
+		std::function<void(nlohmann::json &)> edit;
+		std::string drop;
+		const char *says;
+	};
+	const std::vector<Case> cases = {
+		{ "no-limits", [](nlohmann::json &m) { m.erase("prior_shape_limits_sds"); }, "",
+		  "prior_shape.mean without prior_shape_limits_sds" },
+		{ "short-limits",
+		  [&](nlohmann::json &m) {
+		          m["prior_shape_limits_sds"] =
+		                  std::vector<double>(static_cast<size_t>(t - 1), 5.0);
+		  },
+		  "", "shape limits for" },
+		{ "zero-limits",
+		  [&](nlohmann::json &m) {
+		          m["prior_shape_limits_sds"] =
+		                  std::vector<double>(static_cast<size_t>(t), 0.0);
+		  },
+		  "", "must be in" },
+		{ "no-variances", [](nlohmann::json &) {}, "prior_shape.variances",
+		  "prior_shape.variances" },
+		{ "no-components", [](nlohmann::json &) {}, "prior_shape.components",
+		  "prior_shape.components" },
+		{ "no-mean", [](nlohmann::json &) {}, "prior_shape.mean", "prior_shape.mean" },
+		{ "stray-components", [](nlohmann::json &m) { m.erase("prior_shape_limits_sds"); },
+		  "prior_shape.mean", "prior_shape.components without prior_shape_limits_sds" },
+	};
+	for (const Case &c : cases) {
+		const fs::path p = dir / (std::string(c.name) + ".model");
+		rewriteModel(p, c.edit, c.drop);
+		expectRefused(p, c.says);
+	}
+	// A prior shape model about another mean than the shape model's.
+	const fs::path moved = dir / "moved-mean.model";
+	rewriteModel(
+	        moved, [](nlohmann::json &) {}, {},
+	        [](const std::string &name, std::vector<double> &v) {
+		        if (name == "prior_shape.mean")
+			        v[0] += 0.01;
+	        });
+	expectRefused(moved, "prior_shape.mean is not shape.mean");
 }
 
 TEST(FaceModel, SaveSurvivesWriteFaults)

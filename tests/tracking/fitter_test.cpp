@@ -12,6 +12,7 @@
 #include "tracking/aam_fitter.h"
 #include "tracking/alternating_ic.h"
 #include "tracking/fit_features.h"
+#include "tracking/map_project_out_ic.h"
 #include "tracking/project_out_ic.h"
 #include "tracking/robust_project_out_ic.h"
 
@@ -65,10 +66,11 @@ void everyAlgorithmConverges(const FaceModel &m, const cv::Mat &features, const 
 {
 	const FitLevel &level = m.fitLevels()[0];
 	ProjectOutInverseCompositional po(m.shape(), level);
+	MapProjectOutInverseCompositional map(m.priorShape(), level);
 	RobustProjectOutInverseCompositional robust(m.shape(), level);
 	AlternatingInverseCompositional alternating(m.shape(), level);
 	for (FittingAlgorithm *algo :
-	     std::initializer_list<FittingAlgorithm *>{ &po, &robust, &alternating }) {
+	     std::initializer_list<FittingAlgorithm *>{ &po, &map, &robust, &alternating }) {
 		for (int sign : { 1, -1 }) {
 			ShapeVector shape = perturbed(truth, sign);
 			const LevelFit f = algo->fit(features, shape, 30, 0.01);
@@ -304,8 +306,72 @@ TEST(AlternatingInverseCompositional, EndsWhereProjectOutDoesWhenTheMeanExplains
 	}
 }
 
+// b_s of `shape` on `model`, in standard deviations of each mode.
+Eigen::VectorXd deviations(const ShapeModel &model, const ShapeVector &shape)
+{
+	Eigen::VectorXd bs;
+	SimilarityTransform pose;
+	model.project(shape, bs, pose);
+	return bs.array() / model.variances().array().sqrt();
+}
+
+TEST(MapProjectOutInverseCompositional, ConvergesOnAnUnseenFace)
+{
+	const FaceModel &m = test::syntheticModel();
+	MapProjectOutInverseCompositional algo(m.priorShape(), m.fitLevels()[0]);
+	EXPECT_EQ(algo.numParams(), 4 + m.priorShape().numParams());
+	EXPECT_EQ(algo.weight(), kShapePriorWeight);
+	convergesOnTheUnseenFace(algo, [] {});
+}
+
+// With a vanishing weight the MAP step (its own Hessian, update and pull, all
+// computed) is project-out's.
+TEST(MapProjectOutInverseCompositional, WithAVanishingPriorStepsAsProjectOut)
+{
+	const FaceModel &m = test::syntheticModel();
+	const FitLevel &level = m.fitLevels()[0];
+	MapProjectOutInverseCompositional map(m.shape(), level, 1e-9);
+	ProjectOutInverseCompositional plain(m.shape(), level);
+	const test::FaceParams p = unseenFace();
+	cv::Mat grey;
+	toGreyFloat(test::renderFace(p), grey);
+	ShapeVector a = perturbed(test::faceLandmarks(p)), b = a;
+	const LevelFit fa = map.fit(grey, a, 30, 0.01);
+	const LevelFit fb = plain.fit(grey, b, 30, 0.01);
+	EXPECT_EQ(fa.iterations, fb.iterations);
+	EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+// The prior pulls each shape parameter towards the mean shape as hard as its
+// weight says: a heavy one holds a wide-open mouth near the mean, the default
+// lets the image have it, and neither moves the pose off the face.
+TEST(MapProjectOutInverseCompositional, APriorHoldsTheShapeTowardsTheMean)
+{
+	const FaceModel &m = test::syntheticModel();
+	const FitLevel &level = m.fitLevels()[0];
+	test::FaceParams p = unseenFace();
+	p.mouthOpen = 0.95;
+	cv::Mat grey;
+	toGreyFloat(test::renderFace(p), grey);
+	const ShapeVector truth = test::faceLandmarks(p);
+	const ShapeModel &shape = m.priorShape();
+	const double far = deviations(shape, truth).norm();
+	ASSERT_GT(far, 1.0);
+	MapProjectOutInverseCompositional light(shape, level), heavy(shape, level, 1e8);
+	ShapeVector a = truth, b = truth;
+	light.fit(grey, a, 40, 0.01);
+	heavy.fit(grey, b, 40, 0.01);
+	EXPECT_LT(test::rmsPointError(a, truth), 0.25);
+	EXPECT_LT(deviations(shape, b).norm(), 0.1 * far);
+	EXPECT_GT(test::rmsPointError(b, truth), 4 * test::rmsPointError(a, truth));
+	// The pose still fits: the face stays where it is.
+	const Eigen::Vector2d ca = shapeCentroid(a), cb = shapeCentroid(b);
+	EXPECT_LT((ca - cb).norm(), 1.0);
+}
+
 TEST(AamFitter, NamesItsAlgorithms)
 {
+	EXPECT_EQ(*fittingAlgorithmKind("map-project-out"), FittingAlgorithmKind::MapProjectOut);
 	EXPECT_EQ(*fittingAlgorithmKind("project-out"), FittingAlgorithmKind::ProjectOut);
 	EXPECT_EQ(*fittingAlgorithmKind("robust-project-out"),
 	          FittingAlgorithmKind::RobustProjectOut);
@@ -318,6 +384,13 @@ TEST(AamFitter, NamesItsAlgorithms)
 	EXPECT_STREQ(fitter.algorithm(0).name(), "robust project-out inverse compositional");
 	AamFitter alternating(m, AamFitter::factoryFor(FittingAlgorithmKind::Alternating));
 	EXPECT_STREQ(alternating.algorithm(0).name(), "alternating inverse compositional");
+	// map-project-out fits with the model's prior shape model, at the weight given.
+	AamFitter map(m, AamFitter::factoryFor(FittingAlgorithmKind::MapProjectOut, 20));
+	const auto *mapLevel =
+	        dynamic_cast<const MapProjectOutInverseCompositional *>(&map.algorithm(0));
+	ASSERT_NE(mapLevel, nullptr);
+	EXPECT_EQ(mapLevel->numParams(), 4 + m.priorShape().numParams());
+	EXPECT_EQ(mapLevel->weight(), 20);
 }
 
 TEST(AamFitter, ConvergesOverThePyramid)
@@ -385,11 +458,11 @@ TEST(AamFitter, UsesTheAlgorithmFactoryPerLevel)
 	int made = 0;
 	AamFitter fitter(
 	        m,
-	        [&](const ShapeModel &s, const FitLevel &l) -> std::unique_ptr<FittingAlgorithm> {
+	        [&](const FaceModel &fm, const FitLevel &l) -> std::unique_ptr<FittingAlgorithm> {
 		        ++made;
-		        EXPECT_EQ(&s, &m.shape());
+		        EXPECT_EQ(&fm, &m);
 		        EXPECT_TRUE(&l == &m.fitLevels()[0] || &l == &m.fitLevels()[1]);
-		        return std::make_unique<ProjectOutInverseCompositional>(s, l);
+		        return std::make_unique<ProjectOutInverseCompositional>(fm.shape(), l);
 	        });
 	EXPECT_EQ(made, 2);
 	const test::FaceParams p = unseenFace();

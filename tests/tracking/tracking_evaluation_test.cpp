@@ -87,7 +87,10 @@ TEST(TrackingEvaluationTest, TrainsOnFramesAtFractionsOfTakesAndScoresOthers)
 
 TEST(TrackingEvaluationTest, TheEyeClosureModeTracksABlinkNoTrainingFrameShowed)
 {
+	// On the shape model's modes (no prior shape model of more modes, whose
+	// smallest ones may close the lids a little themselves).
 	CorpusEvaluationOptions options = blinkProtocol();
+	options.model.priorShape.reset();
 	options.model.eyeClosureMode = false;
 	Result<CorpusEvaluation> open = evaluateCorpusTracking(kCorpus, options);
 	ASSERT_TRUE(open) << open.error().message();
@@ -98,7 +101,8 @@ TEST(TrackingEvaluationTest, TheEyeClosureModeTracksABlinkNoTrainingFrameShowed)
 	EXPECT_TRUE(lids.count(open->worstPoint.point)) << open->worstPoint.point;
 	EXPECT_GT(open->reachWorstPoint.error, 3.0);
 
-	Result<CorpusEvaluation> closing = evaluateCorpusTracking(kCorpus, blinkProtocol());
+	options.model.eyeClosureMode = true;
+	Result<CorpusEvaluation> closing = evaluateCorpusTracking(kCorpus, options);
 	ASSERT_TRUE(closing) << closing.error().message();
 	EXPECT_EQ(closing->model.shape().numParams(), open->model.shape().numParams() + 1);
 	EXPECT_LT(closing->reachWorstPoint.error, 2.0);
@@ -106,6 +110,14 @@ TEST(TrackingEvaluationTest, TheEyeClosureModeTracksABlinkNoTrainingFrameShowed)
 	        << closing->worstPoint.take << " frame " << closing->worstPoint.frame << " point "
 	        << closing->worstPoint.point;
 	EXPECT_LT(closing->errors.mean(), open->errors.mean());
+
+	// The default, the prior shape model with the mode too, holds the blinks.
+	Result<CorpusEvaluation> prior = evaluateCorpusTracking(kCorpus, blinkProtocol());
+	ASSERT_TRUE(prior) << prior.error().message();
+	ASSERT_TRUE(prior->model.hasPriorShape());
+	EXPECT_LT(prior->worstPoint.error, 2.0)
+	        << prior->worstPoint.take << " frame " << prior->worstPoint.frame << " point "
+	        << prior->worstPoint.point;
 }
 
 TEST(TrackingEvaluationTest, RefusesSplitsThatDoNotHold)

@@ -1,0 +1,79 @@
+#include "tracking/map_project_out_ic.h"
+
+#include <algorithm>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <Eigen/QR>
+
+namespace th {
+
+MapProjectOutInverseCompositional::MapProjectOutInverseCompositional(const ShapeModel &shape,
+                                                                     const FitLevel &level,
+                                                                     double weight)
+        : ProjectOutInverseCompositional(shape, level), weight_(std::max(0.0, weight))
+{
+	const int ts = shape.numParams();
+	const int np = numParams();
+	prior_ = Eigen::MatrixXf::Zero(np, ts);
+	bsf_.resize(ts);
+	const double lambda = weight_ * level.residualScale * level.residualScale;
+	if (!(lambda > 0) || ts == 0)
+		return;
+
+	// The step's parameters are coordinates in basis_, the similarity and the
+	// modes made orthonormal together; the modes' own coordinates are the last
+	// t_s of R^-1 Δp, where the raw directions = basis_ R. A mode's coordinate
+	// is in this level's reference pixels: L b_i for L = level.scale, so the
+	// inverse composition changes b_s by -T Δp / L, T = those rows of R^-1.
+	const int n = shape.numPoints();
+	Eigen::MatrixXd raw(2 * n, np);
+	raw.leftCols(4) = similarityDirections(level.warp.reference().head(2 * n));
+	raw.rightCols(ts) = shape.components();
+	const Eigen::MatrixXd r = basis_.transpose() * level.border.extendedColumns(raw);
+	const Eigen::MatrixXd t = r.inverse().bottomRows(ts);
+
+	// Eq.: (H + T^T D T) Δp = SD_po^T e + T^T D L b_s, D = λ / (L² σ²).
+	const double l = level.scale;
+	Eigen::VectorXd d(ts);
+	for (int i = 0; i < ts; ++i)
+		d[i] = lambda / (l * l * std::max(1e-12, shape.variances()[i]));
+	const Eigen::MatrixXd sdT = sdpoT_.cast<double>();
+	const Eigen::MatrixXd h = sdT * sdT.transpose() + t.transpose() * d.asDiagonal() * t;
+	// The prior makes H positive definite along every mode; the similarity's
+	// directions keep project-out's safeguard against a textureless model.
+	const Eigen::LDLT<Eigen::MatrixXd> ldlt(h);
+	const Eigen::MatrixXd rhsPrior = t.transpose() * (d * l).asDiagonal();
+	const double floor = 1e-9 * std::max(1e-300, h.diagonal().maxCoeff());
+	if (ldlt.info() == Eigen::Success && ldlt.isPositive() &&
+	    ldlt.vectorD().minCoeff() > floor) {
+		update_ = ldlt.solve(sdT).cast<float>();
+		prior_ = ldlt.solve(rhsPrior).cast<float>();
+	} else {
+		const auto cod = h.completeOrthogonalDecomposition();
+		update_ = cod.solve(sdT).cast<float>();
+		prior_ = cod.solve(rhsPrior).cast<float>();
+	}
+	update0_ = update_ * a0_;
+}
+
+LevelFit MapProjectOutInverseCompositional::fit(const cv::Mat &grey, ShapeVector &shape,
+                                                int maxIterations, double tolerance)
+{
+	// The prior's pull at the first iteration needs the starting shape's b_s;
+	// each later one finds it from advance(), which constrains the shape.
+	shapeParams(shape);
+	return ProjectOutInverseCompositional::fit(grey, shape, maxIterations, tolerance);
+}
+
+bool MapProjectOutInverseCompositional::step(Eigen::VectorXd &dp)
+{
+	dpf_.noalias() = update_ * warped_;
+	dpf_ -= update0_;
+	bsf_ = bs_.cast<float>();
+	dpf_.noalias() += prior_ * bsf_;
+	dp = dpf_.cast<double>();
+	return dp.allFinite();
+}
+
+} // namespace th
