@@ -11,7 +11,9 @@
 // Every fitting algorithm runs on both fitting features, grey levels and image
 // gradient orientations (`algorithms` in the JSON; "+igo" for the latter), and
 // project-out once more without the ring the fitter's mesh adds outside the
-// outline ("project-out-ringless").
+// outline ("project-out-ringless"). "ours" is the default tracker, with
+// map-project-out; the fit alone is timed for it and for project-out, side by
+// side.
 
 #include <algorithm>
 #include <array>
@@ -386,13 +388,15 @@ int run(const Args &args)
 	FaceTracker tracker(*model, model->boxPrior() ? DlibFaceDetector::create(0) : nullptr);
 	// The fit alone, as FaceTracker runs it from the previous frame: the finest
 	// level only (TrackerOptions::track with coarsestLevel clamped to 0).
-	AamFitter fitter(*model);
+	AamFitter fitter(*model, AamFitter::factoryFor(TrackerOptions{}.algorithm));
+	AamFitter projectOutFitter(*model);
+	FitResult projectOutResult;
 	FitOptions fitOptions = TrackerOptions{}.track;
 	fitOptions.coarsestLevel = 0;
 	FitResult fitResult;
 	std::unique_ptr<DlibFaceDetector> detector = DlibFaceDetector::create(0);
 	// The other fitting algorithms, each a whole tracker of its own on the same
-	// frames (the default, project-out, is "ours" above).
+	// frames (the default, map-project-out, is "ours" above).
 	struct Variant {
 		const char *name;
 		std::unique_ptr<FaceTracker> tracker;
@@ -403,10 +407,12 @@ int run(const Args &args)
 	};
 	std::vector<Variant> variants;
 	for (const auto &[name, kind, m] :
-	     { std::tuple{ "project-out-ringless", FittingAlgorithmKind::ProjectOut,
+	     { std::tuple{ "project-out", FittingAlgorithmKind::ProjectOut, &*model },
+	       std::tuple{ "project-out-ringless", FittingAlgorithmKind::ProjectOut,
 	                   &*ringlessModel },
 	       std::tuple{ "robust-project-out", FittingAlgorithmKind::RobustProjectOut, &*model },
 	       std::tuple{ "alternating", FittingAlgorithmKind::Alternating, &*model },
+	       std::tuple{ "map-project-out+igo", FittingAlgorithmKind::MapProjectOut, &*igoModel },
 	       std::tuple{ "project-out+igo", FittingAlgorithmKind::ProjectOut, &*igoModel },
 	       std::tuple{ "robust-project-out+igo", FittingAlgorithmKind::RobustProjectOut,
 	                   &*igoModel },
@@ -423,7 +429,7 @@ int run(const Args &args)
 		          {} });
 	}
 
-	Times oursT, fitT, aamT, dlibT, detT;
+	Times oursT, fitT, projectOutFitT, aamT, dlibT, detT;
 	Errors oursE, aamE, dlibE, oursMappedE, aamMappedE, dlibUnshiftedE;
 	std::array<Errors, kMapped.size()> dlibPointE;
 	ShapeVector oursPrev, aamPrev, dlibPrev;
@@ -440,25 +446,41 @@ int run(const Args &args)
 		const cv::Mat &image = frame.image;
 		const bool timed = frames >= args.warmup;
 
-		// (a) ours: the whole tracker step, then the fit alone from the same start.
-		oursT.start();
-		const TrackResult &r = tracker.track(image);
-		oursT.stop(timed);
-		reinitialised += r.reinitialised;
-		if (oursPrev.size() > 0) {
-			fitter.setImage(image); // the grey pyramid: not part of the fit
-			fitT.start();
-			fitter.fit(oursPrev, fitOptions, fitResult);
-			fitT.stop(timed);
-		}
-		oursPrev = r.shape;
-		for (Variant &v : variants) {
+		// (a) ours and the other algorithms: the whole tracker step, each
+		// first on every (variants + 1)-th frame. The step that runs first after
+		// the baselines finds the caches cold (FacemarkAAM's fit sweeps them),
+		// which cost it about 0.4 ms a frame (2026-12-25); rotating spreads that
+		// evenly. Then our fit alone, and project-out's, from the same start.
+		const TrackResult *ours = nullptr;
+		const size_t steps = variants.size() + 1;
+		for (size_t k = 0; k < steps; ++k) {
+			const size_t i = (static_cast<size_t>(frames) + k) % steps;
+			if (i == 0) {
+				oursT.start();
+				ours = &tracker.track(image);
+				oursT.stop(timed);
+				continue;
+			}
+			Variant &v = variants[i - 1];
 			v.t.start();
 			const TrackResult &vr = v.tracker->track(image);
 			v.t.stop(timed);
 			v.reinitialised += vr.reinitialised;
 			v.shape = vr.shape;
 		}
+		const TrackResult &r = *ours;
+		reinitialised += r.reinitialised;
+		if (oursPrev.size() > 0) {
+			fitter.setImage(image); // the grey pyramid: not part of the fit
+			fitT.start();
+			fitter.fit(oursPrev, fitOptions, fitResult);
+			fitT.stop(timed);
+			projectOutFitter.setImage(image);
+			projectOutFitT.start();
+			projectOutFitter.fit(oursPrev, fitOptions, projectOutResult);
+			projectOutFitT.stop(timed);
+		}
+		oursPrev = r.shape;
 
 		// (b) FacemarkAAM from the previous result's box; the first frame from
 		// the box of its annotation (FacemarkAAM has no detector relation).
@@ -545,6 +567,8 @@ int run(const Args &args)
 	j["ours_fps"] = 1000 / oursT.mean();
 	j["ours_fit_ms_per_frame"] = fitT.mean();
 	j["ours_fit_ms_per_frame_median"] = fitT.median();
+	j["project_out_fit_ms_per_frame"] = projectOutFitT.mean();
+	j["ours_fit_over_project_out_fit"] = fitT.mean() / projectOutFitT.mean();
 	j["ours_reinitialised"] = reinitialised;
 	j["facemark_aam_ms_per_frame"] = aamT.mean();
 	j["facemark_aam_ms_per_frame_median"] = aamT.median();
@@ -586,6 +610,7 @@ int run(const Args &args)
 	// CPU time of the thread per frame (see threadCpuMs).
 	for (const auto &[name, t] : { std::pair<const char *, const Times *>{ "ours", &oursT },
 	                               { "ours_fit", &fitT },
+	                               { "project_out_fit", &projectOutFitT },
 	                               { "facemark_aam", &aamT },
 	                               { "dlib", &dlibT },
 	                               { "dlib_detector", &detT } }) {
@@ -597,13 +622,13 @@ int run(const Args &args)
 	// Every fitting algorithm beside the baselines: the whole tracker step per
 	// frame (wall and thread CPU), its error and restarts.
 	nlohmann::json algorithms = nlohmann::json::object();
-	algorithms["project-out"] = { { "ms_per_frame", oursT.mean() },
-		                      { "cpu_ms_per_frame", oursT.cpuMean() },
-		                      { "error_iod", oursE.mean() },
-		                      { "error_iod_median", oursE.median() },
-		                      { "reinitialised", reinitialised },
-		                      { "facemark_over_it", aamT.mean() / oursT.mean() },
-		                      { "dlib_over_it", dlibT.mean() / oursT.mean() } };
+	algorithms["map-project-out"] = { { "ms_per_frame", oursT.mean() },
+		                          { "cpu_ms_per_frame", oursT.cpuMean() },
+		                          { "error_iod", oursE.mean() },
+		                          { "error_iod_median", oursE.median() },
+		                          { "reinitialised", reinitialised },
+		                          { "facemark_over_it", aamT.mean() / oursT.mean() },
+		                          { "dlib_over_it", dlibT.mean() / oursT.mean() } };
 	for (const Variant &v : variants)
 		algorithms[v.name] = { { "ms_per_frame", v.t.mean() },
 			               { "cpu_ms_per_frame", v.t.cpuMean() },
@@ -619,6 +644,7 @@ int run(const Args &args)
 	// fixed iteration count and its upper limits on shape and texture components
 	// (it keeps fewer when the training set has fewer frames).
 	j["ours_shape_params"] = model->shape().numParams();
+	j["ours_prior_shape_params"] = model->priorShape().numParams();
 	j["ours_fit_levels"] = model->fitLevels().size();
 	j["ours_fit_pixels"] = model->fitLevels().front().warp.numPixels();
 	j["facemark_aam_iterations"] = aamParams.n_iter;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -20,6 +21,8 @@
 #include "tracking/alternating_ic.h"
 #include "tracking/appearance_model.h"
 #include "tracking/face_model.h"
+#include "tracking/face_tracker.h"
+#include "tracking/map_project_out_ic.h"
 #include "tracking/project_out_ic.h"
 #include "tracking/robust_project_out_ic.h"
 
@@ -155,6 +158,16 @@ void BM_WarpToReferenceColour(benchmark::State &state)
 }
 BENCHMARK(BM_WarpToReferenceColour);
 
+// The shape model an algorithm fits with (map-project-out: the prior one).
+template <typename Algorithm>
+const ShapeModel &shapeFor(const FaceModel &model)
+{
+	if constexpr (std::is_same_v<Algorithm, MapProjectOutInverseCompositional>)
+		return model.priorShape();
+	else
+		return model.shape();
+}
+
 // One Gauss-Newton step of a fitting algorithm on the finest level.
 template <typename Algorithm>
 void iteration(benchmark::State &state)
@@ -162,7 +175,7 @@ void iteration(benchmark::State &state)
 	if (!ready(state))
 		return;
 	const Setup &s = setup();
-	Algorithm algorithm(s.model.shape(), s.model.fitLevels().front());
+	Algorithm algorithm(shapeFor<Algorithm>(s.model), s.model.fitLevels().front());
 	cv::Mat grey;
 	toGreyFloat(s.frames.front(), grey);
 	const ShapeVector start = perturbed(s.shapes.front());
@@ -183,7 +196,7 @@ void wholeFit(benchmark::State &state)
 	if (!ready(state))
 		return;
 	const Setup &s = setup();
-	Algorithm algorithm(s.model.shape(), s.model.fitLevels().front());
+	Algorithm algorithm(shapeFor<Algorithm>(s.model), s.model.fitLevels().front());
 	cv::Mat grey;
 	toGreyFloat(s.frames.front(), grey);
 	const ShapeVector start = perturbed(s.shapes.front());
@@ -212,6 +225,20 @@ void BM_ProjectOutFit(benchmark::State &state)
 	wholeFit<ProjectOutInverseCompositional>(state);
 }
 BENCHMARK(BM_ProjectOutFit);
+
+// The maximum a posteriori variant, the tracker's default, on the prior shape
+// model's modes: its cost beside project-out's.
+void BM_MapProjectOutIteration(benchmark::State &state)
+{
+	iteration<MapProjectOutInverseCompositional>(state);
+}
+BENCHMARK(BM_MapProjectOutIteration);
+
+void BM_MapProjectOutFit(benchmark::State &state)
+{
+	wholeFit<MapProjectOutInverseCompositional>(state);
+}
+BENCHMARK(BM_MapProjectOutFit);
 
 // The robust variant (per-triangle Huber weights): its cost beside project-out's.
 void BM_RobustProjectOutIteration(benchmark::State &state)
@@ -253,13 +280,14 @@ void BM_FitterSetImage(benchmark::State &state)
 BENCHMARK(BM_FitterSetImage);
 
 // The tracker's step without the confidence check: each frame fitted from the
-// previous frame's true shape, finest level only (as FaceTracker tracks).
+// previous frame's true shape, finest level only (as FaceTracker tracks), with
+// the tracker's default algorithm.
 void BM_FitterTrackStep(benchmark::State &state)
 {
 	if (!ready(state))
 		return;
 	const Setup &s = setup();
-	AamFitter fitter(s.model);
+	AamFitter fitter(s.model, AamFitter::factoryFor(TrackerOptions{}.algorithm));
 	FitOptions options;
 	options.coarsestLevel = 0;
 	FitResult result;
