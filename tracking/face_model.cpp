@@ -258,29 +258,27 @@ ArrayFileWriter FaceModel::writer(bool full) const
 		meta["fit_features"] = { { "kind", fitFeatures_.name() },
 			                 { "epsilon", fitFeatures_.epsilon } };
 
-	const Eigen::Index d = shape_.mean().size();
-	w.add("shape.mean", std::span(shape_.mean().data(), static_cast<size_t>(d)), { d });
 	// Eigen is column-major: the file holds one mode after another.
-	w.add("shape.components",
-	      std::span(shape_.components().data(),
-	                static_cast<size_t>(shape_.components().size())),
-	      dims(shape_.components().cols(), d));
-	w.add("shape.variances",
-	      std::span(shape_.variances().data(), static_cast<size_t>(shape_.variances().size())),
-	      { shape_.variances().size() });
+	auto addShape = [&](const std::string &prefix, const ShapeModel &shape) {
+		const Eigen::Index d = shape.mean().size();
+		w.add(prefix + ".mean", std::span(shape.mean().data(), static_cast<size_t>(d)),
+		      { d });
+		w.add(prefix + ".components",
+		      std::span(shape.components().data(),
+		                static_cast<size_t>(shape.components().size())),
+		      dims(shape.components().cols(), d));
+		w.add(prefix + ".variances",
+		      std::span(shape.variances().data(),
+		                static_cast<size_t>(shape.variances().size())),
+		      { shape.variances().size() });
+	};
+	addShape("shape", shape_);
 	// Absent without a prior shape model, so that older models keep their bytes.
 	if (priorShape_) {
 		const ShapeModel &p = *priorShape_;
 		meta["prior_shape_limits_sds"] = std::vector<double>(
 		        p.limits().data(), p.limits().data() + p.limits().size());
-		w.add("prior_shape.mean", std::span(p.mean().data(), static_cast<size_t>(d)),
-		      { d });
-		w.add("prior_shape.components",
-		      std::span(p.components().data(), static_cast<size_t>(p.components().size())),
-		      dims(p.components().cols(), d));
-		w.add("prior_shape.variances",
-		      std::span(p.variances().data(), static_cast<size_t>(p.variances().size())),
-		      { p.variances().size() });
+		addShape("prior_shape", p);
 	}
 	std::vector<int32_t> tris;
 	for (const Triangulation::Triangle &t : warp_.triangulation().triangles())

@@ -2,9 +2,7 @@
 
 #include <algorithm>
 
-#include <Eigen/Cholesky>
 #include <Eigen/LU>
-#include <Eigen/QR>
 
 namespace th {
 
@@ -15,8 +13,7 @@ MapProjectOutInverseCompositional::MapProjectOutInverseCompositional(const Shape
 {
 	const int ts = shape.numParams();
 	const int np = numParams();
-	prior_ = Eigen::MatrixXf::Zero(np, ts);
-	bsf_.resize(ts);
+	prior_ = Eigen::MatrixXd::Zero(np, ts);
 	const double lambda = weight_ * level.residualScale * level.residualScale;
 	if (!(lambda > 0) || ts == 0)
 		return;
@@ -38,22 +35,18 @@ MapProjectOutInverseCompositional::MapProjectOutInverseCompositional(const Shape
 	Eigen::VectorXd d(ts);
 	for (int i = 0; i < ts; ++i)
 		d[i] = lambda / (l * l * std::max(1e-12, shape.variances()[i]));
-	const Eigen::MatrixXd sdT = sdpoT_.cast<double>();
-	const Eigen::MatrixXd h = sdT * sdT.transpose() + t.transpose() * d.asDiagonal() * t;
-	// The prior makes H positive definite along every mode; the similarity's
+	// One solve for both: [update_ | prior_] = H_map^-1 [SD_po^T | T^T D L]. The
+	// prior makes H positive definite along every mode; the similarity's
 	// directions keep project-out's safeguard against a textureless model.
-	const Eigen::LDLT<Eigen::MatrixXd> ldlt(h);
-	const Eigen::MatrixXd rhsPrior = t.transpose() * (d * l).asDiagonal();
-	const double floor = 1e-9 * std::max(1e-300, h.diagonal().maxCoeff());
-	if (ldlt.info() == Eigen::Success && ldlt.isPositive() &&
-	    ldlt.vectorD().minCoeff() > floor) {
-		update_ = ldlt.solve(sdT).cast<float>();
-		prior_ = ldlt.solve(rhsPrior).cast<float>();
-	} else {
-		const auto cod = h.completeOrthogonalDecomposition();
-		update_ = cod.solve(sdT).cast<float>();
-		prior_ = cod.solve(rhsPrior).cast<float>();
-	}
+	const Eigen::Index npix = sdpoT_.cols();
+	Eigen::MatrixXd rhs(np, npix + ts);
+	rhs.leftCols(npix) = sdpoT_.cast<double>();
+	rhs.rightCols(ts) = t.transpose() * (d * l).asDiagonal();
+	const Eigen::MatrixXd h = rhs.leftCols(npix) * rhs.leftCols(npix).transpose() +
+	                          t.transpose() * d.asDiagonal() * t;
+	const Eigen::MatrixXd x = solveConstantHessian(h, rhs);
+	update_ = x.leftCols(npix).cast<float>();
+	prior_ = x.rightCols(ts);
 	update0_ = update_ * a0_;
 }
 
@@ -68,11 +61,9 @@ LevelFit MapProjectOutInverseCompositional::fit(const cv::Mat &grey, ShapeVector
 
 bool MapProjectOutInverseCompositional::step(Eigen::VectorXd &dp)
 {
-	dpf_.noalias() = update_ * warped_;
-	dpf_ -= update0_;
-	bsf_ = bs_.cast<float>();
-	dpf_.noalias() += prior_ * bsf_;
-	dp = dpf_.cast<double>();
+	if (!ProjectOutInverseCompositional::step(dp))
+		return false;
+	dp.noalias() += prior_ * bs_;
 	return dp.allFinite();
 }
 

@@ -63,8 +63,7 @@ private:
 	// Δp = H_map^-1 SD_po^T e + prior_ b_s, prior_ = H_map^-1 T^T D L: the
 	// prior's pull towards the mean shape at the current parameters,
 	// (4 + t_s) x t_s.
-	Eigen::MatrixXf prior_;
-	Eigen::VectorXf bsf_;
+	Eigen::MatrixXd prior_;
 };
 
 } // namespace th

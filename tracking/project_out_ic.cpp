@@ -55,16 +55,7 @@ ProjectOutInverseCompositional::ProjectOutInverseCompositional(const ShapeModel 
 	const Eigen::MatrixXf sdpo = sd - apo_ * (apo_.transpose() * sd);
 	sdpoT_ = sdpo.transpose();
 	const Eigen::MatrixXd h = (sdpo.transpose() * sdpo).cast<double>();
-	// A model without texture in some direction of motion (a flat region, a tiny
-	// reference frame) leaves H singular: the minimum-norm solution then simply
-	// does not move along that direction, where LDLT would return garbage.
-	const Eigen::LDLT<Eigen::MatrixXd> ldlt(h);
-	const Eigen::MatrixXd sdT = sdpo.transpose().cast<double>();
-	const double floor = 1e-9 * std::max(1e-300, h.diagonal().maxCoeff());
-	if (ldlt.info() == Eigen::Success && ldlt.isPositive() && ldlt.vectorD().minCoeff() > floor)
-		update_ = ldlt.solve(sdT).cast<float>();
-	else
-		update_ = h.completeOrthogonalDecomposition().solve(sdT).cast<float>();
+	update_ = solveConstantHessian(h, sdpo.transpose().cast<double>()).cast<float>();
 
 	// For composition: each triangle's map from reference coordinates to
 	// barycentric weights, and the triangles around each vertex.
@@ -288,6 +279,16 @@ void ProjectOutInverseCompositional::finish(const cv::Mat &grey, const ShapeVect
 {
 	warp(grey, shape);
 	measure(result);
+}
+
+Eigen::MatrixXd ProjectOutInverseCompositional::solveConstantHessian(const Eigen::MatrixXd &hessian,
+                                                                     const Eigen::MatrixXd &rhs)
+{
+	const Eigen::LDLT<Eigen::MatrixXd> ldlt(hessian);
+	const double floor = 1e-9 * std::max(1e-300, hessian.diagonal().maxCoeff());
+	if (ldlt.info() == Eigen::Success && ldlt.isPositive() && ldlt.vectorD().minCoeff() > floor)
+		return ldlt.solve(rhs);
+	return hessian.completeOrthogonalDecomposition().solve(rhs);
 }
 
 bool ProjectOutInverseCompositional::solveStep(Eigen::LDLT<Eigen::MatrixXd> &ldlt,

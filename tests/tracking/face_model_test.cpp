@@ -510,8 +510,6 @@ TEST(FaceModel, KeepsThePriorShapeModel)
 	const FaceModel &m = test::syntheticModel();
 	ASSERT_TRUE(m.hasPriorShape());
 	const ShapeModel &prior = m.priorShape();
-	// (The synthetic faces move in three ways: both models have three modes.)
-	EXPECT_GE(prior.numParams(), m.shape().numParams());
 	EXPECT_EQ(prior.mean(), m.shape().mean());
 	EXPECT_TRUE((prior.limits().array() == kMaxShapeLimitSds).all());
 	test::TempDir dir;
@@ -524,8 +522,22 @@ TEST(FaceModel, KeepsThePriorShapeModel)
 	EXPECT_EQ(loaded->priorShape().limits(), prior.limits());
 	EXPECT_EQ(loaded->fingerprint(), m.fingerprint());
 
+	// The synthetic faces move in three ways, so the default model has three
+	// modes in both; a shape model cut to one keeps the prior's first mode.
 	const test::FaceSet set = test::trainingFaces();
 	FaceModelOptions o = test::syntheticModelOptions();
+	o.shape.maxComponents = 1;
+	Result<FaceModel> narrow = FaceModel::train(set.images, set.shapes, o);
+	ASSERT_TRUE(narrow) << narrow.error().message();
+	ASSERT_EQ(narrow->shape().numParams(), 1);
+	EXPECT_EQ(narrow->priorShape().numParams(), prior.numParams());
+	EXPECT_GT(narrow->priorShape().numParams(), 1);
+	EXPECT_NEAR(std::abs(narrow->priorShape().components().col(0).dot(
+	                    narrow->shape().components().col(0))),
+	            1.0, 1e-9);
+	EXPECT_NEAR(narrow->priorShape().variances()[0], narrow->shape().variances()[0], 1e-12);
+
+	o = test::syntheticModelOptions();
 	o.priorShape.reset();
 	Result<FaceModel> none = FaceModel::train(set.images, set.shapes, o);
 	ASSERT_TRUE(none) << none.error().message();

@@ -369,6 +369,54 @@ TEST(MapProjectOutInverseCompositional, APriorHoldsTheShapeTowardsTheMean)
 	EXPECT_LT((ca - cb).norm(), 1.0);
 }
 
+// Where the fit stops, the image's pull on each shape parameter and the
+// prior's balance: the fitting error (|e_po|², n residual²) plus the prior,
+// λ Σ b_i² / σ_i² with λ = weight × residualScale², is stationary along each
+// mode the fit moved, at a weight heavy enough to hold the open mouth well
+// short of the truth. Its slope there is 5-12% of the prior's alone; with λ
+// three times too large or too small it is 60-240%.
+TEST(MapProjectOutInverseCompositional, StopsWhereTheImageAndThePriorBalance)
+{
+	const FaceModel &m = test::syntheticModel();
+	const FitLevel &level = m.fitLevels()[0];
+	ASSERT_GT(level.residualScale, 0);
+	test::FaceParams p = unseenFace();
+	p.mouthOpen = 0.95;
+	cv::Mat grey;
+	toGreyFloat(test::renderFace(p), grey);
+	const ShapeModel &shape = m.priorShape();
+	const double weight = 2000;
+	MapProjectOutInverseCompositional algo(shape, level, weight);
+	ShapeVector fitted = test::faceLandmarks(p);
+	algo.fit(grey, fitted, 200, 1e-5);
+	Eigen::VectorXd bs;
+	SimilarityTransform pose;
+	shape.project(fitted, bs, pose);
+	const double lambda = weight * level.residualScale * level.residualScale;
+	auto objective = [&](const Eigen::VectorXd &b) {
+		const double r = algo.residual(grey, shape.instance(b, pose));
+		double prior = 0;
+		for (int i = 0; i < b.size(); ++i)
+			prior += b[i] * b[i] / shape.variances()[i];
+		return static_cast<double>(level.grey.mean().size()) * r * r + lambda * prior;
+	};
+	int checked = 0;
+	for (int i = 0; i < shape.numParams(); ++i) {
+		const double sd = std::sqrt(shape.variances()[i]);
+		if (std::abs(bs[i]) < 0.3 * sd)
+			continue;
+		const double h = 0.02 * sd;
+		Eigen::VectorXd up = bs, down = bs;
+		up[i] += h;
+		down[i] -= h;
+		const double slope = (objective(up) - objective(down)) / (2 * h);
+		const double priorSlope = 2 * lambda * bs[i] / shape.variances()[i];
+		EXPECT_LT(std::abs(slope), 0.25 * std::abs(priorSlope)) << "mode " << i;
+		++checked;
+	}
+	EXPECT_GE(checked, 1);
+}
+
 TEST(AamFitter, NamesItsAlgorithms)
 {
 	EXPECT_EQ(*fittingAlgorithmKind("map-project-out"), FittingAlgorithmKind::MapProjectOut);
