@@ -56,8 +56,14 @@ struct FaceModelOptions {
 	double appearanceScale = 1.0;
 	// The fitter's pyramid: level l works on the image downsampled by 2^l.
 	int fitLevels = 2;
-	AppearanceModelOptions fitAppearance; // grey models of the fitter
-	FitFeatures fitFeatures;              // what the fitter's models see
+	// The fitter's grey models, whose modes project-out fitting projects out
+	// of the error image: 99% of the grey-level variance, more than the RGB
+	// model's 95%, so that less of how a face the training frames did not show
+	// looks pulls the shape. 99% was chosen with map-project-out on FGNET's
+	// development splits inside frames 0-499 (docs/tracking.md): better than
+	// 95% on two of the three, tied on the third, and tied with 99.5%.
+	AppearanceModelOptions fitAppearance{ .varianceShare = 0.99 };
+	FitFeatures fitFeatures; // what the fitter's models see
 	// The ring around the fitter's mesh (tracking/fit_border.h), as a share of
 	// each outline point's distance from the centroid; 0 for none. 0.15 was
 	// chosen on FGNET's development splits inside frames 0-499

@@ -168,12 +168,17 @@ FaceModel trainedSynthetic(const FaceModelOptions &options, const char *what)
 
 // The synthetic model without the ring outside the outline: the robust norm's
 // own tests. (With the ring, the occluded face below ends 2.1 px from the truth
-// under the robust norm and 0.83 under project-out; docs/tracking.md.)
+// under the robust norm and 0.83 under project-out; docs/tracking.md.) Its
+// grey models keep 95% of the variance, the default the robust norm was
+// measured with: at 99% they explain the synthetic training faces so well that
+// the residual scale the norm's threshold is relative to (a mean over the face)
+// falls below the clean unseen face's worst triangle, which then weighs 0.77.
 const FaceModel &ringlessModel()
 {
 	static const FaceModel model = [] {
 		FaceModelOptions o = test::syntheticModelOptions();
 		o.fitBorder = 0;
+		o.fitAppearance.varianceShare = 0.95;
 		return trainedSynthetic(o, "ringless model");
 	}();
 	return model;
