@@ -5,6 +5,7 @@ th_module(platform
 		correlation.cpp
 		error.cpp
 		file.cpp
+		scoped_directory.cpp
 		output_set.cpp
 		json_limits.cpp
 		log.cpp

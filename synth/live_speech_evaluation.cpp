@@ -10,6 +10,7 @@
 
 #include "capture/corpus_layout.h"
 #include "platform/htk_label.h"
+#include "platform/scoped_directory.h"
 #include "platform/wav.h"
 #include "synth/evaluation.h"
 #include "synth/synthesis_baselines.h"
@@ -119,15 +120,7 @@ Result<LiveSpeechEvaluation> evaluateLiveSpeech(const Corpus &corpus, const Face
 		incremental.push_back(std::move(*s));
 	}
 	// The adapted model lives in a scratch folder of its own, gone at the end.
-	struct Scratch {
-		fs::path dir;
-		~Scratch()
-		{
-			std::error_code ignored;
-			if (!dir.empty())
-				fs::remove_all(dir, ignored);
-		}
-	} scratch;
+	ScopedDirectory scratch;
 	PhoneRecognizerOptions recognizerOptions = options.recognizer;
 	if (options.adaptRecogniser) {
 		std::error_code ec;
@@ -139,19 +132,19 @@ Result<LiveSpeechEvaluation> evaluateLiveSpeech(const Corpus &corpus, const Face
 		if (!::mkdtemp(pattern.data()))
 			return Error(ErrorCode::Io, pattern + ": cannot make a scratch folder: " +
 			                                    std::strerror(errno));
-		scratch.dir = pattern;
+		scratch.reset(pattern);
 		SpeakerAdaptationOptions adaptation = options.adaptation;
 		adaptation.labelsName = options.codebook.labelsName;
 		Result<SpeakerAdaptation> adapted =
-		        adaptAcousticModel(corpus, training, scratch.dir / "model", adaptation);
+		        adaptAcousticModel(corpus, training, scratch.path() / "model", adaptation);
 		if (!adapted) {
 			// A tool's log is in the scratch folder: it stays for the error to name.
-			scratch.dir.clear();
+			scratch.release();
 			return adapted.error();
 		}
 		out.adaptationTakes = adapted->takesAligned;
 		out.adaptationSeconds = adapted->seconds;
-		recognizerOptions.modelDir = scratch.dir / "model";
+		recognizerOptions.modelDir = scratch.path() / "model";
 	}
 	Result<std::unique_ptr<PhoneRecognizer>> recognizer =
 	        PhoneRecognizer::create(recognizerOptions);

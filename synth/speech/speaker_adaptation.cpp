@@ -14,6 +14,7 @@
 #include "capture/corpus_layout.h"
 #include "platform/htk_label.h"
 #include "platform/log.h"
+#include "platform/scoped_directory.h"
 #include "platform/subprocess.h"
 #include "platform/wav.h"
 #include "synth/speech/phone_set.h"
@@ -283,14 +284,7 @@ Result<SpeakerAdaptation> adaptAcousticModel(std::span<const AdaptationUtterance
 	const fs::path work = temporarySibling(outDir);
 	const fs::path model = work / "model";
 	// The scratch folder goes, whatever happens.
-	struct Scratch {
-		fs::path dir;
-		~Scratch()
-		{
-			std::error_code ignored;
-			fs::remove_all(dir, ignored);
-		}
-	} scratch{ work };
+	const ScopedDirectory scratch(work);
 	for (const char *d : { "raw", "mfc", "acc", "model" })
 		if (Status s = createDirectories(work / d); !s)
 			return s.error();

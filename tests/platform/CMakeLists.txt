@@ -27,6 +27,7 @@ th_test(platform_file_test
 	SOURCES
 		file_test.cpp
 		output_set_test.cpp
+		scoped_directory_test.cpp
 	LIBS th::platform)
 
 th_test(platform_bounded_queue_test
