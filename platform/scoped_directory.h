@@ -5,6 +5,7 @@
 // evaluations that make models of their own.
 
 #include <filesystem>
+#include <utility>
 
 namespace th {
 
@@ -17,12 +18,15 @@ public:
 	// Takes `dir` (which may not exist yet) to remove at the end.
 	explicit ScopedDirectory(fs::path dir) : dir_(std::move(dir)) {}
 	~ScopedDirectory();
+	// One owner: a copy or a move would remove the folder twice or early.
 	ScopedDirectory(const ScopedDirectory &) = delete;
 	ScopedDirectory &operator=(const ScopedDirectory &) = delete;
+	ScopedDirectory(ScopedDirectory &&) = delete;
+	ScopedDirectory &operator=(ScopedDirectory &&) = delete;
 
 	const fs::path &path() const { return dir_; }
-	// The folder to remove at the end instead (the one held before stays).
-	void reset(fs::path dir) { dir_ = std::move(dir); }
+	// Removes the folder held (if any) now, and takes `dir` to remove at the end.
+	void reset(fs::path dir);
 	// Keeps the folder: for an error that names a file in it.
 	void release() { dir_.clear(); }
 

@@ -38,14 +38,14 @@ MapProjectOutInverseCompositional::MapProjectOutInverseCompositional(const Shape
 	// One solve for both: [update_ | prior_] = H_map^-1 [SD_po^T | T^T D L]. The
 	// prior makes H positive definite along every mode; the similarity's
 	// directions keep project-out's safeguard against a textureless model.
-	const Eigen::Index npix = sdpoT_.cols();
-	Eigen::MatrixXd rhs(np, npix + ts);
-	rhs.leftCols(npix) = sdpoT_.cast<double>();
+	const Eigen::Index nval = sdpoT_.cols();
+	Eigen::MatrixXd rhs(np, nval + ts);
+	rhs.leftCols(nval) = sdpoT_.cast<double>();
 	rhs.rightCols(ts) = t.transpose() * (d * l).asDiagonal();
-	const Eigen::MatrixXd h = rhs.leftCols(npix) * rhs.leftCols(npix).transpose() +
+	const Eigen::MatrixXd h = rhs.leftCols(nval) * rhs.leftCols(nval).transpose() +
 	                          t.transpose() * d.asDiagonal() * t;
 	const Eigen::MatrixXd x = solveConstantHessian(h, rhs);
-	update_ = x.leftCols(npix).cast<float>();
+	update_ = x.leftCols(nval).cast<float>();
 	prior_ = x.rightCols(ts);
 	update0_ = update_ * a0_;
 }

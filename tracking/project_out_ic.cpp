@@ -284,11 +284,20 @@ void ProjectOutInverseCompositional::finish(const cv::Mat &grey, const ShapeVect
 Eigen::MatrixXd ProjectOutInverseCompositional::solveConstantHessian(const Eigen::MatrixXd &hessian,
                                                                      const Eigen::MatrixXd &rhs)
 {
+	// A direction is dead when its pivot is below kFloor of the largest, in
+	// either factorisation: the decomposition's own default (about machine
+	// epsilon) would invert what LDLT was refused for, taking the same huge step.
+	constexpr double kFloor = 1e-9;
 	const Eigen::LDLT<Eigen::MatrixXd> ldlt(hessian);
-	const double floor = 1e-9 * std::max(1e-300, hessian.diagonal().maxCoeff());
+	const double floor = kFloor * std::max(1e-300, hessian.diagonal().maxCoeff());
 	if (ldlt.info() == Eigen::Success && ldlt.isPositive() && ldlt.vectorD().minCoeff() > floor)
 		return ldlt.solve(rhs);
-	return hessian.completeOrthogonalDecomposition().solve(rhs);
+	// The threshold must be set before the decomposition, which truncates to
+	// the rank it finds.
+	Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(hessian.rows(), hessian.cols());
+	cod.setThreshold(kFloor);
+	cod.compute(hessian);
+	return cod.solve(rhs);
 }
 
 bool ProjectOutInverseCompositional::solveStep(Eigen::LDLT<Eigen::MatrixXd> &ldlt,

@@ -55,9 +55,10 @@ protected:
 	// an iteration a variant of project-out changes.
 	virtual bool step(Eigen::VectorXd &dp);
 	// H^-1 rhs for a Hessian computed once: by LDLT, or, where H is singular or
-	// nearly (a model without texture in some direction of motion: a flat
-	// region, a tiny reference frame), the minimum-norm solution, which does not
-	// move along that direction where LDLT would return garbage.
+	// nearly (a pivot below 1e-9 of the largest: a model without texture in
+	// some direction of motion, a flat region, a tiny reference frame), the
+	// minimum-norm solution, which does not move along that direction where
+	// LDLT would return garbage.
 	static Eigen::MatrixXd solveConstantHessian(const Eigen::MatrixXd &hessian,
 	                                            const Eigen::MatrixXd &rhs);
 	// dp = H^-1 g by `ldlt` (sized for H, reused); false when H is not

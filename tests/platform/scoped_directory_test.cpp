@@ -37,11 +37,25 @@ TEST(ScopedDirectory, KeepsAReleasedFolderAndToleratesAMissingOne)
 		EXPECT_TRUE(scratch.path().empty());
 	}
 	EXPECT_TRUE(fs::exists(kept / "bw.log"));
-	{
-		// Never made: nothing to remove, and no complaint.
-		const ScopedDirectory never(dir.path() / "never");
-	}
+	// Never made: nothing to remove, and no complaint.
+	EXPECT_NO_THROW({ const ScopedDirectory never(dir.path() / "never"); });
 	EXPECT_TRUE(fs::exists(kept));
+}
+
+TEST(ScopedDirectory, ResetRemovesTheFolderItHeld)
+{
+	test::TempDir dir;
+	const fs::path first = dir.path() / "first", second = dir.path() / "second";
+	fs::create_directories(first / "sub");
+	fs::create_directories(second);
+	{
+		ScopedDirectory scratch(first);
+		scratch.reset(second);
+		EXPECT_FALSE(fs::exists(first));
+		EXPECT_TRUE(fs::exists(second));
+		EXPECT_EQ(scratch.path(), second);
+	}
+	EXPECT_FALSE(fs::exists(second));
 }
 
 } // namespace

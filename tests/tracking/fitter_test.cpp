@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -377,9 +378,10 @@ TEST(MapProjectOutInverseCompositional, APriorHoldsTheShapeTowardsTheMean)
 // Where the fit stops, the image's pull on each shape parameter and the
 // prior's balance: the fitting error (|e_po|², n residual²) plus the prior,
 // λ Σ b_i² / σ_i² with λ = weight × residualScale², is stationary along each
-// mode the fit moved, at a weight heavy enough to hold the open mouth well
-// short of the truth. Its slope there is 5-12% of the prior's alone; with λ
-// three times too large or too small it is 60-240%.
+// mode the fit leaves 0.3 sd or more from the mean, at a weight heavy enough
+// to hold the open mouth well short of the truth. On the synthetic model its
+// slope there is 5-9% of the prior's alone; with λ three times too large or
+// too small it is 60-240%.
 TEST(MapProjectOutInverseCompositional, StopsWhereTheImageAndThePriorBalance)
 {
 	const FaceModel &m = test::syntheticModel();
@@ -392,11 +394,13 @@ TEST(MapProjectOutInverseCompositional, StopsWhereTheImageAndThePriorBalance)
 	const ShapeModel &shape = m.priorShape();
 	const double weight = 2000;
 	MapProjectOutInverseCompositional algo(shape, level, weight);
-	ShapeVector fitted = test::faceLandmarks(p);
-	algo.fit(grey, fitted, 200, 1e-5);
-	Eigen::VectorXd bs;
-	SimilarityTransform pose;
+	const ShapeVector truth = test::faceLandmarks(p);
+	ShapeVector fitted = truth;
+	ASSERT_TRUE(algo.fit(grey, fitted, 200, 1e-5).converged);
+	Eigen::VectorXd bs, truthBs;
+	SimilarityTransform pose, truthPose;
 	shape.project(fitted, bs, pose);
+	shape.project(truth, truthBs, truthPose);
 	const double lambda = weight * level.residualScale * level.residualScale;
 	auto objective = [&](const Eigen::VectorXd &b) {
 		const double r = algo.residual(grey, shape.instance(b, pose));
@@ -417,9 +421,37 @@ TEST(MapProjectOutInverseCompositional, StopsWhereTheImageAndThePriorBalance)
 		const double slope = (objective(up) - objective(down)) / (2 * h);
 		const double priorSlope = 2 * lambda * bs[i] / shape.variances()[i];
 		EXPECT_LT(std::abs(slope), 0.25 * std::abs(priorSlope)) << "mode " << i;
+		// The prior held it towards the mean: the check is not of a prior
+		// too light to matter.
+		EXPECT_LT(std::abs(bs[i]), 0.9 * std::abs(truthBs[i])) << "mode " << i;
 		++checked;
 	}
 	EXPECT_GE(checked, 1);
+}
+
+// The constant-Hessian solve: LDLT where H is well conditioned; where a
+// direction's pivot is below 1e-9 of the largest, the minimum-norm solution,
+// which leaves that direction alone instead of stepping 1e12 along it.
+TEST(ProjectOutInverseCompositional, SolvesAConstantHessianAndLeavesItsDeadDirectionsAlone)
+{
+	struct Solver : ProjectOutInverseCompositional {
+		using ProjectOutInverseCompositional::solveConstantHessian;
+	};
+	Eigen::MatrixXd rhs(2, 2);
+	rhs << 1, 2, 1, -3;
+	const Eigen::MatrixXd well = Eigen::Vector2d(4, 2).asDiagonal();
+	const Eigen::MatrixXd x = Solver::solveConstantHessian(well, rhs);
+	EXPECT_NEAR((well * x - rhs).norm(), 0, 1e-12);
+	// The same, turned by 30 degrees, with one direction all but flat.
+	const double c = std::cos(std::numbers::pi / 6), s = std::sin(std::numbers::pi / 6);
+	Eigen::Matrix2d q;
+	q << c, -s, s, c;
+	const Eigen::MatrixXd flat = q * Eigen::Vector2d(1, 1e-12).asDiagonal() * q.transpose();
+	const Eigen::MatrixXd y = Solver::solveConstantHessian(flat, rhs);
+	ASSERT_TRUE(y.allFinite());
+	// Along the live direction it solves; along the dead one it does not move.
+	EXPECT_NEAR((q.col(0).transpose() * y - q.col(0).transpose() * rhs).norm(), 0, 1e-9);
+	EXPECT_LT((q.col(1).transpose() * y).norm(), 1e-6);
 }
 
 TEST(AamFitter, NamesItsAlgorithms)
