@@ -32,9 +32,9 @@
 
 namespace th {
 
-// The prior's weight chosen on FGNET's development splits inside frames 0-499
-// (docs/tracking.md).
-inline constexpr double kShapePriorWeight = 150.0;
+// The prior's weight chosen on FGNET's five development splits inside frames
+// 0-499, forward and backward in time (docs/tracking.md).
+inline constexpr double kShapePriorWeight = 40.0;
 
 class MapProjectOutInverseCompositional : public ProjectOutInverseCompositional
 {
