@@ -7,7 +7,7 @@
 #   scripts/eval-tracking-splits.sh [WORKDIR] [eval track options...]
 # (default WORKDIR out/eval-tracking-splits; the options go to every run, e.g.
 # --shape-prior 100). The data comes from $TH_DATA_DIR or ../shared/data
-# beside the source tree. Needs a build in build/; about 15 s on 2 cores.
+# beside the source tree. Needs a build in build/; about 20 s on 2 cores.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 th=${TH_BIN:-$top/build/app/talkinghead}
