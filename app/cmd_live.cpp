@@ -220,7 +220,8 @@ std::string statusLine(LivePipeline &pipeline)
 int runLive(LiveArgs &args)
 {
 	if (int rc = refuseOutputsThatAreInputs(
-	            { args.out, args.stats, args.frames, args.extend },
+	            { args.out, args.stats, args.frames, args.extend,
+	              args.json == "-" ? "" : args.json },
 	            { args.model, args.codebook,
 	              args.avatar.avatar == "default" ? "" : args.avatar.avatar }))
 		return rc;
@@ -735,7 +736,8 @@ void addLiveCommand(CLI::App &app, int &exitCode)
 	cmd->add_option("--frames", args->frames, "Folder for every output frame as PNG");
 	cmd->add_option("--json", args->json,
 	                "One JSON line per frame (pose, b_s, b_a, landmarks, blendshapes, "
-	                "confidence) to - (stdout) or a listening Unix socket");
+	                "confidence) to - (stdout), a listening Unix socket, a named pipe, or a "
+	                "file (an existing one, or a new one named .jsonl, .ndjson or .json)");
 	cmd->add_option("--vmc", args->vmc,
 	                "HOST:PORT of a VMC receiver (OSC over UDP; VSeeFace listens on 39539)");
 	cmd->add_option(

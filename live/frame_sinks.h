@@ -1,8 +1,9 @@
 #pragma once
 
 // The live sinks that adapt an existing writer to the pipeline:
-//   FramesSink  `--frames DIR`   one PNG per frame
-//   JsonSink    `--json -|SOCK`  one JSON line per frame (live/json_lines_sink.h)
+//   FramesSink  `--frames DIR`    one PNG per frame
+//   JsonSink    `--json -|PATH`   one JSON line per frame to stdout, a socket, a
+//                                 named pipe or a file (live/json_lines_sink.h)
 //   VmcSink     `--vmc HOST:PORT` one VMC bundle per frame (live/vmc_sender.h)
 //   V4l2OutSink `--v4l2-out DEV`  a virtual webcam (live/v4l2_output.h)
 
@@ -47,6 +48,8 @@ public:
 
 	const std::string &name() const override { return name_; }
 	Status consume(const OutputFrame &frame) override;
+	// A file is synced and closed.
+	Status finish() override { return out_->finish(); }
 	// Lines dropped while the reader took nothing: a passing fault.
 	uint64_t faults() const override { return out_->dropped(); }
 

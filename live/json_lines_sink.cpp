@@ -5,12 +5,15 @@
 #include <climits>
 #include <cstring>
 
+#include <fcntl.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
 #include "live/json_text.h"
+#include "platform/file.h"
 
 namespace th {
 
@@ -23,18 +26,69 @@ constexpr size_t kReserve = 16384;
 constexpr int kLineWaitMs = 200;
 constexpr int kStallMs = 2000;
 
+bool namedAsJsonFile(const std::string &target)
+{
+	const std::string ext = fs::path(target).extension().string();
+	return ext == ".jsonl" || ext == ".ndjson" || ext == ".json";
+}
+
 } // namespace
 
 Result<std::unique_ptr<JsonLinesSink>> JsonLinesSink::open(const std::string &target)
 {
 	if (target == "-")
 		return onDescriptor(STDOUT_FILENO, target);
+	if (target.empty())
+		return Error(ErrorCode::InvalidArgument,
+		             "JSON sink: expected -, a socket, a named pipe or a file");
+	// What the path is decides what the sink does, as for --text's input; stat
+	// follows a link to a socket or a pipe, checkOutputFile refuses one to a
+	// file (the journal would write through it).
+	struct stat st {
+	};
+	const int statErr = ::stat(target.c_str(), &st) == 0 ? 0 : errno;
+	if (statErr == 0) {
+		if (S_ISSOCK(st.st_mode))
+			return connectSocket(target);
+		if (S_ISFIFO(st.st_mode)) {
+			// Without a reader, a blocking open would wait for one forever.
+			const int fd = ::open(target.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+			if (fd < 0) {
+				const int err = errno;
+				return Error(err == ENXIO ? ErrorCode::NotFound : ErrorCode::Io,
+				             "JSON sink '" + target + "': " +
+				                     (err == ENXIO
+				                              ? std::string("no reader has the "
+				                                            "named pipe open")
+				                              : std::strerror(err)));
+			}
+			return std::unique_ptr<JsonLinesSink>(
+			        new JsonLinesSink(fd, true, Kind::Pipe, target));
+		}
+	} else if (statErr != ENOENT || !namedAsJsonFile(target)) {
+		if (statErr == ENOENT)
+			return Error(ErrorCode::NotFound,
+			             "JSON sink '" + target +
+			                     "': nothing listening there (no such socket); a file "
+			                     "to write is named .jsonl, .ndjson or .json");
+		return Error(ErrorCode::Io,
+		             "JSON sink '" + target + "': " + std::strerror(statErr));
+	}
+	if (Status s = checkOutputFile(target); !s)
+		return Error(s.error().code(), "JSON sink: " + s.error().message());
+	const int fd = ::open(target.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+	if (fd < 0)
+		return Error(ErrorCode::Io, "JSON sink '" + target + "': " + std::strerror(errno));
+	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, true, Kind::File, target));
+}
+
+Result<std::unique_ptr<JsonLinesSink>> JsonLinesSink::connectSocket(const std::string &target)
+{
 	sockaddr_un address{};
 	address.sun_family = AF_UNIX;
-	if (target.empty() || target.size() >= sizeof(address.sun_path))
+	if (target.size() >= sizeof(address.sun_path))
 		return Error(ErrorCode::InvalidArgument,
-		             "JSON sink '" + target +
-		                     "': expected - or a socket path shorter than " +
+		             "JSON sink '" + target + "': a socket path must be shorter than " +
 		                     std::to_string(sizeof(address.sun_path)) + " bytes");
 	std::memcpy(address.sun_path, target.c_str(), target.size() + 1);
 	const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
@@ -48,24 +102,39 @@ Result<std::unique_ptr<JsonLinesSink>> JsonLinesSink::open(const std::string &ta
 		             "JSON sink '" + target + "': nothing listening there (" +
 		                     std::strerror(err) + ")");
 	}
-	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, true, true, target));
+	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, true, Kind::Socket, target));
 }
 
 std::unique_ptr<JsonLinesSink> JsonLinesSink::onDescriptor(int fd, std::string name)
 {
-	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, false, false, std::move(name)));
+	return std::unique_ptr<JsonLinesSink>(
+	        new JsonLinesSink(fd, false, Kind::Descriptor, std::move(name)));
 }
 
-JsonLinesSink::JsonLinesSink(int fd, bool ownsFd, bool socket, std::string target)
-        : fd_(fd), ownsFd_(ownsFd), socket_(socket), target_(std::move(target))
+JsonLinesSink::JsonLinesSink(int fd, bool ownsFd, Kind kind, std::string target)
+        : fd_(fd), ownsFd_(ownsFd), kind_(kind), target_(std::move(target))
 {
 	line_.reserve(kReserve);
 }
 
 JsonLinesSink::~JsonLinesSink()
 {
-	if (ownsFd_)
+	if (ownsFd_ && fd_ >= 0)
 		::close(fd_);
+}
+
+Status JsonLinesSink::finish()
+{
+	if (kind_ != Kind::File || fd_ < 0)
+		return Status::success();
+	const bool synced = ::fsync(fd_) == 0;
+	const int err = errno;
+	const bool closed = ::close(fd_) == 0;
+	fd_ = -1;
+	if (!synced || !closed)
+		return Error(ErrorCode::Io,
+		             "JSON sink '" + target_ + "': " + std::strerror(synced ? errno : err));
+	return Status::success();
 }
 
 const std::string &JsonLinesSink::format(const JsonFrame &f)
@@ -129,6 +198,8 @@ Status JsonLinesSink::write(const JsonFrame &frame)
 {
 	if (broken_)
 		return Error(ErrorCode::Io, "JSON sink '" + target_ + "': " + brokenReason_);
+	if (fd_ < 0)
+		return Error(ErrorCode::Io, "JSON sink '" + target_ + "': written after finish()");
 	// A reader that is slow for a moment loses whole lines, counted, and the
 	// stream stays line-aligned; one that stops in the middle of a line ends
 	// the sink, since the rest of the stream could not be parsed. Neither can
@@ -153,9 +224,9 @@ Status JsonLinesSink::write(const JsonFrame &frame)
 		// On a pipe, POLLOUT promises room for PIPE_BUF bytes, so a chunk of
 		// at most that never blocks; a socket is written without waiting.
 		const size_t chunk = std::min(line.size() - done, static_cast<size_t>(PIPE_BUF));
-		const ssize_t n = socket_ ? ::send(fd_, line.data() + done, chunk,
-		                                   MSG_NOSIGNAL | MSG_DONTWAIT)
-		                          : ::write(fd_, line.data() + done, chunk);
+		const ssize_t n = kind_ == Kind::Socket ? ::send(fd_, line.data() + done, chunk,
+		                                                 MSG_NOSIGNAL | MSG_DONTWAIT)
+		                                        : ::write(fd_, line.data() + done, chunk);
 		if (n < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK))
 			continue;
 		if (n <= 0) {

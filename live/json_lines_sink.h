@@ -1,12 +1,13 @@
 #pragma once
 
-// The JSON lines sink (`--json -|SOCKET`): one JSON object per frame, one line
-// each, for other programs: timestamps, pose, b_s, b_a, landmarks, blendshapes and
-// the tracking confidence. The line is built in a string reserved when the sink
-// opens, so a frame allocates nothing once the first has set its size. A write
-// never waits long for a reader: a line the reader has no room for within
-// 200 ms is dropped and counted, so the stream stays whole lines; a reader that
-// went away, or stopped in the middle of a line, is an error, never a signal.
+// The JSON lines sink (`--json -|SOCKET|FIFO|FILE.jsonl`): one JSON object per
+// frame, one line each, for other programs and for files: timestamps, pose,
+// b_s, b_a, landmarks, blendshapes and the tracking confidence. The line is
+// built in a string reserved when the sink opens, so a frame allocates nothing
+// once the first has set its size. A write never waits long for a reader: a
+// line the reader has no room for within 200 ms is dropped and counted, so the
+// stream stays whole lines; a reader that went away, or stopped in the middle
+// of a line, is an error, never a signal.
 
 #include <cstdint>
 #include <memory>
@@ -35,8 +36,15 @@ struct JsonFrame {
 class JsonLinesSink
 {
 public:
-	// "-" for standard output, otherwise the path of a listening Unix stream
-	// socket (socat UNIX-LISTEN:PATH - reads one). NotFound when nothing listens.
+	// "-" for standard output; otherwise by what the path is: a listening Unix
+	// stream socket (socat UNIX-LISTEN:PATH - reads one) is connected to, a
+	// named pipe is opened for a reader that has it open, and a regular file, or
+	// a new path named .jsonl, .ndjson or .json, is written as a journal: each
+	// line reaches the kernel as it is written, so a killed run keeps every line
+	// (finish() syncs it). NotFound when nothing listens on the socket or reads
+	// the pipe, or for a path that does not exist under another name (a socket
+	// whose listener has not started yet must not become a file);
+	// InvalidArgument for a folder, a device or a symbolic link to a file.
 	static Result<std::unique_ptr<JsonLinesSink>> open(const std::string &target);
 	// Writes to a descriptor the caller keeps open (a pipe, a file, a
 	// terminal); `name` names it in messages.
@@ -53,18 +61,26 @@ public:
 	// later write fails too.
 	Status write(const JsonFrame &frame);
 
+	// For a file: sync and close it, reporting what the last writes could not
+	// say (a full disk). Nothing for the others.
+	Status finish();
+	// The target is a file (not a reader that may drop lines).
+	bool isFile() const { return kind_ == Kind::File; }
+
 	uint64_t written() const { return written_; }
 	uint64_t dropped() const { return dropped_; }
 	uint64_t failed() const { return failed_; }
 	const std::string &target() const { return target_; }
 
 private:
-	JsonLinesSink(int fd, bool ownsFd, bool socket, std::string target);
+	enum class Kind { Descriptor, Socket, Pipe, File };
+	JsonLinesSink(int fd, bool ownsFd, Kind kind, std::string target);
+	static Result<std::unique_ptr<JsonLinesSink>> connectSocket(const std::string &target);
 	int waitWritable(int ms) const;
 
 	int fd_;
 	bool ownsFd_;
-	bool socket_;
+	Kind kind_;
 	std::string target_;
 	std::string line_;
 	uint64_t written_ = 0;

@@ -19,7 +19,7 @@ namespace th {
 struct LiveOutputs {
 	std::string mp4;      // an MP4 file with the captured sound
 	std::string frames;   // a folder of PNG frames
-	std::string json;     // "-" (stdout) or a Unix socket path: a JSON line a frame
+	std::string json;     // "-" (stdout), a socket, a named pipe or a file: a JSON line a frame
 	std::string vmc;      // HOST:PORT of a VMC receiver (VSeeFace, VTube Studio, ...)
 	std::string v4l2Out;  // a v4l2loopback device: a virtual webcam
 	bool preview = false; // a window on the desktop (DISPLAY)

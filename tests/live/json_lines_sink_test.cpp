@@ -1,4 +1,5 @@
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -8,10 +9,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
 #include "live/json_lines_sink.h"
+#include "platform/file.h"
 #include "temp_dir.h"
 
 namespace th {
@@ -227,6 +230,10 @@ TEST(JsonLinesSink, NoListenerAndAGoneReaderAreErrors)
 	ASSERT_FALSE(none.ok());
 	EXPECT_EQ(none.error().code(), ErrorCode::NotFound);
 	EXPECT_NE(none.error().message().find("nobody.sock"), std::string::npos);
+	// A listener that has not started yet must find its path free, not a file.
+	EXPECT_FALSE(fs::exists(dir / "nobody.sock"));
+	EXPECT_NE(none.error().message().find(".jsonl"), std::string::npos)
+	        << none.error().message();
 	EXPECT_FALSE(JsonLinesSink::open(std::string(200, 'x')).ok());
 
 	const std::string path = (dir / "th.sock").string();
@@ -244,6 +251,121 @@ TEST(JsonLinesSink, NoListenerAndAGoneReaderAreErrors)
 	EXPECT_EQ(last.error().code(), ErrorCode::Io);
 	EXPECT_NE(last.error().message().find("th.sock"), std::string::npos);
 	EXPECT_EQ((*sink)->failed(), 1u);
+}
+
+std::vector<nlohmann::json> parseLines(const std::string &text)
+{
+	std::vector<nlohmann::json> out;
+	std::istringstream lines(text);
+	std::string line;
+	while (std::getline(lines, line))
+		out.push_back(nlohmann::json::parse(line));
+	return out;
+}
+
+std::string fileText(const fs::path &path)
+{
+	std::ifstream in(path);
+	std::stringstream ss;
+	ss << in.rdbuf();
+	return ss.str();
+}
+
+// A file is a journal: each line is in it as soon as it is written, so a run
+// that is killed keeps every frame it wrote; finish() syncs and closes it.
+TEST(JsonLinesSink, AFileHoldsEveryLineAsItIsWritten)
+{
+	test::TempDir dir;
+	const fs::path path = dir / "frames.jsonl";
+	auto sink = JsonLinesSink::open(path.string());
+	ASSERT_TRUE(sink.ok()) << sink.error().message();
+	EXPECT_TRUE((*sink)->isFile());
+	const std::vector<double> bs{ 0.5, -1.25 };
+	for (int64_t seq = 0; seq < 3; ++seq)
+		ASSERT_TRUE((*sink)->write(frame(seq, bs, {}, {})).ok());
+	std::vector<nlohmann::json> lines = parseLines(fileText(path));
+	ASSERT_EQ(lines.size(), 3u);
+	for (int64_t seq = 0; seq < 3; ++seq) {
+		EXPECT_EQ(lines[static_cast<size_t>(seq)]["seq"].get<int64_t>(), seq);
+		EXPECT_EQ(lines[static_cast<size_t>(seq)]["b_s"].get<std::vector<double>>(), bs);
+	}
+	EXPECT_TRUE((*sink)->finish().ok());
+	EXPECT_FALSE((*sink)->write(frame(3, bs, {}, {})).ok());
+	EXPECT_EQ(parseLines(fileText(path)).size(), 3u);
+	EXPECT_EQ((*sink)->written(), 3u);
+	EXPECT_EQ((*sink)->dropped(), 0u);
+}
+
+// An existing regular file is replaced whatever its name; a new path must be
+// named as a JSON file, and folders, links and missing folders are refused.
+TEST(JsonLinesSink, AFileTargetIsChosenByWhatThePathIs)
+{
+	test::TempDir dir;
+	const fs::path old = dir / "old.txt";
+	{
+		std::ofstream(old) << "earlier contents\n";
+	}
+	auto replaced = JsonLinesSink::open(old.string());
+	ASSERT_TRUE(replaced.ok()) << replaced.error().message();
+	ASSERT_TRUE((*replaced)->write(frame(7, {}, {}, {})).ok());
+	ASSERT_TRUE((*replaced)->finish().ok());
+	std::vector<nlohmann::json> lines = parseLines(fileText(old));
+	ASSERT_EQ(lines.size(), 1u);
+	EXPECT_EQ(lines[0]["seq"].get<int64_t>(), 7);
+
+	for (const char *name : { "a.ndjson", "b.json" }) {
+		auto s = JsonLinesSink::open((dir / name).string());
+		ASSERT_TRUE(s.ok()) << name << ": " << s.error().message();
+		EXPECT_TRUE((*s)->isFile());
+	}
+
+	auto folder = JsonLinesSink::open(dir.path().string());
+	ASSERT_FALSE(folder.ok());
+	EXPECT_EQ(folder.error().code(), ErrorCode::InvalidArgument);
+
+	const fs::path link = dir / "link.jsonl";
+	fs::create_symlink(old, link);
+	auto linked = JsonLinesSink::open(link.string());
+	ASSERT_FALSE(linked.ok());
+	EXPECT_EQ(linked.error().code(), ErrorCode::InvalidArgument);
+	EXPECT_EQ(parseLines(fileText(old)).size(), 1u);
+
+	auto nowhere = JsonLinesSink::open((dir / "no" / "such" / "f.jsonl").string());
+	ASSERT_FALSE(nowhere.ok());
+	EXPECT_EQ(nowhere.error().code(), ErrorCode::Io);
+	EXPECT_NE(nowhere.error().message().find("f.jsonl"), std::string::npos);
+}
+
+// A named pipe is written only while a program reads it: opening one that no
+// program has open would block, so it is NotFound instead.
+TEST(JsonLinesSink, ANamedPipeNeedsAReader)
+{
+	test::TempDir dir;
+	const fs::path fifo = dir / "frames";
+	ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+	auto none = JsonLinesSink::open(fifo.string());
+	ASSERT_FALSE(none.ok());
+	EXPECT_EQ(none.error().code(), ErrorCode::NotFound);
+	EXPECT_NE(none.error().message().find("frames"), std::string::npos);
+
+	const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+	ASSERT_GE(reader, 0);
+	auto sink = JsonLinesSink::open(fifo.string());
+	ASSERT_TRUE(sink.ok()) << sink.error().message();
+	EXPECT_FALSE((*sink)->isFile());
+	for (int64_t seq = 0; seq < 2; ++seq)
+		ASSERT_TRUE((*sink)->write(frame(seq, {}, {}, {})).ok());
+	EXPECT_TRUE((*sink)->finish().ok());
+	sink->reset();
+	std::string all;
+	char buf[4096];
+	ssize_t n;
+	while ((n = ::read(reader, buf, sizeof(buf))) > 0)
+		all.append(buf, static_cast<size_t>(n));
+	::close(reader);
+	std::vector<nlohmann::json> lines = parseLines(all);
+	ASSERT_EQ(lines.size(), 2u);
+	EXPECT_EQ(lines[1]["seq"].get<int64_t>(), 1);
 }
 
 } // namespace
