@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cmath>
 
+#include "capture/corpus_layout.h"
 #include "capture/image_file.h"
 #include "platform/clock.h"
 #include "platform/log.h"
@@ -55,9 +56,24 @@ Result<std::unique_ptr<FileFrameSource>> FileFrameSource::open(const fs::path &p
 		if (ec)
 			return Error{ ErrorCode::Io,
 				      path.string() + ": cannot list: " + ec.message() };
-		if (src->images_.empty())
+		if (src->images_.empty()) {
+			// A take's folder holds no images (its video is one MJPEG file): say
+			// how to open it.
+			if (fs::exists(path / corpus_file::kTakeJson, ec)) {
+				fs::path take = fs::absolute(path, ec).lexically_normal();
+				if (take.filename().empty())
+					take = take.parent_path();
+				std::string message =
+				        path.string() + ": a take's folder, not images";
+				if (take.parent_path().filename() == corpus_file::kTakesDir)
+					message += ": open it as take:" +
+					           take.parent_path().parent_path().string() + "/" +
+					           take.filename().string();
+				return Error{ ErrorCode::NotFound, message };
+			}
 			return Error{ ErrorCode::NotFound,
 				      path.string() + ": no image files in folder" };
+		}
 		std::sort(src->images_.begin(), src->images_.end(),
 		          [](const fs::path &a, const fs::path &b) {
 			          return a.filename().string() < b.filename().string();

@@ -61,6 +61,12 @@ Result<std::unique_ptr<Base>> openTake(const SourceUri &uri)
 	Result<Corpus> corpus = Corpus::open(ref->corpus);
 	if (!corpus)
 		return corpus.error();
+	// Said as the user named it, rather than as the take.json that is missing.
+	std::error_code ec;
+	if (!fs::is_directory(corpus->takeDir(ref->id), ec))
+		return Error{ ErrorCode::NotFound, uri.text + ": the corpus " +
+			                                   ref->corpus.string() +
+			                                   " has no take \"" + ref->id + "\"" };
 	auto s = Source::open(*corpus, ref->id, uri.text);
 	if (!s)
 		return s.error();

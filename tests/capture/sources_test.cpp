@@ -135,8 +135,22 @@ TEST(SourceFactory, BadTakeUris)
 	EXPECT_EQ(openFrameSource("take:nocorpus").error().code(), ErrorCode::InvalidArgument);
 	EXPECT_EQ(openFrameSource("take:" + corpus.dir().string() + "/.x").error().code(),
 	          ErrorCode::InvalidArgument);
-	EXPECT_EQ(openFrameSource("take:" + corpus.dir().string() + "/t9").error().code(),
-	          ErrorCode::NotFound);
+	auto missing = openFrameSource("take:" + corpus.dir().string() + "/t9");
+	ASSERT_FALSE(missing);
+	EXPECT_EQ(missing.error().code(), ErrorCode::NotFound);
+	EXPECT_NE(missing.error().message().find("has no take \"t9\""), std::string::npos)
+	        << missing.error().message();
+	// A take's folder given as a path is not a folder of images: the message
+	// says the URI that opens it.
+	auto folder = openFrameSource((corpus.dir() / "takes" / "t1").string());
+	ASSERT_FALSE(folder);
+	EXPECT_NE(folder.error().message().find(
+	                  "open it as take:" +
+	                  fs::absolute(corpus.dir()).lexically_normal().string() + "/t1"),
+	          std::string::npos)
+	        << folder.error().message();
+	EXPECT_TRUE(openFrameSource(
+	        "take:" + fs::absolute(corpus.dir()).lexically_normal().string() + "/t1"));
 	// A take has no parameters: a query is a mistake, not something to ignore.
 	auto q = openFrameSource("take:" + corpus.dir().string() + "/t9?fps=5");
 	ASSERT_FALSE(q);
