@@ -37,6 +37,8 @@ Status JsonSink::consume(const OutputFrame &frame)
 	                                      static_cast<size_t>(frame.face.landmarks.size()));
 	j.blendshapes = frame.face.blendshapes;
 	j.confidence = frame.face.confidence;
+	j.found = frame.face.found;
+	j.liveWeight = frame.face.liveWeight;
 	return out_->write(j);
 }
 

@@ -171,6 +171,10 @@ const std::string &JsonLinesSink::format(const JsonFrame &f)
 	}
 	o += '}';
 	field(o, "confidence", f.confidence);
+	o += ',';
+	key(o, "found");
+	o += f.found ? "true" : "false";
+	field(o, "live_weight", f.liveWeight);
 	o += "}\n";
 	return o;
 }

@@ -31,6 +31,12 @@ struct JsonFrame {
 	std::span<const double> landmarks; // x0, y0, ... image pixels
 	BlendshapeWeights blendshapes;
 	double confidence = 0;
+	// Whether the tracker found the face in this frame, and how much of the
+	// live face b_s, b_a and the blendshapes carry (1; less while they ease to
+	// neutral after a loss, or from it on the first frames): a program that
+	// records the lines can keep the tracked frames alone.
+	bool found = false;
+	double liveWeight = 1;
 };
 
 class JsonLinesSink

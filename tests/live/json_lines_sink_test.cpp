@@ -85,6 +85,8 @@ JsonFrame frame(int64_t seq, const std::vector<double> &bs, const std::vector<do
 	f.blendshapes[Blendshape::JawOpen] = 0.5f;
 	f.blendshapes[Blendshape::EyeBlinkRight] = 1.0f;
 	f.confidence = 0.875;
+	f.found = seq % 2 == 0;
+	f.liveWeight = 0.25;
 	return f;
 }
 
@@ -129,6 +131,8 @@ TEST(JsonLinesSink, EveryFrameIsOneParsableLine)
 		EXPECT_EQ(j["blendshapes"]["eyeBlinkRight"].get<double>(), 1.0);
 		EXPECT_EQ(j["blendshapes"]["mouthPucker"].get<double>(), 0.0);
 		EXPECT_EQ(j["confidence"].get<double>(), 0.875);
+		EXPECT_EQ(j["found"].get<bool>(), seq % 2 == 0);
+		EXPECT_EQ(j["live_weight"].get<double>(), 0.25);
 		++seq;
 	}
 	EXPECT_EQ(seq, 3);

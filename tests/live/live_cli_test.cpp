@@ -228,9 +228,9 @@ TEST_F(LiveCli, EverySinkAtOnceOnAReplayedTake)
 	const int rc = shell(live() + " --video " + take(id) + " --layout side-by-side" +
 	                     " --avatar-width 160 --avatar-height 120" + " --out " +
 	                     (out / "a.mp4").string() + " --frames " + (out / "f").string() +
-	                     " --json - --vmc 127.0.0.1:" + std::to_string(vmc.port()) +
-	                     " --stats " + (out / "stats.json").string() + " > " +
-	                     (out / "lines.json").string() + " 2> " + (out / "err").string());
+	                     " --json " + (out / "lines.jsonl").string() +
+	                     " --vmc 127.0.0.1:" + std::to_string(vmc.port()) + " --stats " +
+	                     (out / "stats.json").string() + " 2> " + (out / "err").string());
 	ASSERT_EQ(rc, 0) << shell("cat " + (out / "err").string());
 
 	// The stats: every frame of the take came in.
@@ -240,12 +240,21 @@ TEST_F(LiveCli, EverySinkAtOnceOnAReplayedTake)
 	const int delivered = stats.back()["frames_out"].get<int>();
 	EXPECT_GT(delivered, 0);
 
-	// JSON lines: one per frame delivered (no sink drops at 25 fps here),
-	// each with the tracked face in full.
-	const std::vector<nlohmann::json> lines = jsonLines(out / "lines.json");
+	// JSON lines, in a file: one per frame delivered (no sink drops at 25 fps
+	// here), each with the tracked face in full. The avatar's face eases in
+	// from neutral over the run's first 0.25 s, and is the live one after.
+	const std::vector<nlohmann::json> lines = jsonLines(out / "lines.jsonl");
 	ASSERT_FALSE(lines.empty());
 	EXPECT_LE(static_cast<int>(lines.size()), delivered);
+	EXPECT_TRUE(lines.back()["found"].get<bool>());
+	EXPECT_EQ(lines.back()["live_weight"].get<double>(), 1.0);
 	for (const nlohmann::json &j : lines) {
+		const double w = j["live_weight"].get<double>();
+		EXPECT_GE(w, 0.0);
+		EXPECT_LE(w, 1.0);
+		if (j["seq"].get<int>() <= 2) {
+			EXPECT_LT(w, 1.0) << "frame " << j["seq"];
+		}
 		EXPECT_EQ(j["landmarks"].size(), 136u);
 		EXPECT_FALSE(j["b_s"].empty());
 		EXPECT_FALSE(j["b_a"].empty());
