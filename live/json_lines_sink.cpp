@@ -241,7 +241,10 @@ Status JsonLinesSink::write(const JsonFrame &frame)
 	}
 	if (done < line.size()) {
 		++failed_;
-		std::string reason = std::strerror(err);
+		std::string reason =
+		        err == EPIPE || err == ECONNRESET
+		                ? "the reader went away (" + std::string(std::strerror(err)) + ")"
+		                : std::string(std::strerror(err));
 		if (done > 0) {
 			broken_ = true;
 			brokenReason_ =
