@@ -219,11 +219,19 @@ std::string statusLine(LivePipeline &pipeline)
 
 int runLive(LiveArgs &args)
 {
+	// A file the run reads, named as a path or a file: URI ("-" and devices
+	// are never written over).
+	auto inputFile = [](const std::string &s) {
+		if (s == "-")
+			return std::string();
+		return s.rfind("file:", 0) == 0 ? s.substr(5) : s;
+	};
 	if (int rc = refuseOutputsThatAreInputs(
-	            { args.out, args.stats, args.frames, args.extend,
-	              args.json == "-" ? "" : args.json },
+	            { args.out, args.stats, args.frames, args.extend, inputFile(args.json) },
 	            { args.model, args.codebook,
-	              args.avatar.avatar == "default" ? "" : args.avatar.avatar }))
+	              args.avatar.avatar == "default" ? "" : args.avatar.avatar,
+	              inputFile(args.text), args.prompts, inputFile(args.video),
+	              inputFile(args.audio) }))
 		return rc;
 	auto say = [&](const std::string &what) {
 		if (!args.quiet)

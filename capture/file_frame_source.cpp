@@ -69,7 +69,7 @@ Result<std::unique_ptr<FileFrameSource>> FileFrameSource::open(const fs::path &p
 					message += ": open it as take:" +
 					           take.parent_path().parent_path().string() + "/" +
 					           take.filename().string();
-				return Error{ ErrorCode::NotFound, message };
+				return Error{ ErrorCode::InvalidArgument, message };
 			}
 			return Error{ ErrorCode::NotFound,
 				      path.string() + ": no image files in folder" };

@@ -62,8 +62,9 @@ Result<std::unique_ptr<Base>> openTake(const SourceUri &uri)
 	if (!corpus)
 		return corpus.error();
 	// Said as the user named it, rather than as the take.json that is missing.
+	// (Any other fault, such as a folder it may not read, Source::open says.)
 	std::error_code ec;
-	if (!fs::is_directory(corpus->takeDir(ref->id), ec))
+	if (!fs::exists(corpus->takeDir(ref->id), ec) && !ec)
 		return Error{ ErrorCode::NotFound, uri.text + ": the corpus " +
 			                                   ref->corpus.string() +
 			                                   " has no take \"" + ref->id + "\"" };

@@ -76,7 +76,11 @@ Result<std::unique_ptr<JsonLinesSink>> JsonLinesSink::open(const std::string &ta
 	}
 	if (Status s = checkOutputFile(target); !s)
 		return Error(s.error().code(), "JSON sink: " + s.error().message());
-	const int fd = ::open(target.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+	// O_NOFOLLOW and O_NONBLOCK: a link or a pipe put there since the checks
+	// above is refused or fails rather than written through or waited on.
+	const int fd =
+	        ::open(target.c_str(),
+	               O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0644);
 	if (fd < 0)
 		return Error(ErrorCode::Io, "JSON sink '" + target + "': " + std::strerror(errno));
 	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, true, Kind::File, target));
@@ -128,12 +132,13 @@ Status JsonLinesSink::finish()
 	if (kind_ != Kind::File || fd_ < 0)
 		return Status::success();
 	const bool synced = ::fsync(fd_) == 0;
-	const int err = errno;
+	const int syncErr = errno;
 	const bool closed = ::close(fd_) == 0;
+	const int closeErr = errno;
 	fd_ = -1;
 	if (!synced || !closed)
-		return Error(ErrorCode::Io,
-		             "JSON sink '" + target_ + "': " + std::strerror(synced ? errno : err));
+		return Error(ErrorCode::Io, "JSON sink '" + target_ + "': " +
+		                                    std::strerror(synced ? closeErr : syncErr));
 	return Status::success();
 }
 

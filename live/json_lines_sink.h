@@ -7,7 +7,8 @@
 // once the first has set its size. A write never waits long for a reader: a
 // line the reader has no room for within 200 ms is dropped and counted, so the
 // stream stays whole lines; a reader that went away, or stopped in the middle
-// of a line, is an error, never a signal.
+// of a line, is an error (a socket is written with MSG_NOSIGNAL; standard
+// output and a named pipe need SIGPIPE ignored, as the command line does).
 
 #include <cstdint>
 #include <memory>
@@ -31,10 +32,13 @@ struct JsonFrame {
 	std::span<const double> landmarks; // x0, y0, ... image pixels
 	BlendshapeWeights blendshapes;
 	double confidence = 0;
-	// Whether the tracker found the face in this frame, and how much of the
-	// live face b_s, b_a and the blendshapes carry (1; less while they ease to
-	// neutral after a loss, or from it on the first frames): a program that
-	// records the lines can keep the tracked frames alone.
+	// Whether the tracker found the face in this frame, and the easing's
+	// weight w (live/face_easing.h): b_s, b_a and the blendshapes are neutral +
+	// smoothstep(w) (face - neutral), the face being the live one while found
+	// and the last found one while lost. 1 for the live face; it falls to 0
+	// over 0.5 s after a loss, and rises over 0.25 s when the face is found
+	// (on a run's first frames too). A program that records the lines keeps
+	// those with found true and live_weight 1 to have the tracked face alone.
 	bool found = false;
 	double liveWeight = 1;
 };

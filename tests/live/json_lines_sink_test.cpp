@@ -1,4 +1,5 @@
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -254,6 +255,8 @@ TEST(JsonLinesSink, NoListenerAndAGoneReaderAreErrors)
 	ASSERT_FALSE(last.ok());
 	EXPECT_EQ(last.error().code(), ErrorCode::Io);
 	EXPECT_NE(last.error().message().find("th.sock"), std::string::npos);
+	EXPECT_NE(last.error().message().find("the reader went away"), std::string::npos)
+	        << last.error().message();
 	EXPECT_EQ((*sink)->failed(), 1u);
 }
 
@@ -359,17 +362,25 @@ TEST(JsonLinesSink, ANamedPipeNeedsAReader)
 	EXPECT_FALSE((*sink)->isFile());
 	for (int64_t seq = 0; seq < 2; ++seq)
 		ASSERT_TRUE((*sink)->write(frame(seq, {}, {}, {})).ok());
-	EXPECT_TRUE((*sink)->finish().ok());
-	sink->reset();
 	std::string all;
 	char buf[4096];
 	ssize_t n;
 	while ((n = ::read(reader, buf, sizeof(buf))) > 0)
 		all.append(buf, static_cast<size_t>(n));
-	::close(reader);
 	std::vector<nlohmann::json> lines = parseLines(all);
 	ASSERT_EQ(lines.size(), 2u);
 	EXPECT_EQ(lines[1]["seq"].get<int64_t>(), 1);
+
+	// The reader leaves: an error that says so (the command line ignores
+	// SIGPIPE, as here, so that a write racing the hang-up is an error too).
+	const auto previous = std::signal(SIGPIPE, SIG_IGN);
+	::close(reader);
+	Status gone = (*sink)->write(frame(2, {}, {}, {}));
+	std::signal(SIGPIPE, previous);
+	ASSERT_FALSE(gone.ok());
+	EXPECT_EQ(gone.error().code(), ErrorCode::Io);
+	EXPECT_NE(gone.error().message().find("the reader went away"), std::string::npos)
+	        << gone.error().message();
 }
 
 } // namespace

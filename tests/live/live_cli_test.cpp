@@ -242,12 +242,15 @@ TEST_F(LiveCli, EverySinkAtOnceOnAReplayedTake)
 
 	// JSON lines, in a file: one per frame delivered (no sink drops at 25 fps
 	// here), each with the tracked face in full. The avatar's face eases in
-	// from neutral over the run's first 0.25 s, and is the live one after.
+	// from neutral over the run's first 0.25 s, and is the live one after
+	// while the face is found.
 	const std::vector<nlohmann::json> lines = jsonLines(out / "lines.jsonl");
 	ASSERT_FALSE(lines.empty());
 	EXPECT_LE(static_cast<int>(lines.size()), delivered);
-	EXPECT_TRUE(lines.back()["found"].get<bool>());
-	EXPECT_EQ(lines.back()["live_weight"].get<double>(), 1.0);
+	int live = 0;
+	for (const nlohmann::json &j : lines)
+		live += j["found"].get<bool>() && j["live_weight"].get<double>() == 1.0;
+	EXPECT_GT(live, 0) << "the face never became the live one";
 	for (const nlohmann::json &j : lines) {
 		const double w = j["live_weight"].get<double>();
 		EXPECT_GE(w, 0.0);
