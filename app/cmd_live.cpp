@@ -219,19 +219,19 @@ std::string statusLine(LivePipeline &pipeline)
 
 int runLive(LiveArgs &args)
 {
-	// A file the run reads, named as a path or a file: URI ("-" and devices
-	// are never written over).
-	auto inputFile = [](const std::string &s) {
-		if (s == "-")
-			return std::string();
-		return s.rfind("file:", 0) == 0 ? s.substr(5) : s;
+	// The file a source URI reads, if it reads one (a device or a take is
+	// never an output's path).
+	auto sourceFile = [](const std::string &uri) {
+		Result<SourceUri> u = parseSourceUri(uri);
+		return u && u->scheme == "file" ? u->path : std::string();
 	};
+	auto notStdio = [](const std::string &path) { return path == "-" ? "" : path; };
 	if (int rc = refuseOutputsThatAreInputs(
-	            { args.out, args.stats, args.frames, args.extend, inputFile(args.json) },
+	            { args.out, args.stats, args.frames, args.extend, notStdio(args.json) },
 	            { args.model, args.codebook,
 	              args.avatar.avatar == "default" ? "" : args.avatar.avatar,
-	              inputFile(args.text), args.prompts, inputFile(args.video),
-	              inputFile(args.audio) }))
+	              notStdio(args.text), args.prompts, sourceFile(args.video),
+	              sourceFile(args.audio) }))
 		return rc;
 	auto say = [&](const std::string &what) {
 		if (!args.quiet)

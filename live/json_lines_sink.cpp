@@ -63,7 +63,7 @@ Result<std::unique_ptr<JsonLinesSink>> JsonLinesSink::open(const std::string &ta
 				                              : std::strerror(err)));
 			}
 			return std::unique_ptr<JsonLinesSink>(
-			        new JsonLinesSink(fd, true, Kind::Pipe, target));
+			        new JsonLinesSink(fd, Kind::Pipe, target));
 		}
 	} else if (statErr != ENOENT || !namedAsJsonFile(target)) {
 		if (statErr == ENOENT)
@@ -83,7 +83,7 @@ Result<std::unique_ptr<JsonLinesSink>> JsonLinesSink::open(const std::string &ta
 	               O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0644);
 	if (fd < 0)
 		return Error(ErrorCode::Io, "JSON sink '" + target + "': " + std::strerror(errno));
-	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, true, Kind::File, target));
+	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, Kind::File, target));
 }
 
 Result<std::unique_ptr<JsonLinesSink>> JsonLinesSink::connectSocket(const std::string &target)
@@ -106,24 +106,24 @@ Result<std::unique_ptr<JsonLinesSink>> JsonLinesSink::connectSocket(const std::s
 		             "JSON sink '" + target + "': nothing listening there (" +
 		                     std::strerror(err) + ")");
 	}
-	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, true, Kind::Socket, target));
+	return std::unique_ptr<JsonLinesSink>(new JsonLinesSink(fd, Kind::Socket, target));
 }
 
 std::unique_ptr<JsonLinesSink> JsonLinesSink::onDescriptor(int fd, std::string name)
 {
 	return std::unique_ptr<JsonLinesSink>(
-	        new JsonLinesSink(fd, false, Kind::Descriptor, std::move(name)));
+	        new JsonLinesSink(fd, Kind::Descriptor, std::move(name)));
 }
 
-JsonLinesSink::JsonLinesSink(int fd, bool ownsFd, Kind kind, std::string target)
-        : fd_(fd), ownsFd_(ownsFd), kind_(kind), target_(std::move(target))
+JsonLinesSink::JsonLinesSink(int fd, Kind kind, std::string target)
+        : fd_(fd), kind_(kind), target_(std::move(target))
 {
 	line_.reserve(kReserve);
 }
 
 JsonLinesSink::~JsonLinesSink()
 {
-	if (ownsFd_ && fd_ >= 0)
+	if (kind_ != Kind::Descriptor && fd_ >= 0)
 		::close(fd_);
 }
 

@@ -84,12 +84,12 @@ public:
 
 private:
 	enum class Kind { Descriptor, Socket, Pipe, File };
-	JsonLinesSink(int fd, bool ownsFd, Kind kind, std::string target);
+	// Owns `fd` unless it is a Descriptor's.
+	JsonLinesSink(int fd, Kind kind, std::string target);
 	static Result<std::unique_ptr<JsonLinesSink>> connectSocket(const std::string &target);
 	int waitWritable(int ms) const;
 
 	int fd_;
-	bool ownsFd_;
 	Kind kind_;
 	std::string target_;
 	std::string line_;
